@@ -1,0 +1,62 @@
+"""The ``armgym`` command line. Each subcommand imports its heavy dependencies only when run."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+
+def _speed(args: argparse.Namespace) -> int:
+    from armgym.benchmarks.speed import main as speed_main
+
+    return speed_main(args)
+
+
+def _crosscheck(args: argparse.Namespace) -> int:
+    from armgym.benchmarks.crosscheck import main as crosscheck_main
+
+    return crosscheck_main(args)
+
+
+def _demo(args: argparse.Namespace) -> int:
+    from armgym.agents.demo import main as demo_main
+
+    return demo_main(args)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="armgym",
+        description="Robot-arm RL environments with exact textbook dynamics (Siciliano et al. 2009).",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("speed", help="benchmark the dynamics against Pinocchio and pybullet")
+    p.add_argument("what", nargs="?", default="dynamics", choices=["dynamics"],
+                   help="what to time (default: dynamics)")
+    p.add_argument("--robots", nargs="+", default=["puma560", "panda"], help="library robots")
+    p.add_argument("--batches", nargs="+", type=int, default=[1, 64, 4096], help="batch sizes")
+    p.add_argument("--seconds", type=float, default=0.3, help="time budget per measurement")
+    p.add_argument("--out", default="runs/speed", help="folder for the CSV/markdown tables")
+    p.set_defaults(func=_speed)
+
+    p = sub.add_parser("crosscheck", help="compare the model with pybullet on the same URDF")
+    p.add_argument("--robot", default="all", help="library robot name or 'all'")
+    p.add_argument("--states", type=int, default=20, help="seeded random states per robot")
+    p.add_argument("--seed", type=int, default=0)
+    p.set_defaults(func=_crosscheck)
+
+    p = sub.add_parser("demo", help="the main job: cross-check the physics and time it")
+    p.add_argument("--out", default="runs/demo", help="output folder")
+    p.set_defaults(func=_demo)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    return int(args.func(args) or 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

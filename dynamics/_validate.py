@@ -1,0 +1,37 @@
+"""Input checks shared by the public functions: one place that turns user input into float64
+arrays and says clearly which argument is wrong and why."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+
+def as_float_array(x: ArrayLike, name: str, trailing: tuple[int, ...] = ()) -> NDArray[np.float64]:
+    """Return ``x`` as a float64 array whose last dims are ``trailing``.
+
+    Raises ``TypeError`` for non-numeric input (strings, objects, complex, bool) and
+    ``ValueError`` naming ``name`` for a wrong trailing shape or a non-finite entry.
+    """
+    arr = np.asarray(x)
+    if arr.dtype == np.bool_ or not (
+        np.issubdtype(arr.dtype, np.integer) or np.issubdtype(arr.dtype, np.floating)
+    ):
+        raise TypeError(f"{name} must be a real numeric array, got dtype {arr.dtype}")
+    arr = arr.astype(np.float64, copy=False)
+    k = len(trailing)
+    if arr.ndim < k or tuple(arr.shape[arr.ndim - k :]) != tuple(trailing):
+        want = "(..., " + ", ".join(map(str, trailing)) + ")" if k else "(...)"
+        raise ValueError(f"{name} must have shape {want}, got {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise ValueError(f"{name} contains NaN or inf")
+    return arr
+
+
+def broadcast_batch(*arrays: NDArray[np.float64], trailing: tuple[int, ...]) -> tuple[int, ...]:
+    """Common leading (batch) shape of ``arrays``, each with ``trailing[i]`` trailing dims."""
+    shapes = [a.shape[: a.ndim - t] for a, t in zip(arrays, trailing, strict=True)]
+    try:
+        return np.broadcast_shapes(*shapes)
+    except ValueError as err:
+        raise ValueError(f"batch shapes do not broadcast: {shapes}") from err

@@ -1,0 +1,594 @@
+"""Compiled (numba) kernels: recursive Newton-Euler, composite-rigid-body inertia matrix,
+forward dynamics with Coulomb stick-slip, and the integrator loop.
+
+These are the fast path behind :mod:`armgym.dynamics.lagrangian`'s public functions. The readable
+reference is the Lagrangian code in that module (eq. 7.32, Christoffel symbols); tests check that
+both agree for every robot in the library.
+
+All quantities are in the base frame, as spatial vectors about its origin: motion (omega, v_O),
+force (moment about O, force). A body's spatial inertia about O is built from its parameters
+(m, first moment h and inertia Ibar about its own frame origin, see :mod:`parameters`). Rotor j,
+carried by body j-1, adds its axial inertia Im z_j z_j^T to that body, the spin couple
+d/dt(Im kr qd_j z_j) to its force, and kr Im (z_j . omegadot_{j-1} + kr qdd_j) to tau_j
+(Siciliano et al. 2009, eq. 7.107-7.111).
+
+Model parameters arrive as one flat array (``parameters.pack``) to keep the call overhead small.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from armgym.dynamics.parameters import (
+    G_BASE,
+    G_GRAV,
+    G_SIZE,
+    G_TOOL,
+    J_D,
+    J_FS,
+    J_FV,
+    J_H,
+    J_I,
+    J_IM,
+    J_KR,
+    J_M,
+    J_POST,
+    J_PRE,
+    J_REV,
+    J_SIZE,
+    J_THETA,
+)
+
+STATUS_OK = 0
+STATUS_NOT_PD = 1  # inertia matrix not positive definite
+STATUS_NONFINITE = 2  # state or result not finite
+
+PARALLEL_MIN_BATCH = 64
+
+
+@njit(cache=True, inline="always")
+def _cross(a0, a1, a2, b0, b1, b2):
+    return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+
+
+@njit(cache=True)
+def _workspace(n):
+    return (
+        np.empty((n, 3, 3)),  # R: link rotations
+        np.empty((n, 3)),  # o: link origins
+        np.empty((n, 3)),  # z: joint axes
+        np.empty((n, 3)),  # p: joint origins
+        np.empty(3),  # pe: tool point
+        np.empty((n, 6)),  # vel
+        np.empty((n, 6)),  # acc
+        np.empty((n, 6)),  # frc
+        np.empty((n, 10)),  # spatial inertia of each body: m, h(3), IO(6 sym)
+        np.empty((n, n)),  # B
+        np.empty((n, n)),  # L (Cholesky) / scratch
+        np.empty(n),  # rhs
+        np.empty(n),  # scratch vector
+        np.empty(n, dtype=np.int64),  # index list
+    )
+
+
+@njit(cache=True)
+def _kinematics(P, n, q, R, o, z, p, pe):
+    """Link rotations/origins, joint axes/origins and the tool point, all in the base frame."""
+    Rc = np.empty((3, 3))
+    oc = np.empty(3)
+    for r in range(3):
+        for c in range(3):
+            Rc[r, c] = P[G_BASE + 4 * r + c]
+        oc[r] = P[G_BASE + 4 * r + 3]
+    Rj = np.empty((3, 3))
+    Rm = np.empty((3, 3))
+    for j in range(n):
+        b = G_SIZE + J_SIZE * j
+        # joint frame = current @ pre
+        for r in range(3):
+            for c in range(3):
+                Rj[r, c] = (Rc[r, 0] * P[b + J_PRE + c] + Rc[r, 1] * P[b + J_PRE + 4 + c]
+                            + Rc[r, 2] * P[b + J_PRE + 8 + c])
+        for r in range(3):
+            p[j, r] = (Rc[r, 0] * P[b + J_PRE + 3] + Rc[r, 1] * P[b + J_PRE + 7]
+                       + Rc[r, 2] * P[b + J_PRE + 11] + oc[r])
+            z[j, r] = Rj[r, 2]
+        if P[b + J_REV] > 0.5:
+            th = P[b + J_THETA] + q[j]
+            d = P[b + J_D]
+        else:
+            th = P[b + J_THETA]
+            d = P[b + J_D] + q[j]
+        ct, st = np.cos(th), np.sin(th)
+        for r in range(3):
+            Rm[r, 0] = ct * Rj[r, 0] + st * Rj[r, 1]
+            Rm[r, 1] = -st * Rj[r, 0] + ct * Rj[r, 1]
+            Rm[r, 2] = Rj[r, 2]
+        # link frame = joint frame @ Rz Tz @ post
+        for r in range(3):
+            om = p[j, r] + Rj[r, 2] * d
+            for c in range(3):
+                R[j, r, c] = (Rm[r, 0] * P[b + J_POST + c] + Rm[r, 1] * P[b + J_POST + 4 + c]
+                              + Rm[r, 2] * P[b + J_POST + 8 + c])
+            o[j, r] = (Rm[r, 0] * P[b + J_POST + 3] + Rm[r, 1] * P[b + J_POST + 7]
+                       + Rm[r, 2] * P[b + J_POST + 11] + om)
+        for r in range(3):
+            Rc[r, 0], Rc[r, 1], Rc[r, 2] = R[j, r, 0], R[j, r, 1], R[j, r, 2]
+            oc[r] = o[j, r]
+    for r in range(3):
+        pe[r] = (Rc[r, 0] * P[G_TOOL + 3] + Rc[r, 1] * P[G_TOOL + 7] + Rc[r, 2] * P[G_TOOL + 11]
+                 + oc[r])
+
+
+@njit(cache=True)
+def _body_inertias(P, n, R, o, z, Ib):
+    """Spatial inertia about the base origin of every augmented body: m, h, IO (xx yy zz xy xz yz)."""
+    for j in range(n):
+        b = G_SIZE + J_SIZE * j
+        m = P[b + J_M]
+        # h' = R h_local (first moment about the link origin), Ibar_w = R Ibar R^T
+        hp0 = R[j, 0, 0] * P[b + J_H] + R[j, 0, 1] * P[b + J_H + 1] + R[j, 0, 2] * P[b + J_H + 2]
+        hp1 = R[j, 1, 0] * P[b + J_H] + R[j, 1, 1] * P[b + J_H + 1] + R[j, 1, 2] * P[b + J_H + 2]
+        hp2 = R[j, 2, 0] * P[b + J_H] + R[j, 2, 1] * P[b + J_H + 1] + R[j, 2, 2] * P[b + J_H + 2]
+        T = np.empty((3, 3))
+        for r in range(3):
+            for c in range(3):
+                T[r, c] = (R[j, r, 0] * P[b + J_I + c] + R[j, r, 1] * P[b + J_I + 3 + c]
+                           + R[j, r, 2] * P[b + J_I + 6 + c])
+        W = np.empty((3, 3))
+        for r in range(3):
+            for c in range(r, 3):
+                W[r, c] = T[r, 0] * R[j, c, 0] + T[r, 1] * R[j, c, 1] + T[r, 2] * R[j, c, 2]
+        o0, o1, o2 = o[j, 0], o[j, 1], o[j, 2]
+        # IO = Ibar_w - (S(h')S(o) + S(o)S(h')) - m S(o)^2, with S(a)S(b) = b a^T - (a.b) I
+        ho = hp0 * o0 + hp1 * o1 + hp2 * o2
+        oo = o0 * o0 + o1 * o1 + o2 * o2
+        Ixx = W[0, 0] + 2 * ho - 2 * hp0 * o0 + m * (oo - o0 * o0)
+        Iyy = W[1, 1] + 2 * ho - 2 * hp1 * o1 + m * (oo - o1 * o1)
+        Izz = W[2, 2] + 2 * ho - 2 * hp2 * o2 + m * (oo - o2 * o2)
+        Ixy = W[0, 1] - (hp0 * o1 + o0 * hp1) - m * o0 * o1
+        Ixz = W[0, 2] - (hp0 * o2 + o0 * hp2) - m * o0 * o2
+        Iyz = W[1, 2] - (hp1 * o2 + o1 * hp2) - m * o1 * o2
+        if j + 1 < n:  # rotor j+1 rides on body j: axial inertia Im z z^T
+            bn = G_SIZE + J_SIZE * (j + 1)
+            Im = P[bn + J_IM]
+            z0, z1, z2 = z[j + 1, 0], z[j + 1, 1], z[j + 1, 2]
+            Ixx += Im * z0 * z0
+            Iyy += Im * z1 * z1
+            Izz += Im * z2 * z2
+            Ixy += Im * z0 * z1
+            Ixz += Im * z0 * z2
+            Iyz += Im * z1 * z2
+        Ib[j, 0] = m
+        Ib[j, 1] = hp0 + m * o0
+        Ib[j, 2] = hp1 + m * o1
+        Ib[j, 3] = hp2 + m * o2
+        Ib[j, 4], Ib[j, 5], Ib[j, 6] = Ixx, Iyy, Izz
+        Ib[j, 7], Ib[j, 8], Ib[j, 9] = Ixy, Ixz, Iyz
+
+
+@njit(cache=True, inline="always")
+def _motion_subspace(P, j, z, p):
+    """Joint j's spatial axis s = (s_w, s_v) about the base origin."""
+    if P[G_SIZE + J_SIZE * j + J_REV] > 0.5:
+        v0, v1, v2 = _cross(p[j, 0], p[j, 1], p[j, 2], z[j, 0], z[j, 1], z[j, 2])
+        return z[j, 0], z[j, 1], z[j, 2], v0, v1, v2
+    return 0.0, 0.0, 0.0, z[j, 0], z[j, 1], z[j, 2]
+
+
+@njit(cache=True)
+def _rnea(P, n, q, qd, qdd, gravity_scale, ws, tau):
+    """tau = B qdd + C qd + g (gravity scaled by ``gravity_scale``), friction excluded.
+
+    Expects ``_kinematics`` and ``_body_inertias`` to have filled the workspace for this q.
+    """
+    R, o, z, p, pe, vel, acc, frc, Ib = ws[0], ws[1], ws[2], ws[3], ws[4], ws[5], ws[6], ws[7], ws[8]
+    vw0 = vw1 = vw2 = vv0 = vv1 = vv2 = 0.0
+    aw0 = aw1 = aw2 = 0.0
+    av0 = -gravity_scale * P[G_GRAV]
+    av1 = -gravity_scale * P[G_GRAV + 1]
+    av2 = -gravity_scale * P[G_GRAV + 2]
+    for j in range(n):
+        sw0, sw1, sw2, sv0, sv1, sv2 = _motion_subspace(P, j, z, p)
+        qdj, qddj = qd[j], qdd[j]
+        vw0 += sw0 * qdj
+        vw1 += sw1 * qdj
+        vw2 += sw2 * qdj
+        vv0 += sv0 * qdj
+        vv1 += sv1 * qdj
+        vv2 += sv2 * qdj
+        c0, c1, c2 = _cross(vw0, vw1, vw2, sw0 * qdj, sw1 * qdj, sw2 * qdj)
+        aw0 += sw0 * qddj + c0
+        aw1 += sw1 * qddj + c1
+        aw2 += sw2 * qddj + c2
+        d0, d1, d2 = _cross(vw0, vw1, vw2, sv0 * qdj, sv1 * qdj, sv2 * qdj)
+        e0, e1, e2 = _cross(vv0, vv1, vv2, sw0 * qdj, sw1 * qdj, sw2 * qdj)
+        av0 += sv0 * qddj + d0 + e0
+        av1 += sv1 * qddj + d1 + e1
+        av2 += sv2 * qddj + d2 + e2
+        vel[j, 0], vel[j, 1], vel[j, 2] = vw0, vw1, vw2
+        acc[j, 0], acc[j, 1], acc[j, 2] = aw0, aw1, aw2
+        m, h0, h1, h2 = Ib[j, 0], Ib[j, 1], Ib[j, 2], Ib[j, 3]
+        Ixx, Iyy, Izz, Ixy, Ixz, Iyz = Ib[j, 4], Ib[j, 5], Ib[j, 6], Ib[j, 7], Ib[j, 8], Ib[j, 9]
+        # momentum I v = (IO w + h x v, m v - h x w)
+        x0, x1, x2 = _cross(h0, h1, h2, vv0, vv1, vv2)
+        Ln0 = Ixx * vw0 + Ixy * vw1 + Ixz * vw2 + x0
+        Ln1 = Ixy * vw0 + Iyy * vw1 + Iyz * vw2 + x1
+        Ln2 = Ixz * vw0 + Iyz * vw1 + Izz * vw2 + x2
+        y0, y1, y2 = _cross(h0, h1, h2, vw0, vw1, vw2)
+        Lf0, Lf1, Lf2 = m * vv0 - y0, m * vv1 - y1, m * vv2 - y2
+        # I a
+        x0, x1, x2 = _cross(h0, h1, h2, av0, av1, av2)
+        y0, y1, y2 = _cross(h0, h1, h2, aw0, aw1, aw2)
+        fn0 = Ixx * aw0 + Ixy * aw1 + Ixz * aw2 + x0
+        fn1 = Ixy * aw0 + Iyy * aw1 + Iyz * aw2 + x1
+        fn2 = Ixz * aw0 + Iyz * aw1 + Izz * aw2 + x2
+        ff0, ff1, ff2 = m * av0 - y0, m * av1 - y1, m * av2 - y2
+        # + v x* (I v) = (w x Ln + v x Lf, w x Lf)
+        x0, x1, x2 = _cross(vw0, vw1, vw2, Ln0, Ln1, Ln2)
+        y0, y1, y2 = _cross(vv0, vv1, vv2, Lf0, Lf1, Lf2)
+        fn0 += x0 + y0
+        fn1 += x1 + y1
+        fn2 += x2 + y2
+        x0, x1, x2 = _cross(vw0, vw1, vw2, Lf0, Lf1, Lf2)
+        ff0 += x0
+        ff1 += x1
+        ff2 += x2
+        if j + 1 < n:  # spin couple of rotor j+1 carried by body j
+            bn = G_SIZE + J_SIZE * (j + 1)
+            k = P[bn + J_IM] * P[bn + J_KR]
+            zz0, zz1, zz2 = z[j + 1, 0], z[j + 1, 1], z[j + 1, 2]
+            x0, x1, x2 = _cross(vw0, vw1, vw2, zz0, zz1, zz2)
+            fn0 += k * (qdd[j + 1] * zz0 + qd[j + 1] * x0)
+            fn1 += k * (qdd[j + 1] * zz1 + qd[j + 1] * x1)
+            fn2 += k * (qdd[j + 1] * zz2 + qd[j + 1] * x2)
+        frc[j, 0], frc[j, 1], frc[j, 2] = fn0, fn1, fn2
+        frc[j, 3], frc[j, 4], frc[j, 5] = ff0, ff1, ff2
+    for j in range(n - 1, -1, -1):
+        sw0, sw1, sw2, sv0, sv1, sv2 = _motion_subspace(P, j, z, p)
+        t = (sw0 * frc[j, 0] + sw1 * frc[j, 1] + sw2 * frc[j, 2]
+             + sv0 * frc[j, 3] + sv1 * frc[j, 4] + sv2 * frc[j, 5])
+        b = G_SIZE + J_SIZE * j
+        kr, Im = P[b + J_KR], P[b + J_IM]
+        if Im != 0.0:
+            zwd = 0.0
+            if j > 0:
+                zwd = z[j, 0] * acc[j - 1, 0] + z[j, 1] * acc[j - 1, 1] + z[j, 2] * acc[j - 1, 2]
+            t += kr * Im * (zwd + kr * qdd[j])
+        tau[j] = t
+        if j > 0:
+            for c in range(6):
+                frc[j - 1, c] += frc[j, c]
+
+
+@njit(cache=True)
+def _crba(P, n, ws, B):
+    """Inertia matrix B(q) by composite rigid bodies, rotor terms included."""
+    z, p, Ib = ws[2], ws[3], ws[8]
+    m = h0 = h1 = h2 = Ixx = Iyy = Izz = Ixy = Ixz = Iyz = 0.0
+    for j in range(n - 1, -1, -1):
+        m += Ib[j, 0]
+        h0 += Ib[j, 1]
+        h1 += Ib[j, 2]
+        h2 += Ib[j, 3]
+        Ixx += Ib[j, 4]
+        Iyy += Ib[j, 5]
+        Izz += Ib[j, 6]
+        Ixy += Ib[j, 7]
+        Ixz += Ib[j, 8]
+        Iyz += Ib[j, 9]
+        sw0, sw1, sw2, sv0, sv1, sv2 = _motion_subspace(P, j, z, p)
+        x0, x1, x2 = _cross(h0, h1, h2, sv0, sv1, sv2)
+        Fn0 = Ixx * sw0 + Ixy * sw1 + Ixz * sw2 + x0
+        Fn1 = Ixy * sw0 + Iyy * sw1 + Iyz * sw2 + x1
+        Fn2 = Ixz * sw0 + Iyz * sw1 + Izz * sw2 + x2
+        y0, y1, y2 = _cross(h0, h1, h2, sw0, sw1, sw2)
+        Ff0, Ff1, Ff2 = m * sv0 - y0, m * sv1 - y1, m * sv2 - y2
+        for k in range(j + 1):
+            tw0, tw1, tw2, tv0, tv1, tv2 = _motion_subspace(P, k, z, p)
+            v = tw0 * Fn0 + tw1 * Fn1 + tw2 * Fn2 + tv0 * Ff0 + tv1 * Ff1 + tv2 * Ff2
+            B[j, k] = v
+            B[k, j] = v
+    for j in range(n):
+        b = G_SIZE + J_SIZE * j
+        Im, kr = P[b + J_IM], P[b + J_KR]
+        if Im != 0.0:
+            B[j, j] += Im * kr * kr
+            for k in range(j):
+                sw0, sw1, sw2, _, _, _ = _motion_subspace(P, k, z, p)
+                c = Im * kr * (z[j, 0] * sw0 + z[j, 1] * sw1 + z[j, 2] * sw2)
+                B[j, k] += c
+                B[k, j] += c
+
+
+@njit(cache=True)
+def _contact(P, n, ws, h, out):
+    """out += J^T h at the tool point (h = [f; mu] in the base frame)."""
+    z, p, pe = ws[2], ws[3], ws[4]
+    for j in range(n):
+        if P[G_SIZE + J_SIZE * j + J_REV] > 0.5:
+            c0, c1, c2 = _cross(z[j, 0], z[j, 1], z[j, 2],
+                                pe[0] - p[j, 0], pe[1] - p[j, 1], pe[2] - p[j, 2])
+            out[j] += (c0 * h[0] + c1 * h[1] + c2 * h[2]
+                       + z[j, 0] * h[3] + z[j, 1] * h[4] + z[j, 2] * h[5])
+        else:
+            out[j] += z[j, 0] * h[0] + z[j, 1] * h[1] + z[j, 2] * h[2]
+
+
+@njit(cache=True)
+def _cholesky_solve(A, idx, k, b, L, x):
+    """Solve A[idx,idx] x = b[idx] for the first k indices of idx. Returns False if not PD."""
+    for r in range(k):
+        for c in range(r + 1):
+            s = A[idx[r], idx[c]]
+            for t in range(c):
+                s -= L[r, t] * L[c, t]
+            if r == c:
+                if not s > 0.0:
+                    return False
+                L[r, r] = np.sqrt(s)
+            else:
+                L[r, c] = s / L[c, c]
+    for r in range(k):
+        s = b[idx[r]]
+        for t in range(r):
+            s -= L[r, t] * x[t]
+        x[r] = s / L[r, r]
+    for r in range(k - 1, -1, -1):
+        s = x[r]
+        for t in range(r + 1, k):
+            s -= L[t, r] * x[t]
+        x[r] = s / L[r, r]
+    return True
+
+
+@njit(cache=True)
+def _forward_dynamics(P, n, q, qd, tau, h, has_h, ws, qdd):
+    """qdd = B^-1 (tau - C qd - g - F_v qd - F_s sgn(qd) - J^T h), Coulomb stick-slip resolved.
+
+    Joints at rest (qd == 0) with Coulomb friction stick while the static friction needed to hold
+    them stays within F_s; the joint that needs the most beyond its level breaks away (friction
+    F_s opposing its tendency) and the rest are solved again. Returns a status code.
+    """
+    R, o, z, p, pe = ws[0], ws[1], ws[2], ws[3], ws[4]
+    Ib, B, L, rhs, x, idx = ws[8], ws[9], ws[10], ws[11], ws[12], ws[13]
+    _kinematics(P, n, q, R, o, z, p, pe)
+    _body_inertias(P, n, R, o, z, Ib)
+    for j in range(n):
+        x[j] = 0.0
+    _rnea(P, n, q, qd, x, 1.0, ws, rhs)  # rhs = bias for now
+    for j in range(n):
+        b = G_SIZE + J_SIZE * j
+        rhs[j] = tau[j] - rhs[j] - P[b + J_FV] * qd[j]
+    if has_h:
+        for j in range(n):
+            x[j] = 0.0
+        _contact(P, n, ws, h, x)
+        for j in range(n):
+            rhs[j] -= x[j]
+    _crba(P, n, ws, B)
+    # Coulomb: sliding joints get -F_s sgn(qd); resting joints start stuck
+    nstuck = 0
+    for j in range(n):
+        fs = P[G_SIZE + J_SIZE * j + J_FS]
+        if qd[j] > 0.0:
+            rhs[j] -= fs
+        elif qd[j] < 0.0:
+            rhs[j] += fs
+        elif fs > 0.0:
+            nstuck += 1
+    stuck = np.zeros(n, dtype=np.bool_)
+    if nstuck > 0:
+        for j in range(n):
+            stuck[j] = qd[j] == 0.0 and P[G_SIZE + J_SIZE * j + J_FS] > 0.0
+    for _ in range(n + 1):
+        k = 0
+        for j in range(n):
+            if not stuck[j]:
+                idx[k] = j
+                k += 1
+        if not _cholesky_solve(B, idx, k, rhs, L, x):
+            return STATUS_NOT_PD
+        for j in range(n):
+            qdd[j] = 0.0
+        for r in range(k):
+            qdd[idx[r]] = x[r]
+        if nstuck == 0:
+            break
+        worst, worst_ratio, worst_sign = -1, 1.0, 0.0
+        for j in range(n):
+            if stuck[j]:
+                need = rhs[j]
+                for c in range(n):
+                    need -= B[j, c] * qdd[c]
+                ratio = abs(need) / P[G_SIZE + J_SIZE * j + J_FS]
+                if ratio > worst_ratio:
+                    worst, worst_ratio, worst_sign = j, ratio, 1.0 if need > 0 else -1.0
+        if worst < 0:
+            break
+        stuck[worst] = False
+        nstuck -= 1
+        rhs[worst] -= worst_sign * P[G_SIZE + J_SIZE * worst + J_FS]
+    for j in range(n):
+        if not np.isfinite(qdd[j]):
+            return STATUS_NONFINITE
+    return STATUS_OK
+
+
+# ----------------------------------------------------------------------------- batch drivers
+
+
+@njit(cache=True)
+def _chunks(N, nchunk):
+    size = (N + nchunk - 1) // nchunk
+    return size
+
+
+@njit(cache=True, parallel=True)
+def forward_dynamics_batch(P, n, Q, QD, TAU, H, has_h, out, status):
+    """out[i] = forward dynamics of state i for a (N, n) batch; status[i] as STATUS_*."""
+    N = Q.shape[0]
+    nchunk = min(N, 64)
+    size = _chunks(N, nchunk)
+    for c in prange(nchunk):
+        ws = _workspace(n)
+        for i in range(c * size, min(N, (c + 1) * size)):
+            status[i] = _forward_dynamics(P, n, Q[i], QD[i], TAU[i], H[i], has_h, ws, out[i])
+
+
+@njit(cache=True)
+def forward_dynamics_serial(P, n, Q, QD, TAU, H, has_h, out, status):
+    """Same as :func:`forward_dynamics_batch` on one thread (small batches)."""
+    ws = _workspace(n)
+    for i in range(Q.shape[0]):
+        status[i] = _forward_dynamics(P, n, Q[i], QD[i], TAU[i], H[i], has_h, ws, out[i])
+
+
+@njit(cache=True)
+def _inverse_dynamics(P, n, q, qd, qdd, h, has_h, with_friction, gravity_scale, ws, tau):
+    _kinematics(P, n, q, ws[0], ws[1], ws[2], ws[3], ws[4])
+    _body_inertias(P, n, ws[0], ws[1], ws[2], ws[8])
+    _rnea(P, n, q, qd, qdd, gravity_scale, ws, tau)
+    if with_friction:
+        for j in range(n):
+            b = G_SIZE + J_SIZE * j
+            s = 1.0 if qd[j] > 0 else (-1.0 if qd[j] < 0 else 0.0)
+            tau[j] += P[b + J_FV] * qd[j] + P[b + J_FS] * s
+    if has_h:
+        _contact(P, n, ws, h, tau)
+
+
+@njit(cache=True, parallel=True)
+def inverse_dynamics_batch(P, n, Q, QD, QDD, H, has_h, with_friction, gravity_scale, out):
+    """Recursive Newton-Euler inverse dynamics for a (N, n) batch."""
+    N = Q.shape[0]
+    nchunk = min(N, 64)
+    size = _chunks(N, nchunk)
+    for c in prange(nchunk):
+        ws = _workspace(n)
+        for i in range(c * size, min(N, (c + 1) * size)):
+            _inverse_dynamics(P, n, Q[i], QD[i], QDD[i], H[i], has_h, with_friction,
+                              gravity_scale, ws, out[i])
+
+
+@njit(cache=True)
+def inverse_dynamics_serial(P, n, Q, QD, QDD, H, has_h, with_friction, gravity_scale, out):
+    """Same as :func:`inverse_dynamics_batch` on one thread."""
+    ws = _workspace(n)
+    for i in range(Q.shape[0]):
+        _inverse_dynamics(P, n, Q[i], QD[i], QDD[i], H[i], has_h, with_friction, gravity_scale,
+                          ws, out[i])
+
+
+@njit(cache=True, parallel=True)
+def inertia_matrix_batch(P, n, Q, out):
+    """B(q) by CRBA for a (N, n) batch -> (N, n, n)."""
+    N = Q.shape[0]
+    nchunk = min(N, 64)
+    size = _chunks(N, nchunk)
+    for c in prange(nchunk):
+        ws = _workspace(n)
+        for i in range(c * size, min(N, (c + 1) * size)):
+            _kinematics(P, n, Q[i], ws[0], ws[1], ws[2], ws[3], ws[4])
+            _body_inertias(P, n, ws[0], ws[1], ws[2], ws[8])
+            _crba(P, n, ws, out[i])
+
+
+@njit(cache=True)
+def inertia_matrix_serial(P, n, Q, out):
+    """Same as :func:`inertia_matrix_batch` on one thread."""
+    ws = _workspace(n)
+    for i in range(Q.shape[0]):
+        _kinematics(P, n, Q[i], ws[0], ws[1], ws[2], ws[3], ws[4])
+        _body_inertias(P, n, ws[0], ws[1], ws[2], ws[8])
+        _crba(P, n, ws, out[i])
+
+
+@njit(cache=True)
+def _step_state(P, n, q, qd, tau, h, has_h, dt, substeps, method, ws, k):
+    """Advance one state by ``substeps`` steps of ``dt``; returns a status code.
+
+    method 0: semi-implicit Euler (qd += dt qdd; q += dt qd); method 1: classic RK4.
+    A joint with Coulomb friction whose velocity would reverse within a step is stopped at 0
+    instead; the stick-slip test of the next step decides whether it stays.
+    """
+    qdd = k[0]
+    for _ in range(substeps):
+        for j in range(n):
+            k[5, j] = qd[j]  # velocity before the step
+        if method == 0:
+            st = _forward_dynamics(P, n, q, qd, tau, h, has_h, ws, qdd)
+            if st != STATUS_OK:
+                return st
+            for j in range(n):
+                qd[j] += dt * qdd[j]
+            _stop_reversals(P, n, qd, k[5])
+            for j in range(n):
+                q[j] += dt * qd[j]
+        else:
+            q0, qd0 = k[6], k[7]
+            for j in range(n):
+                q0[j], qd0[j] = q[j], qd[j]
+            dq_acc, dqd_acc = k[8], k[9]
+            for j in range(n):
+                dq_acc[j] = 0.0
+                dqd_acc[j] = 0.0
+            qs, qds = k[1], k[2]
+            for stage in range(4):
+                c = 0.0 if stage == 0 else (0.5 if stage < 3 else 1.0)
+                if stage == 0:
+                    for j in range(n):
+                        qs[j], qds[j] = q0[j], qd0[j]
+                else:
+                    for j in range(n):
+                        qs[j] = q0[j] + c * dt * k[3, j]
+                        qds[j] = qd0[j] + c * dt * k[4, j]
+                st = _forward_dynamics(P, n, qs, qds, tau, h, has_h, ws, qdd)
+                if st != STATUS_OK:
+                    return st
+                w = 1.0 if stage in (0, 3) else 2.0
+                for j in range(n):
+                    k[3, j] = qds[j]  # derivative of q at this stage
+                    k[4, j] = qdd[j]  # derivative of qd at this stage
+                    dq_acc[j] += w * qds[j]
+                    dqd_acc[j] += w * qdd[j]
+            for j in range(n):
+                q[j] = q0[j] + dt / 6.0 * dq_acc[j]
+                qd[j] = qd0[j] + dt / 6.0 * dqd_acc[j]
+            _stop_reversals(P, n, qd, k[5])
+        for j in range(n):
+            if not (np.isfinite(q[j]) and np.isfinite(qd[j])):
+                return STATUS_NONFINITE
+    return STATUS_OK
+
+
+@njit(cache=True, inline="always")
+def _stop_reversals(P, n, qd, qd_before):
+    for j in range(n):
+        if P[G_SIZE + J_SIZE * j + J_FS] > 0.0 and qd[j] * qd_before[j] < 0.0:
+            qd[j] = 0.0
+
+
+@njit(cache=True, parallel=True)
+def step_batch(P, n, Q, QD, TAU, H, has_h, dt, substeps, method, status):
+    """Integrate a (N, n) batch in place (Q, QD) under constant torques TAU for substeps * dt."""
+    N = Q.shape[0]
+    nchunk = min(N, 64)
+    size = _chunks(N, nchunk)
+    for c in prange(nchunk):
+        ws = _workspace(n)
+        k = np.empty((10, n))
+        for i in range(c * size, min(N, (c + 1) * size)):
+            status[i] = _step_state(P, n, Q[i], QD[i], TAU[i], H[i], has_h, dt, substeps,
+                                    method, ws, k)
+
+
+@njit(cache=True)
+def step_serial(P, n, Q, QD, TAU, H, has_h, dt, substeps, method, status):
+    """Same as :func:`step_batch` on one thread."""
+    ws = _workspace(n)
+    k = np.empty((10, n))
+    for i in range(Q.shape[0]):
+        status[i] = _step_state(P, n, Q[i], QD[i], TAU[i], H[i], has_h, dt, substeps, method,
+                                ws, k)
