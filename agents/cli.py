@@ -33,8 +33,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("speed", help="benchmark the dynamics against Pinocchio and pybullet")
-    p.add_argument("what", nargs="?", default="dynamics", choices=["dynamics"],
-                   help="what to time (default: dynamics)")
+    p.add_argument(
+        "what", nargs="?", default="dynamics", choices=["dynamics"], help="what to time (default: dynamics)"
+    )
     p.add_argument("--robots", nargs="+", default=["puma560", "panda"], help="library robots")
     p.add_argument("--batches", nargs="+", type=int, default=[1, 64, 4096], help="batch sizes")
     p.add_argument("--seconds", type=float, default=0.3, help="time budget per measurement")

@@ -12,6 +12,7 @@ from armgym.dynamics.equations_of_motion import (
     inertia_matrix,
     inverse_dynamics,
 )
+from armgym.dynamics.integrators import StepResult, step, total_energy
 from armgym.dynamics.jacobians import (
     SingularityReport,
     analytical_jacobian,
@@ -29,6 +30,7 @@ from armgym.dynamics.lagrangian import (
     potential_energy,
 )
 from armgym.dynamics.parameters import PARAMETER_NAMES, dynamic_parameters
+from armgym.dynamics.regressor import Identification, identify_parameters, regressor
 from armgym.dynamics.robot import Link, RobotFileError, RobotModel, library_robots, load_robot
 from armgym.dynamics.rotations import (
     axis_angle_to_matrix,

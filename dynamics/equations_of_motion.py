@@ -15,13 +15,12 @@ from __future__ import annotations
 from functools import lru_cache
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
-
 from armgym.dynamics import fast
 from armgym.dynamics._validate import as_float_array
 from armgym.dynamics.lagrangian import lagrangian_terms
 from armgym.dynamics.parameters import pack
 from armgym.dynamics.robot import RobotModel
+from numpy.typing import ArrayLike, NDArray
 
 Array = NDArray[np.float64]
 
@@ -40,7 +39,9 @@ def packed(model: RobotModel) -> Array:
     return _packed(model)
 
 
-def _batch(model: RobotModel, *named: tuple[ArrayLike | None, str, int]) -> tuple[tuple[int, ...], list[Array]]:
+def _batch(
+    model: RobotModel, *named: tuple[ArrayLike | None, str, int]
+) -> tuple[tuple[int, ...], list[Array]]:
     """Validate arrays with trailing size (``n`` or 6), broadcast their batch dims, flatten to 2-D."""
     arrays = []
     for x, name, size in named:
@@ -49,7 +50,9 @@ def _batch(model: RobotModel, *named: tuple[ArrayLike | None, str, int]) -> tupl
     try:
         batch = np.broadcast_shapes(*(a.shape[:-1] for a in present))
     except ValueError as err:
-        shapes = ", ".join(f"{nm} {a.shape}" for a, (_, nm, _) in zip(arrays, named, strict=True) if a is not None)
+        shapes = ", ".join(
+            f"{nm} {a.shape}" for a, (_, nm, _) in zip(arrays, named, strict=True) if a is not None
+        )
         raise ValueError(f"batch shapes do not broadcast: {shapes}") from err
     N = int(np.prod(batch)) if batch else 1
     flat = []
@@ -65,12 +68,24 @@ def _raise_status(status: NDArray[np.int64], batch: tuple[int, ...]) -> None:
     bad = np.flatnonzero(status)
     if bad.size:
         idx = np.unravel_index(bad[0], batch) if batch else ()
-        kind = "inertia matrix not positive definite" if status[bad[0]] == fast.STATUS_NOT_PD else "non-finite result"
-        raise DynamicsError(f"forward dynamics failed for {bad.size} state(s), first at batch index {idx}: {kind}")
+        kind = (
+            "inertia matrix not positive definite"
+            if status[bad[0]] == fast.STATUS_NOT_PD
+            else "non-finite result"
+        )
+        raise DynamicsError(
+            f"forward dynamics failed for {bad.size} state(s), first at batch index {idx}: {kind}"
+        )
 
 
-def inverse_dynamics(model: RobotModel, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,
-                     h: ArrayLike | None = None, method: str = "rnea") -> Array:
+def inverse_dynamics(
+    model: RobotModel,
+    q: ArrayLike,
+    qd: ArrayLike,
+    qdd: ArrayLike,
+    h: ArrayLike | None = None,
+    method: str = "rnea",
+) -> Array:
     """Joint torques tau (..., n) [N m or N] for the motion (q, qd, qdd) and end-effector wrench h.
 
     tau = B qdd + C qd + F_v qd + F_s sgn(qd) + g + J^T h. q, qd, qdd: (..., n) [rad, rad/s,
@@ -84,21 +99,28 @@ def inverse_dynamics(model: RobotModel, q: ArrayLike, qd: ArrayLike, qdd: ArrayL
         from armgym.dynamics.statics import contact_torque
 
         B, C, g = lagrangian_terms(model, Q, QD)
-        tau = (np.einsum("...ij,...j->...i", B, QDD) + np.einsum("...ij,...j->...i", C, QD) + g
-               + friction_torque(model, QD))
+        tau = (
+            np.einsum("...ij,...j->...i", B, QDD)
+            + np.einsum("...ij,...j->...i", C, QD)
+            + g
+            + friction_torque(model, QD)
+        )
         if h is not None:
             tau += contact_torque(model, Q, H)
         return tau.reshape(batch + (n,))
     if method != "rnea":
         raise ValueError(f"method must be 'rnea' or 'lagrangian', got {method!r}")
     out = np.empty_like(Q)
-    kernel = fast.inverse_dynamics_batch if len(Q) >= fast.PARALLEL_MIN_BATCH else fast.inverse_dynamics_serial
+    kernel = (
+        fast.inverse_dynamics_batch if len(Q) >= fast.PARALLEL_MIN_BATCH else fast.inverse_dynamics_serial
+    )
     kernel(packed(model), n, Q, QD, QDD, H, h is not None, True, 1.0, out)
     return out.reshape(batch + (n,))
 
 
-def forward_dynamics(model: RobotModel, q: ArrayLike, qd: ArrayLike, tau: ArrayLike,
-                     h: ArrayLike | None = None) -> Array:
+def forward_dynamics(
+    model: RobotModel, q: ArrayLike, qd: ArrayLike, tau: ArrayLike, h: ArrayLike | None = None
+) -> Array:
     """Joint accelerations qdd (..., n) from B qdd = tau - C qd - F_v qd - F_s sgn(qd) - g - J^T h,
     solved by Cholesky factorisation (never inverting B), Coulomb stick-slip as in the module doc.
 
@@ -109,7 +131,9 @@ def forward_dynamics(model: RobotModel, q: ArrayLike, qd: ArrayLike, tau: ArrayL
     batch, (Q, QD, TAU, H) = _batch(model, (q, "q", n), (qd, "qd", n), (tau, "tau", n), (h, "h", 6))
     out = np.empty_like(Q)
     status = np.empty(len(Q), dtype=np.int64)
-    kernel = fast.forward_dynamics_batch if len(Q) >= fast.PARALLEL_MIN_BATCH else fast.forward_dynamics_serial
+    kernel = (
+        fast.forward_dynamics_batch if len(Q) >= fast.PARALLEL_MIN_BATCH else fast.forward_dynamics_serial
+    )
     kernel(packed(model), n, Q, QD, TAU, H, h is not None, out, status)
     _raise_status(status, batch)
     return out.reshape(batch + (n,))
@@ -151,7 +175,9 @@ def coriolis_torque(model: RobotModel, q: ArrayLike, qd: ArrayLike) -> Array:
     batch, (Q, QD) = _batch(model, (q, "q", n), (qd, "qd", n))
     out = np.empty_like(Q)
     H = np.zeros((len(Q), 6))
-    kernel = fast.inverse_dynamics_batch if len(Q) >= fast.PARALLEL_MIN_BATCH else fast.inverse_dynamics_serial
+    kernel = (
+        fast.inverse_dynamics_batch if len(Q) >= fast.PARALLEL_MIN_BATCH else fast.inverse_dynamics_serial
+    )
     kernel(packed(model), n, Q, QD, np.zeros_like(Q), H, False, False, 0.0, out)
     return out.reshape(batch + (n,))
 

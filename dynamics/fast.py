@@ -18,8 +18,6 @@ Model parameters arrive as one flat array (``parameters.pack``) to keep the call
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
-
 from armgym.dynamics.parameters import (
     G_BASE,
     G_GRAV,
@@ -39,6 +37,7 @@ from armgym.dynamics.parameters import (
     J_SIZE,
     J_THETA,
 )
+from numba import njit, prange
 
 STATUS_OK = 0
 STATUS_NOT_PD = 1  # inertia matrix not positive definite
@@ -69,6 +68,10 @@ def _workspace(n):
         np.empty(n),  # rhs
         np.empty(n),  # scratch vector
         np.empty(n, dtype=np.int64),  # index list
+        np.empty((n, n)),  # X: columns of B^-1 (impulsive stops)
+        np.empty((n, n)),  # A: reduced matrix
+        np.empty(n),  # scratch vector 2
+        np.empty(n, dtype=np.int64),  # index list 2
     )
 
 
@@ -88,11 +91,18 @@ def _kinematics(P, n, q, R, o, z, p, pe):
         # joint frame = current @ pre
         for r in range(3):
             for c in range(3):
-                Rj[r, c] = (Rc[r, 0] * P[b + J_PRE + c] + Rc[r, 1] * P[b + J_PRE + 4 + c]
-                            + Rc[r, 2] * P[b + J_PRE + 8 + c])
+                Rj[r, c] = (
+                    Rc[r, 0] * P[b + J_PRE + c]
+                    + Rc[r, 1] * P[b + J_PRE + 4 + c]
+                    + Rc[r, 2] * P[b + J_PRE + 8 + c]
+                )
         for r in range(3):
-            p[j, r] = (Rc[r, 0] * P[b + J_PRE + 3] + Rc[r, 1] * P[b + J_PRE + 7]
-                       + Rc[r, 2] * P[b + J_PRE + 11] + oc[r])
+            p[j, r] = (
+                Rc[r, 0] * P[b + J_PRE + 3]
+                + Rc[r, 1] * P[b + J_PRE + 7]
+                + Rc[r, 2] * P[b + J_PRE + 11]
+                + oc[r]
+            )
             z[j, r] = Rj[r, 2]
         if P[b + J_REV] > 0.5:
             th = P[b + J_THETA] + q[j]
@@ -109,16 +119,22 @@ def _kinematics(P, n, q, R, o, z, p, pe):
         for r in range(3):
             om = p[j, r] + Rj[r, 2] * d
             for c in range(3):
-                R[j, r, c] = (Rm[r, 0] * P[b + J_POST + c] + Rm[r, 1] * P[b + J_POST + 4 + c]
-                              + Rm[r, 2] * P[b + J_POST + 8 + c])
-            o[j, r] = (Rm[r, 0] * P[b + J_POST + 3] + Rm[r, 1] * P[b + J_POST + 7]
-                       + Rm[r, 2] * P[b + J_POST + 11] + om)
+                R[j, r, c] = (
+                    Rm[r, 0] * P[b + J_POST + c]
+                    + Rm[r, 1] * P[b + J_POST + 4 + c]
+                    + Rm[r, 2] * P[b + J_POST + 8 + c]
+                )
+            o[j, r] = (
+                Rm[r, 0] * P[b + J_POST + 3]
+                + Rm[r, 1] * P[b + J_POST + 7]
+                + Rm[r, 2] * P[b + J_POST + 11]
+                + om
+            )
         for r in range(3):
             Rc[r, 0], Rc[r, 1], Rc[r, 2] = R[j, r, 0], R[j, r, 1], R[j, r, 2]
             oc[r] = o[j, r]
     for r in range(3):
-        pe[r] = (Rc[r, 0] * P[G_TOOL + 3] + Rc[r, 1] * P[G_TOOL + 7] + Rc[r, 2] * P[G_TOOL + 11]
-                 + oc[r])
+        pe[r] = Rc[r, 0] * P[G_TOOL + 3] + Rc[r, 1] * P[G_TOOL + 7] + Rc[r, 2] * P[G_TOOL + 11] + oc[r]
 
 
 @njit(cache=True)
@@ -134,8 +150,11 @@ def _body_inertias(P, n, R, o, z, Ib):
         T = np.empty((3, 3))
         for r in range(3):
             for c in range(3):
-                T[r, c] = (R[j, r, 0] * P[b + J_I + c] + R[j, r, 1] * P[b + J_I + 3 + c]
-                           + R[j, r, 2] * P[b + J_I + 6 + c])
+                T[r, c] = (
+                    R[j, r, 0] * P[b + J_I + c]
+                    + R[j, r, 1] * P[b + J_I + 3 + c]
+                    + R[j, r, 2] * P[b + J_I + 6 + c]
+                )
         W = np.empty((3, 3))
         for r in range(3):
             for c in range(r, 3):
@@ -183,7 +202,7 @@ def _rnea(P, n, q, qd, qdd, gravity_scale, ws, tau):
 
     Expects ``_kinematics`` and ``_body_inertias`` to have filled the workspace for this q.
     """
-    R, o, z, p, pe, vel, acc, frc, Ib = ws[0], ws[1], ws[2], ws[3], ws[4], ws[5], ws[6], ws[7], ws[8]
+    z, p, vel, acc, frc, Ib = ws[2], ws[3], ws[5], ws[6], ws[7], ws[8]
     vw0 = vw1 = vw2 = vv0 = vv1 = vv2 = 0.0
     aw0 = aw1 = aw2 = 0.0
     av0 = -gravity_scale * P[G_GRAV]
@@ -247,8 +266,14 @@ def _rnea(P, n, q, qd, qdd, gravity_scale, ws, tau):
         frc[j, 3], frc[j, 4], frc[j, 5] = ff0, ff1, ff2
     for j in range(n - 1, -1, -1):
         sw0, sw1, sw2, sv0, sv1, sv2 = _motion_subspace(P, j, z, p)
-        t = (sw0 * frc[j, 0] + sw1 * frc[j, 1] + sw2 * frc[j, 2]
-             + sv0 * frc[j, 3] + sv1 * frc[j, 4] + sv2 * frc[j, 5])
+        t = (
+            sw0 * frc[j, 0]
+            + sw1 * frc[j, 1]
+            + sw2 * frc[j, 2]
+            + sv0 * frc[j, 3]
+            + sv1 * frc[j, 4]
+            + sv2 * frc[j, 5]
+        )
         b = G_SIZE + J_SIZE * j
         kr, Im = P[b + J_KR], P[b + J_IM]
         if Im != 0.0:
@@ -308,10 +333,8 @@ def _contact(P, n, ws, h, out):
     z, p, pe = ws[2], ws[3], ws[4]
     for j in range(n):
         if P[G_SIZE + J_SIZE * j + J_REV] > 0.5:
-            c0, c1, c2 = _cross(z[j, 0], z[j, 1], z[j, 2],
-                                pe[0] - p[j, 0], pe[1] - p[j, 1], pe[2] - p[j, 2])
-            out[j] += (c0 * h[0] + c1 * h[1] + c2 * h[2]
-                       + z[j, 0] * h[3] + z[j, 1] * h[4] + z[j, 2] * h[5])
+            c0, c1, c2 = _cross(z[j, 0], z[j, 1], z[j, 2], pe[0] - p[j, 0], pe[1] - p[j, 1], pe[2] - p[j, 2])
+            out[j] += c0 * h[0] + c1 * h[1] + c2 * h[2] + z[j, 0] * h[3] + z[j, 1] * h[4] + z[j, 2] * h[5]
         else:
             out[j] += z[j, 0] * h[0] + z[j, 1] * h[1] + z[j, 2] * h[2]
 
@@ -468,8 +491,9 @@ def inverse_dynamics_batch(P, n, Q, QD, QDD, H, has_h, with_friction, gravity_sc
     for c in prange(nchunk):
         ws = _workspace(n)
         for i in range(c * size, min(N, (c + 1) * size)):
-            _inverse_dynamics(P, n, Q[i], QD[i], QDD[i], H[i], has_h, with_friction,
-                              gravity_scale, ws, out[i])
+            _inverse_dynamics(
+                P, n, Q[i], QD[i], QDD[i], H[i], has_h, with_friction, gravity_scale, ws, out[i]
+            )
 
 
 @njit(cache=True)
@@ -477,8 +501,7 @@ def inverse_dynamics_serial(P, n, Q, QD, QDD, H, has_h, with_friction, gravity_s
     """Same as :func:`inverse_dynamics_batch` on one thread."""
     ws = _workspace(n)
     for i in range(Q.shape[0]):
-        _inverse_dynamics(P, n, Q[i], QD[i], QDD[i], H[i], has_h, with_friction, gravity_scale,
-                          ws, out[i])
+        _inverse_dynamics(P, n, Q[i], QD[i], QDD[i], H[i], has_h, with_friction, gravity_scale, ws, out[i])
 
 
 @njit(cache=True, parallel=True)
@@ -523,7 +546,8 @@ def _step_state(P, n, q, qd, tau, h, has_h, dt, substeps, method, ws, k):
                 return st
             for j in range(n):
                 qd[j] += dt * qdd[j]
-            _stop_reversals(P, n, qd, k[5])
+            if not _stop_reversals(P, n, q, qd, k[5], ws):
+                return STATUS_NOT_PD
             for j in range(n):
                 q[j] += dt * qd[j]
         else:
@@ -556,18 +580,57 @@ def _step_state(P, n, q, qd, tau, h, has_h, dt, substeps, method, ws, k):
             for j in range(n):
                 q[j] = q0[j] + dt / 6.0 * dq_acc[j]
                 qd[j] = qd0[j] + dt / 6.0 * dqd_acc[j]
-            _stop_reversals(P, n, qd, k[5])
+            if not _stop_reversals(P, n, q, qd, k[5], ws):
+                return STATUS_NOT_PD
         for j in range(n):
             if not (np.isfinite(q[j]) and np.isfinite(qd[j])):
                 return STATUS_NONFINITE
     return STATUS_OK
 
 
-@njit(cache=True, inline="always")
-def _stop_reversals(P, n, qd, qd_before):
+@njit(cache=True)
+def _stop_reversals(P, n, q, qd, qd_before, ws):
+    """Stop the Coulomb joints whose velocity reversed during the step, by the joint-space impulse
+    that zeroes exactly their velocities: qd+ = qd - B^-1 E (E^T B^-1 E)^-1 E^T qd. It removes
+    1/2 qd_S^T (E^T B^-1 E)^-1 qd_S >= 0 of kinetic energy and no other joint is jerked more
+    than the inertial coupling requires."""
+    idx2 = ws[17]
+    k = 0
     for j in range(n):
         if P[G_SIZE + J_SIZE * j + J_FS] > 0.0 and qd[j] * qd_before[j] < 0.0:
-            qd[j] = 0.0
+            idx2[k] = j
+            k += 1
+    if k == 0:
+        return True
+    R, o, z, p, pe, Ib, B, L, idx = ws[0], ws[1], ws[2], ws[3], ws[4], ws[8], ws[9], ws[10], ws[13]
+    X, A, e, y = ws[14], ws[15], ws[16], ws[12]
+    _kinematics(P, n, q, R, o, z, p, pe)
+    _body_inertias(P, n, R, o, z, Ib)
+    _crba(P, n, ws, B)
+    for j in range(n):
+        idx[j] = j
+    for c in range(k):
+        for j in range(n):
+            e[j] = 0.0
+        e[idx2[c]] = 1.0
+        if not _cholesky_solve(B, idx, n, e, L, y):
+            return False
+        for j in range(n):
+            X[j, c] = y[j]
+    for r in range(k):
+        for c in range(k):
+            A[r, c] = X[idx2[r], c]
+        e[r] = qd[idx2[r]]
+    for r in range(k):
+        idx[r] = r
+    if not _cholesky_solve(A, idx, k, e, L, y):
+        return False
+    for j in range(n):
+        for c in range(k):
+            qd[j] -= X[j, c] * y[c]
+    for r in range(k):
+        qd[idx2[r]] = 0.0
+    return True
 
 
 @njit(cache=True, parallel=True)
@@ -580,8 +643,7 @@ def step_batch(P, n, Q, QD, TAU, H, has_h, dt, substeps, method, status):
         ws = _workspace(n)
         k = np.empty((10, n))
         for i in range(c * size, min(N, (c + 1) * size)):
-            status[i] = _step_state(P, n, Q[i], QD[i], TAU[i], H[i], has_h, dt, substeps,
-                                    method, ws, k)
+            status[i] = _step_state(P, n, Q[i], QD[i], TAU[i], H[i], has_h, dt, substeps, method, ws, k)
 
 
 @njit(cache=True)
@@ -590,5 +652,4 @@ def step_serial(P, n, Q, QD, TAU, H, has_h, dt, substeps, method, status):
     ws = _workspace(n)
     k = np.empty((10, n))
     for i in range(Q.shape[0]):
-        status[i] = _step_state(P, n, Q[i], QD[i], TAU[i], H[i], has_h, dt, substeps, method,
-                                ws, k)
+        status[i] = _step_state(P, n, Q[i], QD[i], TAU[i], H[i], has_h, dt, substeps, method, ws, k)

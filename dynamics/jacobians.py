@@ -10,12 +10,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
-
 from armgym.dynamics._validate import as_float_array
 from armgym.dynamics.kinematics import joint_axes, joint_positions, link_frames
 from armgym.dynamics.robot import RobotModel
 from armgym.dynamics.rotations import matrix_to_euler_zyz, matrix_to_rpy
+from numpy.typing import ArrayLike, NDArray
 
 Array = NDArray[np.float64]
 
@@ -198,7 +197,8 @@ def singularity_report(model: RobotModel, q: ArrayLike, tol: float = 1e-6) -> Si
             i, j, k = idx
             u, v = o[..., j, :] - o[..., i, :], o[..., k, :] - o[..., i, :]
             names[name] = np.linalg.norm(np.cross(u, v), axis=-1) < tol * np.maximum(
-                np.linalg.norm(u, axis=-1) * np.linalg.norm(v, axis=-1), tol)
+                np.linalg.norm(u, axis=-1) * np.linalg.norm(v, axis=-1), tol
+            )
         elif kind == "point_on_axis":
             i, k = idx
             r = o[..., i, :] - o[..., k, :]

@@ -7,10 +7,9 @@ which is A_i = Rot_z(theta_i) Trans_z(d_i) Trans_x(a_i) Rot_x(alpha_i) for stand
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
-
 from armgym.dynamics._validate import as_float_array
 from armgym.dynamics.robot import RobotModel
+from numpy.typing import ArrayLike, NDArray
 
 Array = NDArray[np.float64]
 
@@ -22,9 +21,12 @@ def joint_positions(model: RobotModel, q: ArrayLike, name: str = "q") -> Array:
 
 def dh_transform(a: ArrayLike, alpha: ArrayLike, d: ArrayLike, theta: ArrayLike) -> Array:
     """Standard DH A = Rot_z(theta) Trans_z(d) Trans_x(a) Rot_x(alpha) (eq. 2.52), broadcast (..., 4, 4)."""
-    a, alpha, d, theta = np.broadcast_arrays(*(as_float_array(x, nm) for x, nm in
-                                              zip((a, alpha, d, theta), ("a", "alpha", "d", "theta"),
-                                                  strict=True)))
+    a, alpha, d, theta = np.broadcast_arrays(
+        *(
+            as_float_array(x, nm)
+            for x, nm in zip((a, alpha, d, theta), ("a", "alpha", "d", "theta"), strict=True)
+        )
+    )
     ct, st, ca, sa = np.cos(theta), np.sin(theta), np.cos(alpha), np.sin(alpha)
     A = np.zeros(a.shape + (4, 4))
     A[..., 0, :] = np.stack([ct, -st * ca, st * sa, a * ct], axis=-1)

@@ -23,12 +23,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
-
 from armgym.dynamics._validate import as_float_array
 from armgym.dynamics.kinematics import joint_axes, joint_positions, link_frames
 from armgym.dynamics.robot import RobotModel
 from armgym.dynamics.rotations import skew
+from numpy.typing import ArrayLike, NDArray
 
 Array = NDArray[np.float64]
 
@@ -90,11 +89,15 @@ def _body_jacobians(model: RobotModel, z: Array, p: Array, body: _Body) -> tuple
             else:
                 dz = np.zeros(batch + (3,))
             if k < j:
-                dpj = np.cross(z[..., k, :], p[..., j, :] - p[..., k, :]) if model.revolute[k] else z[..., k, :]
+                dpj = (
+                    np.cross(z[..., k, :], p[..., j, :] - p[..., k, :]) if model.revolute[k] else z[..., k, :]
+                )
             else:
                 dpj = np.zeros(batch + (3,))
             if model.revolute[j]:
-                dJp[..., :, j, k] = np.cross(dz, body.com - p[..., j, :]) + np.cross(z[..., j, :], dp_point - dpj)
+                dJp[..., :, j, k] = np.cross(dz, body.com - p[..., j, :]) + np.cross(
+                    z[..., j, :], dp_point - dpj
+                )
                 dJo[..., :, j, k] = dz
             else:
                 dJp[..., :, j, k] = dz

@@ -23,9 +23,8 @@ carries it). Its mass enters link i's parameters; its axial inertia enters only 
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
-
 from armgym.dynamics.robot import RobotModel
+from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
 
@@ -78,20 +77,20 @@ def pack(model: RobotModel, params: Array | None = None, gravity: Array | None =
     n = model.n
     pi = (dynamic_parameters(model) if params is None else np.asarray(params, float)).reshape(n, -1)
     P = np.zeros(G_SIZE + J_SIZE * n)
-    P[G_BASE:G_BASE + 12] = model.base[:3, :].reshape(-1)
-    P[G_TOOL:G_TOOL + 12] = model.tool[:3, :].reshape(-1)
-    P[G_GRAV:G_GRAV + 3] = model.gravity if gravity is None else gravity
+    P[G_BASE : G_BASE + 12] = model.base[:3, :].reshape(-1)
+    P[G_TOOL : G_TOOL + 12] = model.tool[:3, :].reshape(-1)
+    P[G_GRAV : G_GRAV + 3] = model.gravity if gravity is None else gravity
     for i in range(n):
         o = G_SIZE + J_SIZE * i
-        P[o + J_PRE:o + J_PRE + 12] = model.pre[i][:3, :].reshape(-1)
-        P[o + J_POST:o + J_POST + 12] = model.post[i][:3, :].reshape(-1)
+        P[o + J_PRE : o + J_PRE + 12] = model.pre[i][:3, :].reshape(-1)
+        P[o + J_POST : o + J_POST + 12] = model.post[i][:3, :].reshape(-1)
         P[o + J_THETA] = model.theta0[i]
         P[o + J_D] = model.d0[i]
         P[o + J_REV] = 1.0 if model.revolute[i] else 0.0
         P[o + J_M] = pi[i, 0]
-        P[o + J_H:o + J_H + 3] = pi[i, 1:4]
+        P[o + J_H : o + J_H + 3] = pi[i, 1:4]
         ixx, iyy, izz, ixy, ixz, iyz = pi[i, 4:10]
-        P[o + J_I:o + J_I + 9] = [ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz]
+        P[o + J_I : o + J_I + 9] = [ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz]
         P[o + J_IM] = pi[i, 10]
         P[o + J_KR] = model.gear_ratio[i]
         P[o + J_FV] = pi[i, 11]

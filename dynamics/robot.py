@@ -33,11 +33,33 @@ from numpy.typing import NDArray
 Array = NDArray[np.float64]
 
 TASK_ROWS = ("x", "y", "z", "rx", "ry", "rz")
-_TOP_KEYS = {"name", "source", "convention", "gravity", "base", "tool", "links", "notes",
-             "task_space", "singularities"}
+_TOP_KEYS = {
+    "name",
+    "source",
+    "convention",
+    "gravity",
+    "base",
+    "tool",
+    "links",
+    "notes",
+    "task_space",
+    "singularities",
+}
 _TOP_REQUIRED = {"name", "source", "links"}
-_LINK_KEYS = {"joint", "a", "alpha", "d", "theta", "mass", "com", "inertia", "motor", "friction",
-              "limits", "name"}
+_LINK_KEYS = {
+    "joint",
+    "a",
+    "alpha",
+    "d",
+    "theta",
+    "mass",
+    "com",
+    "inertia",
+    "motor",
+    "friction",
+    "limits",
+    "name",
+}
 _LINK_REQUIRED = {"joint", "a", "alpha", "d", "theta", "mass", "com", "inertia", "limits"}
 _MOTOR_KEYS = {"mass", "inertia", "gear_ratio"}
 _FRICTION_KEYS = {"viscous", "coulomb"}
@@ -270,8 +292,9 @@ class _Parser:
             if k not in d:
                 self.fail(where, f"{fld}.{k}" if fld else k, "missing required key")
 
-    def number(self, x: Any, where: str, fld: str, lo: float = -_MAX_ABS, hi: float = _MAX_ABS,
-               lo_open: bool = False) -> float:
+    def number(
+        self, x: Any, where: str, fld: str, lo: float = -_MAX_ABS, hi: float = _MAX_ABS, lo_open: bool = False
+    ) -> float:
         if isinstance(x, bool) or not isinstance(x, int | float):
             self.fail(where, fld, f"must be a number, got {type(x).__name__} {x!r}")
         v = float(x)
@@ -324,13 +347,13 @@ class _Parser:
             inertia=inertia,
             motor_mass=self.number(motor.get("mass", 0.0), where, "motor.mass", lo=0.0),
             motor_inertia=self.number(motor.get("inertia", 0.0), where, "motor.inertia", lo=0.0),
-            gear_ratio=self.number(motor.get("gear_ratio", 1.0), where, "motor.gear_ratio",
-                                   lo=0.0, lo_open=True),
+            gear_ratio=self.number(
+                motor.get("gear_ratio", 1.0), where, "motor.gear_ratio", lo=0.0, lo_open=True
+            ),
             viscous=self.number(friction.get("viscous", 0.0), where, "friction.viscous", lo=0.0),
             coulomb=self.number(friction.get("coulomb", 0.0), where, "friction.coulomb", lo=0.0),
             position_limits=pos,
-            velocity_limit=self.number(limits["velocity"], where, "limits.velocity", lo=0.0,
-                                       lo_open=True),
+            velocity_limit=self.number(limits["velocity"], where, "limits.velocity", lo=0.0, lo_open=True),
             torque_limit=self.number(limits["torque"], where, "limits.torque", lo=0.0, lo_open=True),
             name=str(d.get("name", f"link{i + 1}")),
         )
@@ -343,9 +366,11 @@ class _Parser:
         if eig[0] < -tol:
             self.fail(where, "inertia", f"must be positive semi-definite, eigenvalues {eig.tolist()}")
         if eig[0] + eig[1] < eig[2] - tol:
-            self.fail(where, "inertia",
-                      f"principal moments {eig.tolist()} violate the triangle inequality "
-                      "I1 + I2 >= I3")
+            self.fail(
+                where,
+                "inertia",
+                f"principal moments {eig.tolist()} violate the triangle inequality I1 + I2 >= I3",
+            )
         return I
 
     def singularities(self, d: Any, n: int) -> tuple[tuple[str, str, tuple[int, ...]], ...]:
@@ -356,12 +381,15 @@ class _Parser:
             fld = f"singularities.{name}"
             if not isinstance(rule, dict) or len(rule) != 1:
                 self.fail("", fld, f"must be one of {sorted(_SINGULARITY_KINDS)} with frame indices")
-            (kind, idx), = rule.items()
+            ((kind, idx),) = rule.items()
             if kind not in _SINGULARITY_KINDS:
                 self.fail("", fld, f"unknown kind {kind!r} (allowed: {sorted(_SINGULARITY_KINDS)})")
             k = _SINGULARITY_KINDS[kind]
-            if not (isinstance(idx, list) and len(idx) == k
-                    and all(isinstance(j, int) and 0 <= j <= n for j in idx)):
+            if not (
+                isinstance(idx, list)
+                and len(idx) == k
+                and all(isinstance(j, int) and 0 <= j <= n for j in idx)
+            ):
                 self.fail("", fld, f"{kind} takes {k} frame indices in [0, {n}], got {idx!r}")
             out.append((str(name), kind, tuple(idx)))
         return tuple(out)

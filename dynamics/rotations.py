@@ -23,9 +23,8 @@ Representations and their singular cases:
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
-
 from armgym.dynamics._validate import as_float_array
+from numpy.typing import ArrayLike, NDArray
 
 Array = NDArray[np.float64]
 

@@ -9,11 +9,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
-
 from armgym.dynamics._validate import as_float_array
 from armgym.dynamics.jacobians import geometric_jacobian
 from armgym.dynamics.robot import RobotModel
+from numpy.typing import ArrayLike, NDArray
 
 Array = NDArray[np.float64]
 
@@ -50,8 +49,7 @@ def jacobian_subspaces(model: RobotModel, q: ArrayLike, tol: float = 1e-9) -> Ja
     J = geometric_jacobian(model, q)
     U, s, Vt = np.linalg.svd(J)
     r = int(np.sum(s > tol * max(1.0, s[0])))
-    return JacobianSubspaces(rank=r, range_J=U[:, :r], null_J=Vt[r:].T, range_JT=Vt[:r].T,
-                             null_JT=U[:, r:])
+    return JacobianSubspaces(rank=r, range_J=U[:, :r], null_J=Vt[r:].T, range_JT=Vt[:r].T, null_JT=U[:, r:])
 
 
 def unbalanced_wrenches(model: RobotModel, q: ArrayLike, tol: float = 1e-9) -> Array:

@@ -16,11 +16,28 @@ ROOT = Path(__file__).resolve().parents[1]
 def installed(tmp_path_factory) -> Path:
     tmp = tmp_path_factory.mktemp("pkg")
     wheel_dir, target = tmp / "wheel", tmp / "site"
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "--no-build-isolation",
-                    "-w", str(wheel_dir), str(ROOT)], check=True, cwd=tmp)
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "wheel",
+            "-q",
+            "--no-deps",
+            "--no-build-isolation",
+            "-w",
+            str(wheel_dir),
+            str(ROOT),
+        ],
+        check=True,
+        cwd=tmp,
+    )
     (wheel,) = wheel_dir.glob("armgym-*.whl")
-    subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", str(target),
-                    str(wheel)], check=True, cwd=tmp)
+    subprocess.run(
+        [sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", str(target), str(wheel)],
+        check=True,
+        cwd=tmp,
+    )
     return target
 
 
@@ -28,8 +45,13 @@ def _run_isolated(target: Path, code: str, cwd: Path) -> subprocess.CompletedPro
     """Run ``code`` with only the wheel's install dir and the venv's site-packages on sys.path
     (``-S``: no .pth files, so the editable install of this checkout is invisible)."""
     site = sysconfig.get_paths()["purelib"]
-    prelude = f"import sys; sys.path[:0] = [{str(target)!r}, {site!r}]; sys.path = [p for p in sys.path if p not in ('', {str(ROOT)!r})]\n"
-    return subprocess.run([sys.executable, "-S", "-c", prelude + code], cwd=cwd, capture_output=True, text=True)
+    prelude = (
+        f"import sys; sys.path[:0] = [{str(target)!r}, {site!r}]\n"
+        f"sys.path = [p for p in sys.path if p not in ('', {str(ROOT)!r})]\n"
+    )
+    return subprocess.run(
+        [sys.executable, "-S", "-c", prelude + code], cwd=cwd, capture_output=True, text=True
+    )
 
 
 def test_wheel_imports_and_reads_yaml_outside_repo(installed, tmp_path):
@@ -57,7 +79,9 @@ def test_no_top_level_folder_modules(installed, tmp_path, name):
 
 
 def test_cli_help():
-    res = subprocess.run([sys.executable, "-m", "armgym.agents.cli", "--help"], capture_output=True, text=True)
+    res = subprocess.run(
+        [sys.executable, "-m", "armgym.agents.cli", "--help"], capture_output=True, text=True
+    )
     assert res.returncode == 0
     for cmd in ("speed", "crosscheck", "demo"):
         assert cmd in res.stdout

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from armgym.dynamics import (
     dh_transform,
     forward_kinematics,
@@ -16,6 +15,7 @@ from armgym.dynamics import (
     rot_z,
 )
 from armgym.dynamics.transforms import transform_point
+
 from tests.conftest import random_q
 
 
@@ -92,8 +92,9 @@ def test_anthropomorphic_with_wrist_decouples(rng):
     F = link_frames(m, q)
     wrist = load_robot("spherical_wrist")
     shift = homogeneous(np.eye(3), [0, 0, m.links[3].d])
-    np.testing.assert_allclose(np.linalg.inv(F[:, 3]) @ F[:, 6], shift @ forward_kinematics(wrist, q[:, 3:]),
-                               atol=1e-13)
+    np.testing.assert_allclose(
+        np.linalg.inv(F[:, 3]) @ F[:, 6], shift @ forward_kinematics(wrist, q[:, 3:]), atol=1e-13
+    )
 
 
 def test_modified_dh_panda_matches_franka_frames():

@@ -8,12 +8,18 @@ from importlib import resources
 import numpy as np
 import pytest
 import yaml
-
 from armgym.dynamics import RobotFileError, library_robots, load_robot
 from armgym.dynamics.robot import robot_from_dict
 
-REQUIRED_LIBRARY = {"two_link_planar", "three_link_planar", "anthropomorphic", "spherical_wrist",
-                    "anthropomorphic_spherical_wrist", "stanford", "puma560"}
+REQUIRED_LIBRARY = {
+    "two_link_planar",
+    "three_link_planar",
+    "anthropomorphic",
+    "spherical_wrist",
+    "anthropomorphic_spherical_wrist",
+    "stanford",
+    "puma560",
+}
 
 
 def library_dict(name: str) -> dict:
@@ -60,22 +66,46 @@ BAD = {
     "missing top key": (lambda d: d.pop("source"), "field 'source': missing required key"),
     "unknown link key": (lambda d: d["links"][2].update(lenght=1.0), "link 3, field 'lenght': unknown key"),
     "missing link key": (lambda d: d["links"][1].pop("mass"), "link 2, field 'mass': missing"),
-    "wrong com length": (lambda d: d["links"][0].update(com=[0, 0]), "link 1, field 'com': must be a list of 3"),
-    "wrong inertia length": (lambda d: d["links"][3].update(inertia=[1, 1, 1]), "link 4, field 'inertia': must be a list of 6"),
+    "wrong com length": (
+        lambda d: d["links"][0].update(com=[0, 0]),
+        "link 1, field 'com': must be a list of 3",
+    ),
+    "wrong inertia length": (
+        lambda d: d["links"][3].update(inertia=[1, 1, 1]),
+        "link 4, field 'inertia': must be a list of 6",
+    ),
     "negative mass": (lambda d: d["links"][1].update(mass=-2.0), "link 2, field 'mass': must be in"),
-    "not PSD": (lambda d: d["links"][1].update(inertia=[1, 1, 1, 2, 0, 0]), "link 2, field 'inertia': must be positive semi-definite"),
-    "triangle": (lambda d: d["links"][1].update(inertia=[0.1, 0.1, 1.0, 0, 0, 0]), "link 2, field 'inertia': .*triangle"),
+    "not PSD": (
+        lambda d: d["links"][1].update(inertia=[1, 1, 1, 2, 0, 0]),
+        "link 2, field 'inertia': must be positive semi-definite",
+    ),
+    "triangle": (
+        lambda d: d["links"][1].update(inertia=[0.1, 0.1, 1.0, 0, 0, 0]),
+        "link 2, field 'inertia': .*triangle",
+    ),
     "string number": (lambda d: d["links"][0].update(a="one"), "link 1, field 'a': must be a number"),
     "nan": (lambda d: d["links"][0].update(d=float("nan")), "link 1, field 'd': must be finite"),
     "bad joint": (lambda d: d["links"][0].update(joint="ball"), "link 1, field 'joint'"),
-    "limits order": (lambda d: d["links"][4]["limits"].update(position=[1.0, -1.0]), "link 5, field 'limits.position'"),
-    "zero gear": (lambda d: d["links"][4]["motor"].update(gear_ratio=0.0), "link 5, field 'motor.gear_ratio'"),
-    "unknown motor key": (lambda d: d["links"][4]["motor"].update(kt=1.0), "link 5, field 'motor.kt': unknown key"),
+    "limits order": (
+        lambda d: d["links"][4]["limits"].update(position=[1.0, -1.0]),
+        "link 5, field 'limits.position'",
+    ),
+    "zero gear": (
+        lambda d: d["links"][4]["motor"].update(gear_ratio=0.0),
+        "link 5, field 'motor.gear_ratio'",
+    ),
+    "unknown motor key": (
+        lambda d: d["links"][4]["motor"].update(kt=1.0),
+        "link 5, field 'motor.kt': unknown key",
+    ),
     "absurd": (lambda d: d["links"][2].update(mass=1e12), "link 3, field 'mass': must be in"),
     "bad convention": (lambda d: d.update(convention="craig"), "field 'convention'"),
     "links not list": (lambda d: d.update(links={}), "field 'links': must be a non-empty list"),
     "bad task space": (lambda d: d.update(task_space=["x", "w"]), "field 'task_space'"),
-    "bad singularity": (lambda d: d.update(singularities={"wrist": {"parallel_axes": [3, 99]}}), "singularities.wrist"),
+    "bad singularity": (
+        lambda d: d.update(singularities={"wrist": {"parallel_axes": [3, 99]}}),
+        "singularities.wrist",
+    ),
 }
 
 

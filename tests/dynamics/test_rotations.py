@@ -4,9 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
-
 from armgym.dynamics import (
     axis_angle_to_matrix,
     axis_angle_to_quaternion,
@@ -29,6 +26,8 @@ from armgym.dynamics import (
     skew,
     vee,
 )
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 
 def random_rotations(rng, batch):
@@ -47,7 +46,7 @@ def edge_rotations():
         for th in (1e-12, 1e-6, np.pi / 2, np.pi - 1e-6, np.pi):
             out.append(axis_angle_to_matrix(r, th))
     for ang in (0.3, -2.0, np.pi):
-        out += [rot_z(ang), rot_z(ang) @ rot_y(np.pi) , rot_y(np.pi / 2) @ rot_x(ang)]
+        out += [rot_z(ang), rot_z(ang) @ rot_y(np.pi), rot_y(np.pi / 2) @ rot_x(ang)]
     return np.stack(out)
 
 
@@ -78,7 +77,9 @@ def test_composition_current_vs_fixed(rng):
     # a rotation about the current y axis equals the same rotation about the fixed y axis
     # conjugated by the first: R1 Ry = (R1 Ry R1^T) R1
     Ry = rot_y(0.4)
-    np.testing.assert_allclose(compose_rotations(R1, Ry), compose_rotations(R1, R1 @ Ry @ R1.T, frame="fixed"))
+    np.testing.assert_allclose(
+        compose_rotations(R1, Ry), compose_rotations(R1, R1 @ Ry @ R1.T, frame="fixed")
+    )
 
 
 def test_quaternion_formula_against_elementary_rotations():
@@ -160,13 +161,21 @@ def test_quaternion_round_trip_sign_and_textbook_formula(rng):
     R = random_rotations(rng, (500,))
     eta = 0.5 * np.sqrt(np.clip(np.trace(R, axis1=-2, axis2=-1) + 1, 0, None))
     sgn = lambda x: np.where(x >= 0, 1.0, -1.0)  # noqa: E731
-    eps = 0.5 * np.stack([
-        sgn(R[:, 2, 1] - R[:, 1, 2]) * np.sqrt(np.clip(R[:, 0, 0] - R[:, 1, 1] - R[:, 2, 2] + 1, 0, None)),
-        sgn(R[:, 0, 2] - R[:, 2, 0]) * np.sqrt(np.clip(R[:, 1, 1] - R[:, 2, 2] - R[:, 0, 0] + 1, 0, None)),
-        sgn(R[:, 1, 0] - R[:, 0, 1]) * np.sqrt(np.clip(R[:, 2, 2] - R[:, 0, 0] - R[:, 1, 1] + 1, 0, None)),
-    ], axis=-1)
+    eps = 0.5 * np.stack(
+        [
+            sgn(R[:, 2, 1] - R[:, 1, 2])
+            * np.sqrt(np.clip(R[:, 0, 0] - R[:, 1, 1] - R[:, 2, 2] + 1, 0, None)),
+            sgn(R[:, 0, 2] - R[:, 2, 0])
+            * np.sqrt(np.clip(R[:, 1, 1] - R[:, 2, 2] - R[:, 0, 0] + 1, 0, None)),
+            sgn(R[:, 1, 0] - R[:, 0, 1])
+            * np.sqrt(np.clip(R[:, 2, 2] - R[:, 0, 0] - R[:, 1, 1] + 1, 0, None)),
+        ],
+        axis=-1,
+    )
     ok = eta > 0.1
-    np.testing.assert_allclose(matrix_to_quaternion(R)[ok], np.concatenate([eta[:, None], eps], -1)[ok], atol=1e-9)
+    np.testing.assert_allclose(
+        matrix_to_quaternion(R)[ok], np.concatenate([eta[:, None], eps], -1)[ok], atol=1e-9
+    )
 
 
 def test_quaternion_at_pi_with_mixed_sign_axis():
@@ -194,7 +203,9 @@ def test_cross_conversions_agree(rng):
     np.testing.assert_allclose(th2, angle, atol=1e-9)
     np.testing.assert_allclose(a2, axis, atol=1e-7)
     np.testing.assert_allclose(rotation_exp(rotation_log(R)), R, atol=1e-9)
-    np.testing.assert_allclose(euler_zyz_to_matrix(matrix_to_euler_zyz(rpy_to_matrix(matrix_to_rpy(R)))), R, atol=1e-9)
+    np.testing.assert_allclose(
+        euler_zyz_to_matrix(matrix_to_euler_zyz(rpy_to_matrix(matrix_to_rpy(R)))), R, atol=1e-9
+    )
 
 
 @settings(max_examples=200, deadline=None)
@@ -224,8 +235,8 @@ def test_batch_contract(rng, batch):
         out = fn(x)
         assert out.shape == shape, fn.__name__
         if batch:
-            flat_in = x.reshape((-1,) + x.shape[len(batch):])
-            flat_out = out.reshape((-1,) + out.shape[len(batch):])
+            flat_in = x.reshape((-1,) + x.shape[len(batch) :])
+            flat_out = out.reshape((-1,) + out.shape[len(batch) :])
             for i in range(flat_in.shape[0]):
                 np.testing.assert_array_equal(fn(flat_in[i]), flat_out[i])
 

@@ -1,0 +1,71 @@
+"""Time integration of the state (q, qd) under constant torques over a step, batched and compiled.
+
+``semi_implicit_euler`` (symplectic Euler: qd += dt qdd(q, qd); q += dt qd, first order, bounded
+energy error for conservative systems) and ``rk4`` (classic fourth-order Runge-Kutta). Each call
+takes ``substeps`` steps of ``dt``. Coulomb friction: a joint whose velocity would reverse within a
+step is stopped at 0 and the stick-slip test of forward dynamics decides the next step.
+
+Numerical failure is detected per batch element: the element's ``ok`` is False and its
+``status`` says why (``fast.STATUS_NOT_PD`` or ``fast.STATUS_NONFINITE``); other elements go on.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from armgym.dynamics import fast
+from armgym.dynamics.equations_of_motion import _batch, packed
+from armgym.dynamics.robot import RobotModel
+from numpy.typing import ArrayLike, NDArray
+
+Array = NDArray[np.float64]
+
+METHODS = {"semi_implicit_euler": 0, "rk4": 1}
+
+
+class StepResult(NamedTuple):
+    """State after the step: q, qd (..., n); ok (...) bool; status (...) int (0 = ok)."""
+
+    q: Array
+    qd: Array
+    ok: NDArray[np.bool_]
+    status: NDArray[np.int64]
+
+
+def step(
+    model: RobotModel,
+    q: ArrayLike,
+    qd: ArrayLike,
+    tau: ArrayLike,
+    dt: float,
+    substeps: int = 1,
+    method: str = "semi_implicit_euler",
+    h: ArrayLike | None = None,
+) -> StepResult:
+    """Advance (q, qd) by ``substeps * dt`` seconds under torques tau (..., n) and wrench h (..., 6).
+
+    dt [s] > 0; substeps >= 1; method in :data:`METHODS`. Inputs are not modified.
+    """
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {sorted(METHODS)}, got {method!r}")
+    if not (isinstance(dt, int | float) and np.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be a positive finite number of seconds, got {dt!r}")
+    if isinstance(substeps, bool) or not isinstance(substeps, int | np.integer) or substeps < 1:
+        raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
+    n = model.n
+    batch, (Q, QD, TAU, H) = _batch(model, (q, "q", n), (qd, "qd", n), (tau, "tau", n), (h, "h", 6))
+    Q, QD = Q.copy(), QD.copy()
+    status = np.empty(len(Q), dtype=np.int64)
+    kernel = fast.step_batch if len(Q) >= fast.PARALLEL_MIN_BATCH else fast.step_serial
+    kernel(packed(model), n, Q, QD, TAU, H, h is not None, float(dt), int(substeps), METHODS[method], status)
+    return StepResult(
+        Q.reshape(batch + (n,)), QD.reshape(batch + (n,)), (status == 0).reshape(batch), status.reshape(batch)
+    )
+
+
+def total_energy(model: RobotModel, q: ArrayLike, qd: ArrayLike) -> Array:
+    """Kinetic plus potential energy (...) [J], rotors included."""
+    from armgym.dynamics.lagrangian import kinetic_energy, potential_energy
+
+    return kinetic_energy(model, q, qd) + potential_energy(model, q)

@@ -1,0 +1,72 @@
+"""Linearity of the dynamics in the dynamic parameters (Siciliano et al. 2009, sec. 7.2.1):
+tau = Y(q, qd, qdd) pi, and least-squares identification of pi from measured motion and torques.
+
+The columns of Y are the joint torques of the robot with one parameter set to 1 and all others to
+0 (the model is linear in pi, friction included), computed on the compiled Newton-Euler path.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from armgym.dynamics import fast
+from armgym.dynamics.equations_of_motion import _batch
+from armgym.dynamics.parameters import PARAMETERS_PER_JOINT, pack
+from armgym.dynamics.robot import RobotModel
+from numpy.typing import ArrayLike, NDArray
+
+Array = NDArray[np.float64]
+
+
+def regressor(model: RobotModel, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> Array:
+    """Regressor Y (..., n, 13 n) with tau = Y pi, pi = :func:`dynamic_parameters` (friction included)."""
+    n = model.n
+    batch, (Q, QD, QDD, H) = _batch(model, (q, "q", n), (qd, "qd", n), (qdd, "qdd", n), (None, "h", 6))
+    p = PARAMETERS_PER_JOINT * n
+    Y = np.empty((len(Q), n, p))
+    out = np.empty_like(Q)
+    for k in range(p):
+        e = np.zeros(p)
+        e[k] = 1.0
+        fast.inverse_dynamics_batch(pack(model, params=e), n, Q, QD, QDD, H, False, True, 1.0, out)
+        Y[:, :, k] = out
+    return Y.reshape(batch + (n, p))
+
+
+@dataclass(frozen=True)
+class Identification:
+    """Result of :func:`identify_parameters`.
+
+    pi: minimum-norm least-squares estimate (13 n,); basis: (13 n, r) orthonormal basis of the
+    identifiable subspace (only basis^T pi is determined by data); rank r; residual_rms [N m].
+    """
+
+    pi: Array
+    basis: Array
+    rank: int
+    residual_rms: float
+
+    def project(self, pi: ArrayLike) -> Array:
+        """The identifiable part basis basis^T pi of a parameter vector."""
+        return self.basis @ (self.basis.T @ np.asarray(pi, float))
+
+
+def identify_parameters(
+    model: RobotModel, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, tau: ArrayLike, rcond: float = 1e-8
+) -> Identification:
+    """Least-squares fit of pi to samples (q, qd, qdd, tau), each (N, n), by SVD of the stacked Y.
+
+    Parameters whose columns are zero or linearly dependent are not identifiable; the estimate
+    is exact on their identifiable combinations (basis) and zero on the rest.
+    """
+    n = model.n
+    Y = regressor(model, q, qd, qdd).reshape(-1, PARAMETERS_PER_JOINT * n)
+    t = np.asarray(tau, float).reshape(-1)
+    if t.shape[0] != Y.shape[0]:
+        raise ValueError(f"tau must have the shape of q, got {np.shape(tau)}")
+    U, s, Vt = np.linalg.svd(Y, full_matrices=False)
+    r = int(np.sum(s > rcond * s[0]))
+    pi = Vt[:r].T @ ((U[:, :r].T @ t) / s[:r])
+    resid = t - Y @ pi
+    return Identification(pi=pi, basis=Vt[:r].T, rank=r, residual_rms=float(np.sqrt(np.mean(resid**2))))

@@ -1,0 +1,158 @@
+"""Integrators: order of the energy error, dissipation, Coulomb stick-slip, fault detection."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from armgym.dynamics import forward_dynamics, load_robot, step, total_energy
+from armgym.dynamics.fast import STATUS_NONFINITE
+
+from tests.conftest import random_q
+from tests.dynamics.test_dynamics import pendulum
+
+
+def energy_error(model, q0, qd0, dt, T, method):
+    steps = round(T / dt)
+    q, qd = q0, qd0
+    E0 = total_energy(model, q0, qd0)
+    worst = 0.0
+    chunk = 50
+    for _ in range(steps // chunk):
+        q, qd, ok, _ = step(model, q, qd, np.zeros(model.n), dt, substeps=chunk, method=method)
+        assert ok
+        worst = max(worst, abs(float(total_energy(model, q, qd) - E0)))
+    return worst
+
+
+@pytest.mark.parametrize("method,order", [("semi_implicit_euler", 1), ("rk4", 4)])
+def test_energy_error_shrinks_at_the_integrator_order(method, order):
+    m = load_robot("two_link_planar").without_friction()
+    q0, qd0 = np.array([0.3, 0.8]), np.array([0.0, 0.5])
+    dt = 2e-3 if method == "semi_implicit_euler" else 1e-2
+    e1 = energy_error(m, q0, qd0, dt, 1.0, method)
+    e2 = energy_error(m, q0, qd0, dt / 2, 1.0, method)
+    E_scale = abs(float(total_energy(m, q0, qd0)))
+    assert e1 < 1e-2 * E_scale  # bounded
+    ratio = e1 / e2
+    assert 2**order * 0.7 < ratio < 2**order * 1.4, ratio
+
+
+def test_semi_implicit_euler_energy_error_stays_bounded():
+    """Over a 40x longer run the error grows far less than 40x: no linear secular drift.
+
+    (Semi-implicit Euler in (q, qd) is not exactly symplectic when B depends on q, so the bound
+    is on growth, measured here: about 5x from 1 s to 40 s on this arm.)
+    """
+    m = load_robot("two_link_planar").without_friction()
+    q0, qd0 = np.array([0.3, 0.8]), np.array([0.0, 0.5])
+    short = energy_error(m, q0, qd0, 2e-3, 1.0, "semi_implicit_euler")
+    long = energy_error(m, q0, qd0, 2e-3, 40.0, "semi_implicit_euler")
+    assert long < 10 * short
+
+
+@pytest.mark.parametrize("name", ["puma560", "three_link_planar", "panda"])
+def test_friction_never_adds_energy(name):
+    m = load_robot(name)
+    rng = np.random.default_rng(3)
+    q, qd = random_q(m, rng), rng.normal(size=m.n)
+    E = [float(total_energy(m, q, qd))]
+    for _ in range(200):
+        q, qd, ok, _ = step(m, q, qd, np.zeros(m.n), 1e-3, substeps=5, method="rk4")
+        assert ok
+        E.append(float(total_energy(m, q, qd)))
+    rises = np.diff(E)
+    assert rises.max() <= 1e-9 * (max(E) - min(E) + 1.0)
+    assert E[-1] < E[0]
+
+
+def test_coulomb_stick_holds_below_breakaway():
+    """Horizontal pendulum, gravity torque m g l below F_s: it stays exactly at rest."""
+    mass, ell = 2.0, 0.7
+    held = mass * 9.81 * ell
+    m = pendulum(mass=mass, ell=ell, viscous=0.1, coulomb=held * 1.2)
+    q, qd = np.array([np.pi / 2]), np.array([0.0])
+    np.testing.assert_array_equal(forward_dynamics(m, q, qd, [0.0]), [0.0])
+    res = step(m, q, qd, np.array([0.1 * held]), 1e-3, substeps=1000)
+    assert res.ok
+    np.testing.assert_array_equal(res.q, q)
+    np.testing.assert_array_equal(res.qd, [0.0])
+
+
+def test_coulomb_breakaway_above_level():
+    mass, ell, I_c, Im, kr = 2.0, 0.7, 0.3, 1e-4, 50.0
+    held = mass * 9.81 * ell
+    Fs = held * 1.2
+    m = pendulum(I_c=I_c, mass=mass, ell=ell, Im=Im, kr=kr, viscous=0.0, coulomb=Fs)
+    q, qd = np.array([np.pi / 2]), np.array([0.0])
+    tau = -0.5 * held  # gravity pulls towards q = 0 with m g l; total 1.5 m g l > F_s
+    I = I_c + mass * ell**2 + Im * kr**2
+    expected = (tau - held + Fs) / I  # friction opposes the (negative) tendency
+    np.testing.assert_allclose(forward_dynamics(m, q, qd, [tau]), [expected], rtol=1e-12)
+    res = step(m, q, qd, np.array([tau]), 1e-3, substeps=10)
+    assert res.qd[0] < 0 and res.q[0] < q[0]
+
+
+def test_coulomb_no_chatter_when_stopping():
+    """A sliding joint that friction brings to rest stops at exactly 0 and stays there."""
+    m = pendulum(viscous=0.0, coulomb=5.0).replace(gravity=np.zeros(3))
+    q, qd = np.array([0.0]), np.array([0.3])
+    res = step(m, q, qd, np.array([0.0]), 1e-3, substeps=2000)
+    assert res.qd[0] == 0.0
+    q_stop = res.q.copy()
+    res = step(m, res.q, res.qd, np.array([0.0]), 1e-3, substeps=500)
+    np.testing.assert_array_equal(res.q, q_stop)
+    assert res.qd[0] == 0.0
+
+
+def test_stick_slip_in_a_chain(rng):
+    """Two joints: a held joint stays at rest while the other moves, to within the static test."""
+    m = load_robot("puma560")
+    q = random_q(m, rng)
+    qd = np.zeros(6)
+    qd[0] = 0.5
+    qdd = forward_dynamics(m, q, qd, np.zeros(6))
+    from armgym.dynamics import inertia_matrix, inverse_dynamics
+
+    # every joint at rest with |needed static friction| <= F_s has zero acceleration
+    need = inverse_dynamics(m, q, qd, qdd) - 0.0
+    stuck = (qdd == 0.0) & (qd == 0.0)
+    assert stuck.any()
+    assert np.all(np.abs(need[stuck]) <= m.coulomb[stuck] + 1e-9)
+    moving = ~stuck
+    B = inertia_matrix(m, q)
+    assert np.isfinite(B).all() and moving[0]
+
+
+def test_non_finite_state_is_detected_per_element():
+    m = load_robot("two_link_planar")
+    q = np.zeros((3, 2))
+    qd = np.zeros((3, 2))
+    tau = np.zeros((3, 2))
+    tau[1] = 1e300  # overflows within a step
+    res = step(m, q, qd, tau, 0.01, substeps=20)
+    assert res.ok.tolist() == [True, False, True]
+    assert res.status[1] == STATUS_NONFINITE
+    assert np.isfinite(res.q[[0, 2]]).all()
+
+
+def test_integrator_batch_equals_single(robot, rng):
+    q = random_q(robot, rng, (70,))  # above the parallel threshold
+    qd = rng.normal(size=q.shape)
+    tau = rng.normal(size=q.shape)
+    for method in ("semi_implicit_euler", "rk4"):
+        res = step(robot, q, qd, tau, 1e-3, substeps=3, method=method)
+        for i in (0, 33, 69):
+            one = step(robot, q[i], qd[i], tau[i], 1e-3, substeps=3, method=method)
+            np.testing.assert_array_equal(one.q, res.q[i])
+            np.testing.assert_array_equal(one.qd, res.qd[i])
+
+
+def test_step_argument_errors():
+    m = load_robot("two_link_planar")
+    z = np.zeros(2)
+    with pytest.raises(ValueError, match="dt must be"):
+        step(m, z, z, z, -0.1)
+    with pytest.raises(ValueError, match="substeps"):
+        step(m, z, z, z, 0.1, substeps=0)
+    with pytest.raises(ValueError, match="method"):
+        step(m, z, z, z, 0.1, method="euler")
