@@ -67,5 +67,6 @@ from armgym.dynamics.transforms import (
     transform_from_xyz_rpy,
     transform_point,
 )
+from armgym.dynamics.urdf import to_urdf
 
 __all__ = [name for name in dir() if not name.startswith("_")]

@@ -15,12 +15,13 @@ from __future__ import annotations
 from functools import lru_cache
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
 from armgym.dynamics import fast
 from armgym.dynamics._validate import as_float_array
 from armgym.dynamics.lagrangian import lagrangian_terms
 from armgym.dynamics.parameters import pack
 from armgym.dynamics.robot import RobotModel
-from numpy.typing import ArrayLike, NDArray
 
 Array = NDArray[np.float64]
 

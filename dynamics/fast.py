@@ -18,6 +18,8 @@ Model parameters arrive as one flat array (``parameters.pack``) to keep the call
 from __future__ import annotations
 
 import numpy as np
+from numba import njit, prange
+
 from armgym.dynamics.parameters import (
     G_BASE,
     G_GRAV,
@@ -37,7 +39,6 @@ from armgym.dynamics.parameters import (
     J_SIZE,
     J_THETA,
 )
-from numba import njit, prange
 
 STATUS_OK = 0
 STATUS_NOT_PD = 1  # inertia matrix not positive definite

@@ -14,10 +14,11 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
 from armgym.dynamics import fast
 from armgym.dynamics.equations_of_motion import _batch, packed
 from armgym.dynamics.robot import RobotModel
-from numpy.typing import ArrayLike, NDArray
 
 Array = NDArray[np.float64]
 

@@ -7,9 +7,10 @@ which is A_i = Rot_z(theta_i) Trans_z(d_i) Trans_x(a_i) Rot_x(alpha_i) for stand
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
 from armgym.dynamics._validate import as_float_array
 from armgym.dynamics.robot import RobotModel
-from numpy.typing import ArrayLike, NDArray
 
 Array = NDArray[np.float64]
 

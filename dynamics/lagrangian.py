@@ -23,11 +23,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
 from armgym.dynamics._validate import as_float_array
 from armgym.dynamics.kinematics import joint_axes, joint_positions, link_frames
 from armgym.dynamics.robot import RobotModel
 from armgym.dynamics.rotations import skew
-from numpy.typing import ArrayLike, NDArray
 
 Array = NDArray[np.float64]
 

@@ -23,8 +23,9 @@ carries it). Its mass enters link i's parameters; its axial inertia enters only 
 from __future__ import annotations
 
 import numpy as np
-from armgym.dynamics.robot import RobotModel
 from numpy.typing import NDArray
+
+from armgym.dynamics.robot import RobotModel
 
 Array = NDArray[np.float64]
 

@@ -10,11 +10,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
 from armgym.dynamics import fast
 from armgym.dynamics.equations_of_motion import _batch
 from armgym.dynamics.parameters import PARAMETERS_PER_JOINT, pack
 from armgym.dynamics.robot import RobotModel
-from numpy.typing import ArrayLike, NDArray
 
 Array = NDArray[np.float64]
 

@@ -184,9 +184,10 @@ class RobotModel:
         """A copy with fields replaced (``dataclasses.replace``); derived arrays are recomputed."""
         return dataclasses.replace(self, **changes)
 
-    def without_rotors(self) -> RobotModel:
-        """The same robot with rotor masses and inertias set to zero (as pybullet models it)."""
-        links = tuple(dataclasses.replace(lk, motor_mass=0.0, motor_inertia=0.0) for lk in self.links)
+    def without_rotor_inertia(self) -> RobotModel:
+        """The same robot with the rotors' spin inertia set to zero (pybullet and URDF cannot
+        express it); rotor masses stay, as part of the links that carry them."""
+        links = tuple(dataclasses.replace(lk, motor_inertia=0.0) for lk in self.links)
         return self.replace(links=links)
 
     def without_friction(self) -> RobotModel:

@@ -23,8 +23,9 @@ Representations and their singular cases:
 from __future__ import annotations
 
 import numpy as np
-from armgym.dynamics._validate import as_float_array
 from numpy.typing import ArrayLike, NDArray
+
+from armgym.dynamics._validate import as_float_array
 
 Array = NDArray[np.float64]
 

@@ -9,10 +9,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
 from armgym.dynamics._validate import as_float_array
 from armgym.dynamics.jacobians import geometric_jacobian
 from armgym.dynamics.robot import RobotModel
-from numpy.typing import ArrayLike, NDArray
 
 Array = NDArray[np.float64]
 

@@ -6,9 +6,10 @@ T = [[R, p], [0, 1]] maps coordinates in the moving frame to the reference frame
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
 from armgym.dynamics._validate import as_float_array, broadcast_batch
 from armgym.dynamics.rotations import rpy_to_matrix
-from numpy.typing import ArrayLike, NDArray
 
 Array = NDArray[np.float64]
 

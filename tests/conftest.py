@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from armgym.dynamics import RobotModel, library_robots, load_robot
 
 ROBOTS = library_robots()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
 import sysconfig
@@ -15,28 +16,19 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory) -> Path:
     tmp = tmp_path_factory.mktemp("pkg")
-    wheel_dir, target = tmp / "wheel", tmp / "site"
+    wheel_dir, target, src = tmp / "wheel", tmp / "site", tmp / "src"
+    # build from a copy so that setuptools' build/ folder never lands in the checkout
+    skip = shutil.ignore_patterns(".venv", ".git", "build", "runs", "*.egg-info", "__pycache__", ".*_cache")
+    shutil.copytree(ROOT, src, ignore=skip)
+    pip = [sys.executable, "-m", "pip"]
     subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "pip",
-            "wheel",
-            "-q",
-            "--no-deps",
-            "--no-build-isolation",
-            "-w",
-            str(wheel_dir),
-            str(ROOT),
-        ],
+        [*pip, "wheel", "-q", "--no-deps", "--no-build-isolation", "-w", str(wheel_dir), str(src)],
         check=True,
         cwd=tmp,
     )
     (wheel,) = wheel_dir.glob("armgym-*.whl")
     subprocess.run(
-        [sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", str(target), str(wheel)],
-        check=True,
-        cwd=tmp,
+        [*pip, "install", "-q", "--no-deps", "--target", str(target), str(wheel)], check=True, cwd=tmp
     )
     return target
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from armgym.dynamics import (
     DynamicsError,
     RobotModel,
@@ -23,7 +24,6 @@ from armgym.dynamics import (
 )
 from armgym.dynamics.equations_of_motion import coriolis_torque
 from armgym.dynamics.robot import Link
-
 from tests.conftest import random_q, random_state
 
 EPS = 1e-6

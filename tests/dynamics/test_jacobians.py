@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from armgym.dynamics import (
     analytical_jacobian,
     euler_rate_matrix,
@@ -17,7 +18,6 @@ from armgym.dynamics import (
     rotation_log,
     singularity_report,
 )
-
 from tests.conftest import random_q, random_state
 
 EPS = 1e-6

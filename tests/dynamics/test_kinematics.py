@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from armgym.dynamics import (
     dh_transform,
     forward_kinematics,
@@ -15,7 +16,6 @@ from armgym.dynamics import (
     rot_z,
 )
 from armgym.dynamics.transforms import transform_point
-
 from tests.conftest import random_q
 
 

@@ -8,6 +8,7 @@ from importlib import resources
 import numpy as np
 import pytest
 import yaml
+
 from armgym.dynamics import RobotFileError, library_robots, load_robot
 from armgym.dynamics.robot import robot_from_dict
 

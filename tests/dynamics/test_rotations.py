@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
 from armgym.dynamics import (
     axis_angle_to_matrix,
     axis_angle_to_quaternion,
@@ -26,8 +29,6 @@ from armgym.dynamics import (
     skew,
     vee,
 )
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 
 def random_rotations(rng, batch):

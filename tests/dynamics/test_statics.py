@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+
 from armgym.dynamics import (
     contact_torque,
     geometric_jacobian,
@@ -10,7 +11,6 @@ from armgym.dynamics import (
     load_robot,
     unbalanced_wrenches,
 )
-
 from tests.conftest import random_q, random_state
 
 
