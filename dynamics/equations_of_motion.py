@@ -12,6 +12,7 @@ friction needed to hold it is within F_s (stick-slip, see ``fast._forward_dynami
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
 import numpy as np
@@ -40,43 +41,69 @@ def packed(model: RobotModel) -> Array:
     return _packed(model)
 
 
+_NO_WRENCH = np.zeros((1, 6))
+_NO_WRENCH.setflags(write=False)
+
+
 def _batch(
-    model: RobotModel, *named: tuple[ArrayLike | None, str, int]
+    model: RobotModel, *named: tuple[ArrayLike | None, str, int], check_finite: bool = True
 ) -> tuple[tuple[int, ...], list[Array]]:
-    """Validate arrays with trailing size (``n`` or 6), broadcast their batch dims, flatten to 2-D."""
-    arrays = []
+    """Validate arrays with trailing size (``n`` or 6), broadcast their batch dims, flatten to 2-D.
+
+    float64 arrays of the right trailing size take a fast path (no copy when contiguous and of the
+    common batch shape); anything else goes through :func:`as_float_array`. With
+    ``check_finite=False`` fast-path arrays are not scanned for NaN/inf: the compiled kernels
+    check them per state. A missing (None) argument comes back as a (1, size) zero dummy. The
+    returned arrays may be views of the inputs: do not write to them.
+    """
+    arrays: list[Array | None] = []
     for x, name, size in named:
-        arrays.append(None if x is None else as_float_array(x, name, (size,)))
-    present = [a for a in arrays if a is not None]
-    try:
-        batch = np.broadcast_shapes(*(a.shape[:-1] for a in present))
-    except ValueError as err:
-        shapes = ", ".join(
-            f"{nm} {a.shape}" for a, (_, nm, _) in zip(arrays, named, strict=True) if a is not None
-        )
-        raise ValueError(f"batch shapes do not broadcast: {shapes}") from err
-    N = int(np.prod(batch)) if batch else 1
+        if x is None:
+            arrays.append(None)
+        elif type(x) is np.ndarray and x.dtype == np.float64 and x.ndim >= 1 and x.shape[-1] == size:
+            if check_finite and not fast.all_finite(x.reshape(-1)):
+                raise ValueError(f"{name} contains NaN or inf")
+            arrays.append(x)
+        else:
+            arrays.append(as_float_array(x, name, (size,)))
+    shapes = [a.shape[:-1] for a in arrays if a is not None]
+    batch = shapes[0]
+    if any(sh != batch for sh in shapes):
+        try:
+            batch = np.broadcast_shapes(*shapes)
+        except ValueError as err:
+            listed = ", ".join(
+                f"{nm} {a.shape}" for a, (_, nm, _) in zip(arrays, named, strict=True) if a is not None
+            )
+            raise ValueError(f"batch shapes do not broadcast: {listed}") from err
+    N = math.prod(batch)
     flat = []
     for a, (_, _, size) in zip(arrays, named, strict=True):
         if a is None:
-            flat.append(np.zeros((N, size)))
+            flat.append(_NO_WRENCH if size == 6 else np.zeros((1, size)))
+        elif a.shape[:-1] == batch and a.flags.c_contiguous:
+            flat.append(a.reshape(N, size))
         else:
-            flat.append(np.ascontiguousarray(np.broadcast_to(a, batch + (size,)).reshape(N, size)))
+            flat.append(np.ascontiguousarray(np.broadcast_to(a, (*batch, size)).reshape(N, size)))
     return batch, flat
 
 
-def _raise_status(status: NDArray[np.int64], batch: tuple[int, ...]) -> None:
+def raise_for_status(status: NDArray[np.int64], batch: tuple[int, ...], names: tuple[str, ...]) -> None:
+    """Raise for the first failed state: ``ValueError`` naming a non-finite argument, or
+    :class:`DynamicsError` for a numerical failure."""
     bad = np.flatnonzero(status)
-    if bad.size:
-        idx = np.unravel_index(bad[0], batch) if batch else ()
-        kind = (
-            "inertia matrix not positive definite"
-            if status[bad[0]] == fast.STATUS_NOT_PD
-            else "non-finite result"
-        )
-        raise DynamicsError(
-            f"forward dynamics failed for {bad.size} state(s), first at batch index {idx}: {kind}"
-        )
+    if not bad.size:
+        return
+    code = int(status[bad[0]])
+    where = f"batch index {np.unravel_index(bad[0], batch) if batch else ()}"
+    if code >= fast.STATUS_BAD_INPUT:
+        raise ValueError(f"{names[code - fast.STATUS_BAD_INPUT]} contains NaN or inf (first at {where})")
+    kind = "inertia matrix not positive definite" if code == fast.STATUS_NOT_PD else "non-finite result"
+    raise DynamicsError(f"dynamics failed for {bad.size} state(s), first at {where}: {kind}")
+
+
+def _kernel(parallel, serial, N: int):
+    return parallel if N >= fast.PARALLEL_MIN_BATCH else serial
 
 
 def inverse_dynamics(
@@ -94,8 +121,13 @@ def inverse_dynamics(
     ``method="rnea"`` (recursive Newton-Euler, compiled) or ``"lagrangian"`` (reference).
     See also: RTB ``rne``, Pinocchio ``rnea``.
     """
+    if method not in ("rnea", "lagrangian"):
+        raise ValueError(f"method must be 'rnea' or 'lagrangian', got {method!r}")
     n = model.n
-    batch, (Q, QD, QDD, H) = _batch(model, (q, "q", n), (qd, "qd", n), (qdd, "qdd", n), (h, "h", 6))
+    names = ("q", "qd", "qdd", "h")
+    batch, (Q, QD, QDD, H) = _batch(
+        model, *zip((q, qd, qdd, h), names, (n, n, n, 6), strict=True), check_finite=method == "lagrangian"
+    )
     if method == "lagrangian":
         from armgym.dynamics.statics import contact_torque
 
@@ -109,13 +141,12 @@ def inverse_dynamics(
         if h is not None:
             tau += contact_torque(model, Q, H)
         return tau.reshape(batch + (n,))
-    if method != "rnea":
-        raise ValueError(f"method must be 'rnea' or 'lagrangian', got {method!r}")
-    out = np.empty_like(Q)
-    kernel = (
-        fast.inverse_dynamics_batch if len(Q) >= fast.PARALLEL_MIN_BATCH else fast.inverse_dynamics_serial
-    )
-    kernel(packed(model), n, Q, QD, QDD, H, h is not None, True, 1.0, out)
+    N = len(Q)
+    out = np.empty((N, n))
+    status = np.empty(N, dtype=np.int64)
+    kernel = _kernel(fast.inverse_dynamics_batch, fast.inverse_dynamics_serial, N)
+    if kernel(packed(model), n, Q, QD, QDD, H, h is not None, True, 1.0, out, status):
+        raise_for_status(status, batch, names)
     return out.reshape(batch + (n,))
 
 
@@ -125,18 +156,20 @@ def forward_dynamics(
     """Joint accelerations qdd (..., n) from B qdd = tau - C qd - F_v qd - F_s sgn(qd) - g - J^T h,
     solved by Cholesky factorisation (never inverting B), Coulomb stick-slip as in the module doc.
 
-    Raises :class:`DynamicsError` if B is not positive definite or the result is not finite.
-    See also: RTB ``accel``, Pinocchio ``aba``.
+    Raises ``ValueError`` naming a non-finite argument, :class:`DynamicsError` if B is not
+    positive definite or the result is not finite. See also: RTB ``accel``, Pinocchio ``aba``.
     """
     n = model.n
-    batch, (Q, QD, TAU, H) = _batch(model, (q, "q", n), (qd, "qd", n), (tau, "tau", n), (h, "h", 6))
-    out = np.empty_like(Q)
-    status = np.empty(len(Q), dtype=np.int64)
-    kernel = (
-        fast.forward_dynamics_batch if len(Q) >= fast.PARALLEL_MIN_BATCH else fast.forward_dynamics_serial
+    names = ("q", "qd", "tau", "h")
+    batch, (Q, QD, TAU, H) = _batch(
+        model, *zip((q, qd, tau, h), names, (n, n, n, 6), strict=True), check_finite=False
     )
-    kernel(packed(model), n, Q, QD, TAU, H, h is not None, out, status)
-    _raise_status(status, batch)
+    N = len(Q)
+    out = np.empty((N, n))
+    status = np.empty(N, dtype=np.int64)
+    kernel = _kernel(fast.forward_dynamics_batch, fast.forward_dynamics_serial, N)
+    if kernel(packed(model), n, Q, QD, TAU, H, h is not None, out, status):
+        raise_for_status(status, batch, names)
     return out.reshape(batch + (n,))
 
 
@@ -153,34 +186,38 @@ def inertia_matrix(model: RobotModel, q: ArrayLike, method: str = "crba") -> Arr
         return inertia_matrix_and_derivative(model, q)[0]
     if method != "crba":
         raise ValueError(f"method must be 'crba' or 'lagrangian', got {method!r}")
-    batch, (Q,) = _batch(model, (q, "q", n))
-    out = np.empty((len(Q), n, n))
-    kernel = fast.inertia_matrix_batch if len(Q) >= fast.PARALLEL_MIN_BATCH else fast.inertia_matrix_serial
-    kernel(packed(model), n, Q, out)
+    batch, (Q,) = _batch(model, (q, "q", n), check_finite=False)
+    N = len(Q)
+    out = np.empty((N, n, n))
+    status = np.empty(N, dtype=np.int64)
+    if _kernel(fast.inertia_matrix_batch, fast.inertia_matrix_serial, N)(packed(model), n, Q, out, status):
+        raise_for_status(status, batch, ("q",))
     return out.reshape(batch + (n, n))
+
+
+def _velocity_terms(model: RobotModel, q: ArrayLike, qd: ArrayLike | None, gravity: float) -> Array:
+    n = model.n
+    batch, (Q, QD) = _batch(model, (q, "q", n), (qd, "qd", n) if qd is not None else (None, "qd", n))
+    QD = np.broadcast_to(QD, Q.shape) if qd is None else QD
+    out = np.empty_like(Q)
+    status = np.empty(len(Q), dtype=np.int64)
+    kernel = _kernel(fast.inverse_dynamics_batch, fast.inverse_dynamics_serial, len(Q))
+    zeros = np.zeros_like(Q)
+    if kernel(
+        packed(model), n, Q, np.ascontiguousarray(QD), zeros, _NO_WRENCH, False, False, gravity, out, status
+    ):
+        raise_for_status(status, batch, ("q", "qd"))
+    return out.reshape(batch + (n,))
 
 
 def gravity_torque(model: RobotModel, q: ArrayLike) -> Array:
     """Gravity torques g(q) = dU/dq (..., n) [N m or N]. See also: RTB ``gravload``."""
-    n = model.n
-    batch, (Q, Z) = _batch(model, (q, "q", n), (None, "qd", n))
-    out = np.empty_like(Q)
-    H = np.zeros((len(Q), 6))
-    fast.inverse_dynamics_serial(packed(model), n, Q, Z, Z, H, False, False, 1.0, out)
-    return out.reshape(batch + (n,))
+    return _velocity_terms(model, q, None, 1.0)
 
 
 def coriolis_torque(model: RobotModel, q: ArrayLike, qd: ArrayLike) -> Array:
     """Velocity-product torques C(q, qd) qd (..., n), compiled (no gravity, no friction)."""
-    n = model.n
-    batch, (Q, QD) = _batch(model, (q, "q", n), (qd, "qd", n))
-    out = np.empty_like(Q)
-    H = np.zeros((len(Q), 6))
-    kernel = (
-        fast.inverse_dynamics_batch if len(Q) >= fast.PARALLEL_MIN_BATCH else fast.inverse_dynamics_serial
-    )
-    kernel(packed(model), n, Q, QD, np.zeros_like(Q), H, False, False, 0.0, out)
-    return out.reshape(batch + (n,))
+    return _velocity_terms(model, q, qd, 0.0)
 
 
 def friction_torque(model: RobotModel, qd: ArrayLike) -> Array:

@@ -43,16 +43,26 @@ from armgym.dynamics.parameters import (
 STATUS_OK = 0
 STATUS_NOT_PD = 1  # inertia matrix not positive definite
 STATUS_NONFINITE = 2  # state or result not finite
+STATUS_BAD_INPUT = 10  # + index of the first non-finite argument (q, qd, tau/qdd, h)
 
 PARALLEL_MIN_BATCH = 64
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy")
+def all_finite(a):
+    """True if every entry of the 1-D array ``a`` is finite (cheaper than numpy for small arrays)."""
+    for x in a:
+        if not np.isfinite(x):
+            return False
+    return True
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def _cross(a0, a1, a2, b0, b1, b2):
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _workspace(n):
     return (
         np.empty((n, 3, 3)),  # R: link rotations
@@ -73,20 +83,22 @@ def _workspace(n):
         np.empty((n, n)),  # A: reduced matrix
         np.empty(n),  # scratch vector 2
         np.empty(n, dtype=np.int64),  # index list 2
+        np.empty((4, 3, 3)),  # 3x3 scratch matrices
+        np.empty(3),  # 3-vector scratch
+        np.empty(n, dtype=np.bool_),  # stuck flags
+        np.empty((n, 6)),  # S: joint motion subspaces (s_w, s_v) about the base origin
     )
 
 
-@njit(cache=True)
-def _kinematics(P, n, q, R, o, z, p, pe):
-    """Link rotations/origins, joint axes/origins and the tool point, all in the base frame."""
-    Rc = np.empty((3, 3))
-    oc = np.empty(3)
+@njit(cache=True, inline="always", error_model="numpy")
+def _kinematics(P, n, q, R, o, z, p, pe, S3, oc, S):
+    """Link rotations/origins, joint axes/origins, joint motion subspaces and the tool point,
+    all in the base frame."""
+    Rc, Rj, Rm = S3[0], S3[1], S3[2]
     for r in range(3):
         for c in range(3):
             Rc[r, c] = P[G_BASE + 4 * r + c]
         oc[r] = P[G_BASE + 4 * r + 3]
-    Rj = np.empty((3, 3))
-    Rm = np.empty((3, 3))
     for j in range(n):
         b = G_SIZE + J_SIZE * j
         # joint frame = current @ pre
@@ -136,10 +148,18 @@ def _kinematics(P, n, q, R, o, z, p, pe):
             oc[r] = o[j, r]
     for r in range(3):
         pe[r] = Rc[r, 0] * P[G_TOOL + 3] + Rc[r, 1] * P[G_TOOL + 7] + Rc[r, 2] * P[G_TOOL + 11] + oc[r]
+    for j in range(n):
+        if P[G_SIZE + J_SIZE * j + J_REV] > 0.5:
+            v0, v1, v2 = _cross(p[j, 0], p[j, 1], p[j, 2], z[j, 0], z[j, 1], z[j, 2])
+            S[j, 0], S[j, 1], S[j, 2] = z[j, 0], z[j, 1], z[j, 2]
+            S[j, 3], S[j, 4], S[j, 5] = v0, v1, v2
+        else:
+            S[j, 0], S[j, 1], S[j, 2] = 0.0, 0.0, 0.0
+            S[j, 3], S[j, 4], S[j, 5] = z[j, 0], z[j, 1], z[j, 2]
 
 
-@njit(cache=True)
-def _body_inertias(P, n, R, o, z, Ib):
+@njit(cache=True, inline="always", error_model="numpy")
+def _body_inertias(P, n, R, o, z, Ib, S3):
     """Spatial inertia about the base origin of every augmented body: m, h, IO (xx yy zz xy xz yz)."""
     for j in range(n):
         b = G_SIZE + J_SIZE * j
@@ -148,7 +168,7 @@ def _body_inertias(P, n, R, o, z, Ib):
         hp0 = R[j, 0, 0] * P[b + J_H] + R[j, 0, 1] * P[b + J_H + 1] + R[j, 0, 2] * P[b + J_H + 2]
         hp1 = R[j, 1, 0] * P[b + J_H] + R[j, 1, 1] * P[b + J_H + 1] + R[j, 1, 2] * P[b + J_H + 2]
         hp2 = R[j, 2, 0] * P[b + J_H] + R[j, 2, 1] * P[b + J_H + 1] + R[j, 2, 2] * P[b + J_H + 2]
-        T = np.empty((3, 3))
+        T, W = S3[0], S3[1]
         for r in range(3):
             for c in range(3):
                 T[r, c] = (
@@ -156,7 +176,6 @@ def _body_inertias(P, n, R, o, z, Ib):
                     + R[j, r, 1] * P[b + J_I + 3 + c]
                     + R[j, r, 2] * P[b + J_I + 6 + c]
                 )
-        W = np.empty((3, 3))
         for r in range(3):
             for c in range(r, 3):
                 W[r, c] = T[r, 0] * R[j, c, 0] + T[r, 1] * R[j, c, 1] + T[r, 2] * R[j, c, 2]
@@ -188,29 +207,26 @@ def _body_inertias(P, n, R, o, z, Ib):
         Ib[j, 7], Ib[j, 8], Ib[j, 9] = Ixy, Ixz, Iyz
 
 
-@njit(cache=True, inline="always")
-def _motion_subspace(P, j, z, p):
-    """Joint j's spatial axis s = (s_w, s_v) about the base origin."""
-    if P[G_SIZE + J_SIZE * j + J_REV] > 0.5:
-        v0, v1, v2 = _cross(p[j, 0], p[j, 1], p[j, 2], z[j, 0], z[j, 1], z[j, 2])
-        return z[j, 0], z[j, 1], z[j, 2], v0, v1, v2
-    return 0.0, 0.0, 0.0, z[j, 0], z[j, 1], z[j, 2]
+@njit(cache=True, inline="always", error_model="numpy")
+def _motion_subspace(S, j):
+    """Joint j's spatial axis s = (s_w, s_v) about the base origin, from ``_kinematics``."""
+    return S[j, 0], S[j, 1], S[j, 2], S[j, 3], S[j, 4], S[j, 5]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def _rnea(P, n, q, qd, qdd, gravity_scale, ws, tau):
     """tau = B qdd + C qd + g (gravity scaled by ``gravity_scale``), friction excluded.
 
     Expects ``_kinematics`` and ``_body_inertias`` to have filled the workspace for this q.
     """
-    z, p, vel, acc, frc, Ib = ws[2], ws[3], ws[5], ws[6], ws[7], ws[8]
+    z, vel, acc, frc, Ib, S = ws[2], ws[5], ws[6], ws[7], ws[8], ws[21]
     vw0 = vw1 = vw2 = vv0 = vv1 = vv2 = 0.0
     aw0 = aw1 = aw2 = 0.0
     av0 = -gravity_scale * P[G_GRAV]
     av1 = -gravity_scale * P[G_GRAV + 1]
     av2 = -gravity_scale * P[G_GRAV + 2]
     for j in range(n):
-        sw0, sw1, sw2, sv0, sv1, sv2 = _motion_subspace(P, j, z, p)
+        sw0, sw1, sw2, sv0, sv1, sv2 = _motion_subspace(S, j)
         qdj, qddj = qd[j], qdd[j]
         vw0 += sw0 * qdj
         vw1 += sw1 * qdj
@@ -266,7 +282,7 @@ def _rnea(P, n, q, qd, qdd, gravity_scale, ws, tau):
         frc[j, 0], frc[j, 1], frc[j, 2] = fn0, fn1, fn2
         frc[j, 3], frc[j, 4], frc[j, 5] = ff0, ff1, ff2
     for j in range(n - 1, -1, -1):
-        sw0, sw1, sw2, sv0, sv1, sv2 = _motion_subspace(P, j, z, p)
+        sw0, sw1, sw2, sv0, sv1, sv2 = _motion_subspace(S, j)
         t = (
             sw0 * frc[j, 0]
             + sw1 * frc[j, 1]
@@ -288,10 +304,10 @@ def _rnea(P, n, q, qd, qdd, gravity_scale, ws, tau):
                 frc[j - 1, c] += frc[j, c]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def _crba(P, n, ws, B):
     """Inertia matrix B(q) by composite rigid bodies, rotor terms included."""
-    z, p, Ib = ws[2], ws[3], ws[8]
+    z, Ib, S = ws[2], ws[8], ws[21]
     m = h0 = h1 = h2 = Ixx = Iyy = Izz = Ixy = Ixz = Iyz = 0.0
     for j in range(n - 1, -1, -1):
         m += Ib[j, 0]
@@ -304,7 +320,7 @@ def _crba(P, n, ws, B):
         Ixy += Ib[j, 7]
         Ixz += Ib[j, 8]
         Iyz += Ib[j, 9]
-        sw0, sw1, sw2, sv0, sv1, sv2 = _motion_subspace(P, j, z, p)
+        sw0, sw1, sw2, sv0, sv1, sv2 = _motion_subspace(S, j)
         x0, x1, x2 = _cross(h0, h1, h2, sv0, sv1, sv2)
         Fn0 = Ixx * sw0 + Ixy * sw1 + Ixz * sw2 + x0
         Fn1 = Ixy * sw0 + Iyy * sw1 + Iyz * sw2 + x1
@@ -312,7 +328,7 @@ def _crba(P, n, ws, B):
         y0, y1, y2 = _cross(h0, h1, h2, sw0, sw1, sw2)
         Ff0, Ff1, Ff2 = m * sv0 - y0, m * sv1 - y1, m * sv2 - y2
         for k in range(j + 1):
-            tw0, tw1, tw2, tv0, tv1, tv2 = _motion_subspace(P, k, z, p)
+            tw0, tw1, tw2, tv0, tv1, tv2 = _motion_subspace(S, k)
             v = tw0 * Fn0 + tw1 * Fn1 + tw2 * Fn2 + tv0 * Ff0 + tv1 * Ff1 + tv2 * Ff2
             B[j, k] = v
             B[k, j] = v
@@ -322,13 +338,13 @@ def _crba(P, n, ws, B):
         if Im != 0.0:
             B[j, j] += Im * kr * kr
             for k in range(j):
-                sw0, sw1, sw2, _, _, _ = _motion_subspace(P, k, z, p)
+                sw0, sw1, sw2, _, _, _ = _motion_subspace(S, k)
                 c = Im * kr * (z[j, 0] * sw0 + z[j, 1] * sw1 + z[j, 2] * sw2)
                 B[j, k] += c
                 B[k, j] += c
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def _contact(P, n, ws, h, out):
     """out += J^T h at the tool point (h = [f; mu] in the base frame)."""
     z, p, pe = ws[2], ws[3], ws[4]
@@ -340,7 +356,7 @@ def _contact(P, n, ws, h, out):
             out[j] += z[j, 0] * h[0] + z[j, 1] * h[1] + z[j, 2] * h[2]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def _cholesky_solve(A, idx, k, b, L, x):
     """Solve A[idx,idx] x = b[idx] for the first k indices of idx. Returns False if not PD."""
     for r in range(k):
@@ -367,7 +383,7 @@ def _cholesky_solve(A, idx, k, b, L, x):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def _forward_dynamics(P, n, q, qd, tau, h, has_h, ws, qdd):
     """qdd = B^-1 (tau - C qd - g - F_v qd - F_s sgn(qd) - J^T h), Coulomb stick-slip resolved.
 
@@ -377,8 +393,8 @@ def _forward_dynamics(P, n, q, qd, tau, h, has_h, ws, qdd):
     """
     R, o, z, p, pe = ws[0], ws[1], ws[2], ws[3], ws[4]
     Ib, B, L, rhs, x, idx = ws[8], ws[9], ws[10], ws[11], ws[12], ws[13]
-    _kinematics(P, n, q, R, o, z, p, pe)
-    _body_inertias(P, n, R, o, z, Ib)
+    _kinematics(P, n, q, R, o, z, p, pe, ws[18], ws[19], ws[21])
+    _body_inertias(P, n, R, o, z, Ib, ws[18])
     for j in range(n):
         x[j] = 0.0
     _rnea(P, n, q, qd, x, 1.0, ws, rhs)  # rhs = bias for now
@@ -402,10 +418,9 @@ def _forward_dynamics(P, n, q, qd, tau, h, has_h, ws, qdd):
             rhs[j] += fs
         elif fs > 0.0:
             nstuck += 1
-    stuck = np.zeros(n, dtype=np.bool_)
-    if nstuck > 0:
-        for j in range(n):
-            stuck[j] = qd[j] == 0.0 and P[G_SIZE + J_SIZE * j + J_FS] > 0.0
+    stuck = ws[20]
+    for j in range(n):
+        stuck[j] = nstuck > 0 and qd[j] == 0.0 and P[G_SIZE + J_SIZE * j + J_FS] > 0.0
     for _ in range(n + 1):
         k = 0
         for j in range(n):
@@ -441,38 +456,68 @@ def _forward_dynamics(P, n, q, qd, tau, h, has_h, ws, qdd):
 
 
 # ----------------------------------------------------------------------------- batch drivers
+# Each driver checks its inputs per state (status BAD_INPUT + argument index for a non-finite
+# one), writes a status per state and returns how many states failed, so that the caller scans
+# nothing in the common case. When has_h is False, H is a (1, 6) dummy.
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
+def _input_status(q, qd, x, h, has_h):
+    if not all_finite(q):
+        return STATUS_BAD_INPUT
+    if not all_finite(qd):
+        return STATUS_BAD_INPUT + 1
+    if not all_finite(x):
+        return STATUS_BAD_INPUT + 2
+    if has_h and not all_finite(h):
+        return STATUS_BAD_INPUT + 3
+    return STATUS_OK
+
+
+@njit(cache=True, error_model="numpy")
 def _chunks(N, nchunk):
-    size = (N + nchunk - 1) // nchunk
-    return size
+    return (N + nchunk - 1) // nchunk
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, inline="always", error_model="numpy")
+def _fd_one(P, n, Q, QD, TAU, H, has_h, out, status, i, ws):
+    h = H[i] if has_h else H[0]
+    st = _input_status(Q[i], QD[i], TAU[i], h, has_h)
+    if st == STATUS_OK:
+        st = _forward_dynamics(P, n, Q[i], QD[i], TAU[i], h, has_h, ws, out[i])
+    status[i] = st
+    return 1 if st != STATUS_OK else 0
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
 def forward_dynamics_batch(P, n, Q, QD, TAU, H, has_h, out, status):
-    """out[i] = forward dynamics of state i for a (N, n) batch; status[i] as STATUS_*."""
+    """out[i] = forward dynamics of state i for a (N, n) batch; status[i] as STATUS_*; returns
+    the number of failed states."""
     N = Q.shape[0]
     nchunk = min(N, 64)
     size = _chunks(N, nchunk)
+    bad = 0
     for c in prange(nchunk):
         ws = _workspace(n)
         for i in range(c * size, min(N, (c + 1) * size)):
-            status[i] = _forward_dynamics(P, n, Q[i], QD[i], TAU[i], H[i], has_h, ws, out[i])
+            bad += _fd_one(P, n, Q, QD, TAU, H, has_h, out, status, i, ws)
+    return bad
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def forward_dynamics_serial(P, n, Q, QD, TAU, H, has_h, out, status):
     """Same as :func:`forward_dynamics_batch` on one thread (small batches)."""
     ws = _workspace(n)
+    bad = 0
     for i in range(Q.shape[0]):
-        status[i] = _forward_dynamics(P, n, Q[i], QD[i], TAU[i], H[i], has_h, ws, out[i])
+        bad += _fd_one(P, n, Q, QD, TAU, H, has_h, out, status, i, ws)
+    return bad
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def _inverse_dynamics(P, n, q, qd, qdd, h, has_h, with_friction, gravity_scale, ws, tau):
-    _kinematics(P, n, q, ws[0], ws[1], ws[2], ws[3], ws[4])
-    _body_inertias(P, n, ws[0], ws[1], ws[2], ws[8])
+    _kinematics(P, n, q, ws[0], ws[1], ws[2], ws[3], ws[4], ws[18], ws[19], ws[21])
+    _body_inertias(P, n, ws[0], ws[1], ws[2], ws[8], ws[18])
     _rnea(P, n, q, qd, qdd, gravity_scale, ws, tau)
     if with_friction:
         for j in range(n):
@@ -483,53 +528,79 @@ def _inverse_dynamics(P, n, q, qd, qdd, h, has_h, with_friction, gravity_scale, 
         _contact(P, n, ws, h, tau)
 
 
-@njit(cache=True, parallel=True)
-def inverse_dynamics_batch(P, n, Q, QD, QDD, H, has_h, with_friction, gravity_scale, out):
-    """Recursive Newton-Euler inverse dynamics for a (N, n) batch."""
+@njit(cache=True, inline="always", error_model="numpy")
+def _id_one(P, n, Q, QD, QDD, H, has_h, with_friction, gravity_scale, out, status, i, ws):
+    h = H[i] if has_h else H[0]
+    st = _input_status(Q[i], QD[i], QDD[i], h, has_h)
+    if st == STATUS_OK:
+        _inverse_dynamics(P, n, Q[i], QD[i], QDD[i], h, has_h, with_friction, gravity_scale, ws, out[i])
+        if not all_finite(out[i]):
+            st = STATUS_NONFINITE
+    status[i] = st
+    return 1 if st != STATUS_OK else 0
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def inverse_dynamics_batch(P, n, Q, QD, QDD, H, has_h, with_friction, gravity_scale, out, status):
+    """Recursive Newton-Euler inverse dynamics for a (N, n) batch; returns the failure count."""
     N = Q.shape[0]
     nchunk = min(N, 64)
     size = _chunks(N, nchunk)
+    bad = 0
     for c in prange(nchunk):
         ws = _workspace(n)
         for i in range(c * size, min(N, (c + 1) * size)):
-            _inverse_dynamics(
-                P, n, Q[i], QD[i], QDD[i], H[i], has_h, with_friction, gravity_scale, ws, out[i]
-            )
+            bad += _id_one(P, n, Q, QD, QDD, H, has_h, with_friction, gravity_scale, out, status, i, ws)
+    return bad
 
 
-@njit(cache=True)
-def inverse_dynamics_serial(P, n, Q, QD, QDD, H, has_h, with_friction, gravity_scale, out):
+@njit(cache=True, error_model="numpy")
+def inverse_dynamics_serial(P, n, Q, QD, QDD, H, has_h, with_friction, gravity_scale, out, status):
     """Same as :func:`inverse_dynamics_batch` on one thread."""
     ws = _workspace(n)
+    bad = 0
     for i in range(Q.shape[0]):
-        _inverse_dynamics(P, n, Q[i], QD[i], QDD[i], H[i], has_h, with_friction, gravity_scale, ws, out[i])
+        bad += _id_one(P, n, Q, QD, QDD, H, has_h, with_friction, gravity_scale, out, status, i, ws)
+    return bad
 
 
-@njit(cache=True, parallel=True)
-def inertia_matrix_batch(P, n, Q, out):
-    """B(q) by CRBA for a (N, n) batch -> (N, n, n)."""
+@njit(cache=True, inline="always", error_model="numpy")
+def _crba_one(P, n, Q, out, status, i, ws):
+    if not all_finite(Q[i]):
+        status[i] = STATUS_BAD_INPUT
+        return 1
+    _kinematics(P, n, Q[i], ws[0], ws[1], ws[2], ws[3], ws[4], ws[18], ws[19], ws[21])
+    _body_inertias(P, n, ws[0], ws[1], ws[2], ws[8], ws[18])
+    _crba(P, n, ws, out[i])
+    status[i] = STATUS_OK
+    return 0
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def inertia_matrix_batch(P, n, Q, out, status):
+    """B(q) by CRBA for a (N, n) batch -> (N, n, n); returns the failure count."""
     N = Q.shape[0]
     nchunk = min(N, 64)
     size = _chunks(N, nchunk)
+    bad = 0
     for c in prange(nchunk):
         ws = _workspace(n)
         for i in range(c * size, min(N, (c + 1) * size)):
-            _kinematics(P, n, Q[i], ws[0], ws[1], ws[2], ws[3], ws[4])
-            _body_inertias(P, n, ws[0], ws[1], ws[2], ws[8])
-            _crba(P, n, ws, out[i])
+            bad += _crba_one(P, n, Q, out, status, i, ws)
+    return bad
 
 
-@njit(cache=True)
-def inertia_matrix_serial(P, n, Q, out):
+@njit(cache=True, error_model="numpy")
+def inertia_matrix_serial(P, n, Q, out, status):
     """Same as :func:`inertia_matrix_batch` on one thread."""
     ws = _workspace(n)
+    bad = 0
     for i in range(Q.shape[0]):
-        _kinematics(P, n, Q[i], ws[0], ws[1], ws[2], ws[3], ws[4])
-        _body_inertias(P, n, ws[0], ws[1], ws[2], ws[8])
-        _crba(P, n, ws, out[i])
+        bad += _crba_one(P, n, Q, out, status, i, ws)
+    return bad
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _step_state(P, n, q, qd, tau, h, has_h, dt, substeps, method, ws, k):
     """Advance one state by ``substeps`` steps of ``dt``; returns a status code.
 
@@ -589,7 +660,7 @@ def _step_state(P, n, q, qd, tau, h, has_h, dt, substeps, method, ws, k):
     return STATUS_OK
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _stop_reversals(P, n, q, qd, qd_before, ws):
     """Stop the Coulomb joints whose velocity reversed during the step, by the joint-space impulse
     that zeroes exactly their velocities: qd+ = qd - B^-1 E (E^T B^-1 E)^-1 E^T qd. It removes
@@ -605,8 +676,8 @@ def _stop_reversals(P, n, q, qd, qd_before, ws):
         return True
     R, o, z, p, pe, Ib, B, L, idx = ws[0], ws[1], ws[2], ws[3], ws[4], ws[8], ws[9], ws[10], ws[13]
     X, A, e, y = ws[14], ws[15], ws[16], ws[12]
-    _kinematics(P, n, q, R, o, z, p, pe)
-    _body_inertias(P, n, R, o, z, Ib)
+    _kinematics(P, n, q, R, o, z, p, pe, ws[18], ws[19], ws[21])
+    _body_inertias(P, n, R, o, z, Ib, ws[18])
     _crba(P, n, ws, B)
     for j in range(n):
         idx[j] = j
@@ -634,23 +705,38 @@ def _stop_reversals(P, n, q, qd, qd_before, ws):
     return True
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, inline="always", error_model="numpy")
+def _step_one(P, n, Q, QD, TAU, H, has_h, dt, substeps, method, status, i, ws, k):
+    h = H[i] if has_h else H[0]
+    st = _input_status(Q[i], QD[i], TAU[i], h, has_h)
+    if st == STATUS_OK:
+        st = _step_state(P, n, Q[i], QD[i], TAU[i], h, has_h, dt, substeps, method, ws, k)
+    status[i] = st
+    return 1 if st != STATUS_OK else 0
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
 def step_batch(P, n, Q, QD, TAU, H, has_h, dt, substeps, method, status):
-    """Integrate a (N, n) batch in place (Q, QD) under constant torques TAU for substeps * dt."""
+    """Integrate a (N, n) batch in place (Q, QD) under constant torques TAU for substeps * dt;
+    returns the failure count."""
     N = Q.shape[0]
     nchunk = min(N, 64)
     size = _chunks(N, nchunk)
+    bad = 0
     for c in prange(nchunk):
         ws = _workspace(n)
         k = np.empty((10, n))
         for i in range(c * size, min(N, (c + 1) * size)):
-            status[i] = _step_state(P, n, Q[i], QD[i], TAU[i], H[i], has_h, dt, substeps, method, ws, k)
+            bad += _step_one(P, n, Q, QD, TAU, H, has_h, dt, substeps, method, status, i, ws, k)
+    return bad
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def step_serial(P, n, Q, QD, TAU, H, has_h, dt, substeps, method, status):
     """Same as :func:`step_batch` on one thread."""
     ws = _workspace(n)
     k = np.empty((10, n))
+    bad = 0
     for i in range(Q.shape[0]):
-        status[i] = _step_state(P, n, Q[i], QD[i], TAU[i], H[i], has_h, dt, substeps, method, ws, k)
+        bad += _step_one(P, n, Q, QD, TAU, H, has_h, dt, substeps, method, status, i, ws, k)
+    return bad

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from armgym.dynamics import fast
-from armgym.dynamics.equations_of_motion import _batch, packed
+from armgym.dynamics.equations_of_motion import _batch, packed, raise_for_status
 from armgym.dynamics.robot import RobotModel
 
 Array = NDArray[np.float64]
@@ -55,11 +55,19 @@ def step(
     if isinstance(substeps, bool) or not isinstance(substeps, int | np.integer) or substeps < 1:
         raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
     n = model.n
-    batch, (Q, QD, TAU, H) = _batch(model, (q, "q", n), (qd, "qd", n), (tau, "tau", n), (h, "h", 6))
+    names = ("q", "qd", "tau", "h")
+    batch, (Q, QD, TAU, H) = _batch(
+        model, *zip((q, qd, tau, h), names, (n, n, n, 6), strict=True), check_finite=False
+    )
     Q, QD = Q.copy(), QD.copy()
     status = np.empty(len(Q), dtype=np.int64)
     kernel = fast.step_batch if len(Q) >= fast.PARALLEL_MIN_BATCH else fast.step_serial
-    kernel(packed(model), n, Q, QD, TAU, H, h is not None, float(dt), int(substeps), METHODS[method], status)
+    if kernel(
+        packed(model), n, Q, QD, TAU, H, h is not None, float(dt), int(substeps), METHODS[method], status
+    ):
+        bad_input = status >= fast.STATUS_BAD_INPUT
+        if bad_input.any():  # bad arguments are the caller's error; numerical failures are reported
+            raise_for_status(np.where(bad_input, status, 0), batch, names)
     return StepResult(
         Q.reshape(batch + (n,)), QD.reshape(batch + (n,)), (status == 0).reshape(batch), status.reshape(batch)
     )

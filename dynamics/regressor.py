@@ -27,10 +27,11 @@ def regressor(model: RobotModel, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) ->
     p = PARAMETERS_PER_JOINT * n
     Y = np.empty((len(Q), n, p))
     out = np.empty_like(Q)
+    status = np.empty(len(Q), dtype=np.int64)
     for k in range(p):
         e = np.zeros(p)
         e[k] = 1.0
-        fast.inverse_dynamics_batch(pack(model, params=e), n, Q, QD, QDD, H, False, True, 1.0, out)
+        fast.inverse_dynamics_batch(pack(model, params=e), n, Q, QD, QDD, H, False, True, 1.0, out, status)
         Y[:, :, k] = out
     return Y.reshape(batch + (n, p))
 
