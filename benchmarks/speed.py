@@ -110,7 +110,7 @@ def time_pinocchio(model: RobotModel, urdf: str, batches: list[int], seconds: fl
         q, qd, qdd, tau = _states(model, N)
         Qc, Vc, Ac, Tc = (np.ascontiguousarray(x) for x in (q, qd, qdd, tau))
 
-        def loop(fn, *arrays):
+        def loop(fn, *arrays, N=N):
             def run():
                 for i in range(N):
                     fn(pm, data, *(a[i] for a in arrays))
@@ -155,7 +155,7 @@ def time_pinocchio(model: RobotModel, urdf: str, batches: list[int], seconds: fl
                     "forward_dynamics",
                     N,
                     f"pinocchio abaInParallel ({threads} thr)",
-                    _rate(lambda: pin.abaInParallel(threads, pool, QT, VT, TT, res), N, seconds),
+                    _rate(lambda a=(threads, pool, QT, VT, TT, res): pin.abaInParallel(*a), N, seconds),
                 )
             )
     return out
@@ -251,10 +251,29 @@ def run(
     return timings, compare(timings)
 
 
+#: The issue's targets, as (operation, batch, minimum ratio armgym / best peer).
+TARGETS = (("forward_dynamics", 4096, 2.0), ("forward_dynamics", 1, 1 / 3))
+
+
+def target_report(rows: list[dict[str, object]]) -> str:
+    """One line per robot and target: the measured ratio and whether it meets the target."""
+    lines = []
+    for op, batch, need in TARGETS:
+        for r in rows:
+            if r["operation"] == op and r["batch"] == batch and "ratio" in r:
+                ok = r["ratio"] >= need
+                lines.append(
+                    f"target {op} at batch {batch} >= {need:.2f}x {r['best peer']}: "
+                    f"{r['robot']} {r['ratio']:.2f}x {'met' if ok else 'NOT met'}"
+                )
+    return "\n".join(lines)
+
+
 def main(args: argparse.Namespace) -> int:
     timings, rows = run(args.robots, args.batches, args.seconds)
     table = format_rows(rows)
     print(table)
+    print(target_report(rows))
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     with open(out / "timings.csv", "w", newline="") as fh:
@@ -262,6 +281,6 @@ def main(args: argparse.Namespace) -> int:
         w.writerow(["robot", "operation", "batch", "implementation", "states_per_s"])
         for t in timings:
             w.writerow([t.robot, t.operation, t.batch, t.implementation, f"{t.states_per_s:.1f}"])
-    (out / "speed.md").write_text(table + "\n")
+    (out / "speed.md").write_text(table + "\n\n" + target_report(rows) + "\n")
     print(f"\nwritten: {out / 'speed.md'}, {out / 'timings.csv'}")
     return 0

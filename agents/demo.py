@@ -1,0 +1,43 @@
+"""``armgym demo`` (``make demo``): the main job until the agents exist.
+
+It shows the two things armgym stands on: the physics agrees with an independent engine
+(pybullet cross-check of every library robot) and it is fast (dynamics throughput against
+Pinocchio and pybullet). Results go to ``runs/demo/``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def main(args: argparse.Namespace) -> int:
+    from armgym.benchmarks import crosscheck, speed
+    from armgym.dynamics import library_robots, load_robot
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    print("== 1/2  physics: armgym vs pybullet on every library robot ==")
+    rows = []
+    for name in library_robots():
+        rows += crosscheck.crosscheck(load_robot(name), states=10)
+    table = crosscheck.format_table(rows)
+    failed = sum(not r.passed for r in rows)
+    print(table)
+    print(f"{len(rows) - failed} passed, {failed} failed")
+    print("\n== 2/2  speed: states per second against Pinocchio and pybullet ==")
+    _, speed_rows = speed.run(["puma560", "panda"], [1, 64, 4096], seconds=0.2)
+    speed_table = speed.format_rows(speed_rows)
+    print(speed_table)
+    print(speed.target_report(speed_rows))
+    (out / "report.md").write_text(
+        "# armgym demo\n\n## Cross-check against pybullet\n\n"
+        + table
+        + "\n\n## Dynamics throughput\n\n"
+        + speed_table
+        + "\n\n"
+        + speed.target_report(speed_rows)
+        + "\n"
+    )
+    print(f"\nreport: {out / 'report.md'}")
+    return 1 if failed else 0
