@@ -600,11 +600,83 @@ def inertia_matrix_serial(P, n, Q, out, status):
     return bad
 
 
+CONTROL_TORQUE, CONTROL_POSITION, CONTROL_VELOCITY = 0, 1, 2
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _actuate(n, q, qd, u, mode, ctrl, tau):
+    """Joint torques from the command u: the torque itself, or a PD law at the simulation rate
+    towards a position (mode 1) or velocity (mode 2) target, saturated at ctrl[2] = tau_max.
+    ctrl rows: kp, kd, tau_max."""
+    for j in range(n):
+        if mode == CONTROL_TORQUE:
+            tau[j] = u[j]
+        else:
+            if mode == CONTROL_POSITION:
+                t = ctrl[0, j] * (u[j] - q[j]) - ctrl[1, j] * qd[j]
+            else:
+                t = ctrl[1, j] * (u[j] - qd[j])
+            tau[j] = min(max(t, -ctrl[2, j]), ctrl[2, j])
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _contact_wrench(P, n, q, qd, contact, ws, h):
+    """Wrench h (6,) the tool exerts on a compliant plane (what enters as -J^T h).
+
+    contact = [active, n (3), point (3), stiffness k, damping d, friction mu]. Penetration
+    delta = (point - p_e) . n; normal force f_n = max(0, k delta + d (-v_e . n)) while delta > 0;
+    tangential friction mu f_n against the sliding velocity (smoothed below 1 mm/s)."""
+    for c in range(6):
+        h[c] = 0.0
+    _kinematics(P, n, q, ws[0], ws[1], ws[2], ws[3], ws[4], ws[18], ws[19], ws[21])
+    pe, S = ws[4], ws[21]
+    n0, n1, n2 = contact[1], contact[2], contact[3]
+    delta = (contact[4] - pe[0]) * n0 + (contact[5] - pe[1]) * n1 + (contact[6] - pe[2]) * n2
+    if delta <= 0.0:
+        return
+    v0 = v1 = v2 = 0.0
+    for j in range(n):
+        c0, c1, c2 = _cross(S[j, 0], S[j, 1], S[j, 2], pe[0], pe[1], pe[2])
+        v0 += (S[j, 3] + c0) * qd[j]
+        v1 += (S[j, 4] + c1) * qd[j]
+        v2 += (S[j, 5] + c2) * qd[j]
+    vn = v0 * n0 + v1 * n1 + v2 * n2
+    fn = contact[7] * delta - contact[8] * vn
+    if fn <= 0.0:
+        return
+    t0, t1, t2 = v0 - vn * n0, v1 - vn * n1, v2 - vn * n2
+    speed = np.sqrt(t0 * t0 + t1 * t1 + t2 * t2 + 1e-6)
+    mu = contact[9]
+    # force of the surface on the tool, then h = -that
+    h[0] = -(fn * n0 - mu * fn * t0 / speed)
+    h[1] = -(fn * n1 - mu * fn * t1 / speed)
+    h[2] = -(fn * n2 - mu * fn * t2 / speed)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _acceleration(P, n, q, qd, u, mode, ctrl, h_ext, has_h, contact, ws, k, qdd):
+    """qdd at (q, qd) under the command u, the external wrench and the contact plane."""
+    tau, h = k[10], k[11, :6]
+    _actuate(n, q, qd, u, mode, ctrl, tau)
+    use_h = has_h
+    if contact[0] > 0.5:
+        _contact_wrench(P, n, q, qd, contact, ws, h)
+        if has_h:
+            for c in range(6):
+                h[c] += h_ext[c]
+        use_h = True
+    elif has_h:
+        for c in range(6):
+            h[c] = h_ext[c]
+    return _forward_dynamics(P, n, q, qd, tau, h, use_h, ws, qdd)
+
+
 @njit(cache=True, error_model="numpy")
-def _step_state(P, n, q, qd, tau, h, has_h, dt, substeps, method, ws, k):
+def _step_state(P, n, q, qd, u, h_ext, has_h, dt, substeps, method, mode, ctrl, contact, ws, k):
     """Advance one state by ``substeps`` steps of ``dt``; returns a status code.
 
-    method 0: semi-implicit Euler (qd += dt qdd; q += dt qd); method 1: classic RK4.
+    method 0: semi-implicit Euler (qd += dt qdd; q += dt qd); method 1: classic RK4. The command
+    is held over the step; torques, PD feedback and contact forces are evaluated at every stage.
     A joint with Coulomb friction whose velocity would reverse within a step is stopped at 0
     instead; the stick-slip test of the next step decides whether it stays.
     """
@@ -613,7 +685,7 @@ def _step_state(P, n, q, qd, tau, h, has_h, dt, substeps, method, ws, k):
         for j in range(n):
             k[5, j] = qd[j]  # velocity before the step
         if method == 0:
-            st = _forward_dynamics(P, n, q, qd, tau, h, has_h, ws, qdd)
+            st = _acceleration(P, n, q, qd, u, mode, ctrl, h_ext, has_h, contact, ws, k, qdd)
             if st != STATUS_OK:
                 return st
             for j in range(n):
@@ -640,7 +712,7 @@ def _step_state(P, n, q, qd, tau, h, has_h, dt, substeps, method, ws, k):
                     for j in range(n):
                         qs[j] = q0[j] + c * dt * k[3, j]
                         qds[j] = qd0[j] + c * dt * k[4, j]
-                st = _forward_dynamics(P, n, qs, qds, tau, h, has_h, ws, qdd)
+                st = _acceleration(P, n, qs, qds, u, mode, ctrl, h_ext, has_h, contact, ws, k, qdd)
                 if st != STATUS_OK:
                     return st
                 w = 1.0 if stage in (0, 3) else 2.0
@@ -706,37 +778,53 @@ def _stop_reversals(P, n, q, qd, qd_before, ws):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _step_one(P, n, Q, QD, TAU, H, has_h, dt, substeps, method, status, i, ws, k):
+def _sim_one(P2, n, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, contact, Hout, status, i, ws, k):
+    P = P2[i] if P2.shape[0] > 1 else P2[0]
     h = H[i] if has_h else H[0]
-    st = _input_status(Q[i], QD[i], TAU[i], h, has_h)
+    st = _input_status(Q[i], QD[i], U[i], h, has_h)
     if st == STATUS_OK:
-        st = _step_state(P, n, Q[i], QD[i], TAU[i], h, has_h, dt, substeps, method, ws, k)
+        st = _step_state(P, n, Q[i], QD[i], U[i], h, has_h, dt, substeps, method, mode, ctrl, contact, ws, k)
+    if st == STATUS_OK and Hout.shape[0] == Q.shape[0]:  # report the contact wrench at the end state
+        if contact[0] > 0.5:
+            _contact_wrench(P, n, Q[i], QD[i], contact, ws, Hout[i])
+        else:
+            for c in range(6):
+                Hout[i, c] = 0.0
     status[i] = st
     return 1 if st != STATUS_OK else 0
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
-def step_batch(P, n, Q, QD, TAU, H, has_h, dt, substeps, method, status):
-    """Integrate a (N, n) batch in place (Q, QD) under constant torques TAU for substeps * dt;
-    returns the failure count."""
+def simulate_batch(P2, n, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, contact, Hout, status):
+    """Integrate a (N, n) batch in place (Q, QD) under commands U (N, n) for substeps * dt.
+
+    P2: (1, L) one model for all, or (N, L) one per state (domain randomisation). H: external
+    wrenches (N, 6), or a (1, 6) dummy when has_h is False. mode/ctrl: see ``_actuate``; contact:
+    see ``_contact_wrench``. Hout (N, 6) receives the contact wrench at the end (pass a (0, 6)
+    array to skip). Returns the number of failed states (status != 0).
+    """
     N = Q.shape[0]
     nchunk = min(N, 64)
     size = _chunks(N, nchunk)
     bad = 0
     for c in prange(nchunk):
         ws = _workspace(n)
-        k = np.empty((10, n))
+        k = np.empty((12, max(n, 6)))
         for i in range(c * size, min(N, (c + 1) * size)):
-            bad += _step_one(P, n, Q, QD, TAU, H, has_h, dt, substeps, method, status, i, ws, k)
+            bad += _sim_one(
+                P2, n, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, contact, Hout, status, i, ws, k
+            )
     return bad
 
 
 @njit(cache=True, error_model="numpy")
-def step_serial(P, n, Q, QD, TAU, H, has_h, dt, substeps, method, status):
-    """Same as :func:`step_batch` on one thread."""
+def simulate_serial(P2, n, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, contact, Hout, status):
+    """Same as :func:`simulate_batch` on one thread."""
     ws = _workspace(n)
-    k = np.empty((10, n))
+    k = np.empty((12, max(n, 6)))
     bad = 0
     for i in range(Q.shape[0]):
-        bad += _step_one(P, n, Q, QD, TAU, H, has_h, dt, substeps, method, status, i, ws, k)
+        bad += _sim_one(
+            P2, n, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, contact, Hout, status, i, ws, k
+        )
     return bad

@@ -24,6 +24,10 @@ Array = NDArray[np.float64]
 
 METHODS = {"semi_implicit_euler": 0, "rk4": 1}
 
+_NO_CONTROL = np.zeros((3, 1))
+_NO_CONTACT = np.zeros(10)
+_NO_HOUT = np.zeros((0, 6))
+
 
 class StepResult(NamedTuple):
     """State after the step: q, qd (..., n); ok (...) bool; status (...) int (0 = ok)."""
@@ -61,10 +65,18 @@ def step(
     )
     Q, QD = Q.copy(), QD.copy()
     status = np.empty(len(Q), dtype=np.int64)
-    kernel = fast.step_batch if len(Q) >= fast.PARALLEL_MIN_BATCH else fast.step_serial
-    if kernel(
-        packed(model), n, Q, QD, TAU, H, h is not None, float(dt), int(substeps), METHODS[method], status
-    ):
+    kernel = fast.simulate_batch if len(Q) >= fast.PARALLEL_MIN_BATCH else fast.simulate_serial
+    P2 = packed(model)[None]
+    args = (
+        float(dt),
+        int(substeps),
+        METHODS[method],
+        fast.CONTROL_TORQUE,
+        _NO_CONTROL,
+        _NO_CONTACT,
+        _NO_HOUT,
+    )
+    if kernel(P2, n, Q, QD, TAU, H, h is not None, *args, status):
         bad_input = status >= fast.STATUS_BAD_INPUT
         if bad_input.any():  # bad arguments are the caller's error; numerical failures are reported
             raise_for_status(np.where(bad_input, status, 0), batch, names)
