@@ -43,6 +43,8 @@ from armgym.dynamics.parameters import (
 STATUS_OK = 0
 STATUS_NOT_PD = 1  # inertia matrix not positive definite
 STATUS_NONFINITE = 2  # state or result not finite
+STATUS_EXPLODED = 3  # |qd| beyond the bound given to the simulation kernel
+STATUS_OUT_OF_RANGE = 4  # q outside the bounds given to the simulation kernel
 STATUS_BAD_INPUT = 10  # + index of the first non-finite argument (q, qd, tau/qdd, h)
 
 PARALLEL_MIN_BATCH = 64
@@ -690,7 +692,7 @@ def _step_state(P, n, q, qd, u, h_ext, has_h, dt, substeps, method, mode, ctrl, 
                 return st
             for j in range(n):
                 qd[j] += dt * qdd[j]
-            if not _stop_reversals(P, n, q, qd, k[5], ws):
+            if _any_reversal(P, n, qd, k[5]) and not _stop_reversals(P, n, q, qd, k[5], ws):
                 return STATUS_NOT_PD
             for j in range(n):
                 q[j] += dt * qd[j]
@@ -724,12 +726,20 @@ def _step_state(P, n, q, qd, u, h_ext, has_h, dt, substeps, method, mode, ctrl, 
             for j in range(n):
                 q[j] = q0[j] + dt / 6.0 * dq_acc[j]
                 qd[j] = qd0[j] + dt / 6.0 * dqd_acc[j]
-            if not _stop_reversals(P, n, q, qd, k[5], ws):
+            if _any_reversal(P, n, qd, k[5]) and not _stop_reversals(P, n, q, qd, k[5], ws):
                 return STATUS_NOT_PD
         for j in range(n):
             if not (np.isfinite(q[j]) and np.isfinite(qd[j])):
                 return STATUS_NONFINITE
     return STATUS_OK
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _any_reversal(P, n, qd, qd_before):
+    for j in range(n):
+        if P[G_SIZE + J_SIZE * j + J_FS] > 0.0 and qd[j] * qd_before[j] < 0.0:
+            return True
+    return False
 
 
 @njit(cache=True, error_model="numpy")
@@ -781,15 +791,28 @@ def _stop_reversals(P, n, q, qd, qd_before, ws):
 def _sim_one(P2, n, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, contact, Hout, status, i, ws, k):
     P = P2[i] if P2.shape[0] > 1 else P2[0]
     h = H[i] if has_h else H[0]
-    st = _input_status(Q[i], QD[i], U[i], h, has_h)
+    q, qd = Q[i], QD[i]
+    st = _input_status(q, qd, U[i], h, has_h)
+    if st != STATUS_OK:
+        status[i] = st
+        return 1
+    for j in range(n):
+        k[12, j], k[13, j] = q[j], qd[j]
+    st = _step_state(P, n, q, qd, U[i], h, has_h, dt, substeps, method, mode, ctrl, contact, ws, k)
     if st == STATUS_OK:
-        st = _step_state(P, n, Q[i], QD[i], U[i], h, has_h, dt, substeps, method, mode, ctrl, contact, ws, k)
-    if st == STATUS_OK and Hout.shape[0] == Q.shape[0]:  # report the contact wrench at the end state
-        if contact[0] > 0.5:
-            _contact_wrench(P, n, Q[i], QD[i], contact, ws, Hout[i])
-        else:
-            for c in range(6):
-                Hout[i, c] = 0.0
+        for j in range(n):
+            if abs(qd[j]) > ctrl[3, j]:
+                st = STATUS_EXPLODED
+            elif q[j] < ctrl[4, j] or q[j] > ctrl[5, j]:
+                st = STATUS_OUT_OF_RANGE
+    if st != STATUS_OK:  # the state before the step is kept: nothing non-finite leaves the kernel
+        for j in range(n):
+            q[j], qd[j] = k[12, j], k[13, j]
+    if Hout.shape[0] == Q.shape[0]:  # the contact wrench at the end state
+        for c in range(6):
+            Hout[i, c] = 0.0
+        if contact[0] > 0.5 and st == STATUS_OK:
+            _contact_wrench(P, n, q, qd, contact, ws, Hout[i])
     status[i] = st
     return 1 if st != STATUS_OK else 0
 
@@ -799,9 +822,11 @@ def simulate_batch(P2, n, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, 
     """Integrate a (N, n) batch in place (Q, QD) under commands U (N, n) for substeps * dt.
 
     P2: (1, L) one model for all, or (N, L) one per state (domain randomisation). H: external
-    wrenches (N, 6), or a (1, 6) dummy when has_h is False. mode/ctrl: see ``_actuate``; contact:
-    see ``_contact_wrench``. Hout (N, 6) receives the contact wrench at the end (pass a (0, 6)
-    array to skip). Returns the number of failed states (status != 0).
+    wrenches (N, 6), or a (1, 6) dummy when has_h is False. mode: see ``_actuate``; ctrl (6, n):
+    kp, kd, tau_max, then the bounds |qd| <= ctrl[3], ctrl[4] <= q <= ctrl[5] beyond which a step
+    fails (STATUS_EXPLODED / STATUS_OUT_OF_RANGE). contact: see ``_contact_wrench``. Hout (N, 6)
+    receives the contact wrench at the end (pass a (0, 6) array to skip). A failed state keeps its
+    value from before the step. Returns the number of failed states (status != 0).
     """
     N = Q.shape[0]
     nchunk = min(N, 64)
@@ -809,7 +834,7 @@ def simulate_batch(P2, n, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, 
     bad = 0
     for c in prange(nchunk):
         ws = _workspace(n)
-        k = np.empty((12, max(n, 6)))
+        k = np.empty((14, max(n, 6)))
         for i in range(c * size, min(N, (c + 1) * size)):
             bad += _sim_one(
                 P2, n, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, contact, Hout, status, i, ws, k
@@ -821,10 +846,30 @@ def simulate_batch(P2, n, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, 
 def simulate_serial(P2, n, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, contact, Hout, status):
     """Same as :func:`simulate_batch` on one thread."""
     ws = _workspace(n)
-    k = np.empty((12, max(n, 6)))
+    k = np.empty((14, max(n, 6)))
     bad = 0
     for i in range(Q.shape[0]):
         bad += _sim_one(
             P2, n, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, contact, Hout, status, i, ws, k
         )
     return bad
+
+
+@njit(cache=True, error_model="numpy")
+def tool_poses(P2, n, Q, out):
+    """Tool poses (N, 4, 4) in the base frame for a (N, n) batch (P2 as in ``simulate_batch``)."""
+    ws = _workspace(n)
+    for i in range(Q.shape[0]):
+        P = P2[i] if P2.shape[0] > 1 else P2[0]
+        _kinematics(P, n, Q[i], ws[0], ws[1], ws[2], ws[3], ws[4], ws[18], ws[19], ws[21])
+        R = ws[0]
+        for r in range(3):
+            for c in range(3):
+                out[i, r, c] = (
+                    R[n - 1, r, 0] * P[G_TOOL + c]
+                    + R[n - 1, r, 1] * P[G_TOOL + 4 + c]
+                    + R[n - 1, r, 2] * P[G_TOOL + 8 + c]
+                )
+            out[i, r, 3] = ws[4][r]
+        out[i, 3, 0] = out[i, 3, 1] = out[i, 3, 2] = 0.0
+        out[i, 3, 3] = 1.0

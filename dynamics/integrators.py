@@ -24,7 +24,14 @@ Array = NDArray[np.float64]
 
 METHODS = {"semi_implicit_euler": 0, "rk4": 1}
 
-_NO_CONTROL = np.zeros((3, 1))
+
+def _free_control(n: int) -> Array:
+    """Controller rows for plain torque input: no gains, no bounds on the state."""
+    ctrl = np.zeros((6, n))
+    ctrl[3], ctrl[4], ctrl[5] = np.inf, -np.inf, np.inf
+    return ctrl
+
+
 _NO_CONTACT = np.zeros(10)
 _NO_HOUT = np.zeros((0, 6))
 
@@ -72,7 +79,7 @@ def step(
         int(substeps),
         METHODS[method],
         fast.CONTROL_TORQUE,
-        _NO_CONTROL,
+        _free_control(n),
         _NO_CONTACT,
         _NO_HOUT,
     )

@@ -1,0 +1,340 @@
+"""Task-independent machinery shared by every armgym env, single and native vector.
+
+A task (:class:`ArmTask` subclass) holds the batched logic for N robots: start states and goals,
+observations, named reward terms, success. :class:`ArmEnv` runs it with N = 1 as a
+``gymnasium.Env``; :class:`ArmVectorEnv` runs it with N = num_envs as a
+``gymnasium.vector.VectorEnv`` with its own time limit and same-step autoreset. Both execute the
+same code on the same per-env random generators, so they give the same results from the same
+seeds and actions (tested).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from numpy.typing import NDArray
+
+from armgym.dynamics import fast
+from armgym.envs.physics import ArmPhysics
+
+Array = NDArray[np.float64]
+REWARD_TYPES = ("dense", "sparse")
+
+
+class ArmTask:
+    """Batched task logic. Subclasses define ``obs_size``, ``_reset_one``, ``_observe``,
+    ``_reward_terms`` and ``_success``; kwargs not consumed by the task go to :class:`ArmPhysics`."""
+
+    default_robot: ClassVar[str] = "two_link_planar"
+    reward_weights_default: ClassVar[dict[str, float]] = {}
+
+    def __init__(
+        self,
+        num_envs: int,
+        robot: str | None = None,
+        max_episode_steps: int = 200,
+        reward_type: str = "dense",
+        reward_weights: Mapping[str, float] | None = None,
+        success_tolerance: float = 0.05,
+        terminate_on_success: bool = False,
+        **physics_kwargs: Any,
+    ) -> None:
+        if reward_type not in REWARD_TYPES:
+            raise ValueError(f"reward_type must be one of {REWARD_TYPES}, got {reward_type!r}")
+        if (
+            isinstance(max_episode_steps, bool)
+            or not isinstance(max_episode_steps, int)
+            or max_episode_steps < 1
+        ):
+            raise ValueError(f"max_episode_steps must be an integer >= 1, got {max_episode_steps!r}")
+        if not (isinstance(success_tolerance, int | float) and success_tolerance > 0):
+            raise ValueError(f"success_tolerance must be > 0, got {success_tolerance!r}")
+        weights = dict(self.reward_weights_default)
+        for key, w in (reward_weights or {}).items():
+            if key not in weights:
+                raise ValueError(f"unknown reward term {key!r}; terms: {sorted(weights)}")
+            weights[key] = float(w)
+        self.reward_weights = weights
+        self.robot = robot or self.default_robot
+        self.physics = ArmPhysics(self.robot, num_envs=num_envs, **physics_kwargs)
+        self.model = self.physics.model
+        self.num_envs, self.n = num_envs, self.model.n
+        self.max_episode_steps = max_episode_steps
+        self.reward_type = reward_type
+        self.success_tolerance = float(success_tolerance)
+        self.terminate_on_success = bool(terminate_on_success)
+        self.t = np.zeros(num_envs, dtype=np.int64)
+        self.rngs: list[np.random.Generator] = [np.random.default_rng() for _ in range(num_envs)]
+        self.last_obs = np.zeros((num_envs, self.obs_size))
+
+    # -- to be provided by each task ------------------------------------------------------
+    obs_size: int
+
+    def _reset_one(self, i: int, rng: np.random.Generator, options: Mapping[str, Any]) -> None:
+        raise NotImplementedError
+
+    def _observe(self, tool: Array) -> Array:
+        raise NotImplementedError
+
+    def _reward_terms(self, tool: Array, action: Array) -> dict[str, Array]:
+        raise NotImplementedError
+
+    def _success(self, tool: Array) -> NDArray[np.bool_]:
+        raise NotImplementedError
+
+    def _before_step(self) -> None:
+        """Hook run before the physics step (e.g. to move a reference)."""
+
+    # -- shared -------------------------------------------------------------------------------
+
+    def observation_space(self) -> spaces.Box:
+        low, high = self.observation_bounds()
+        return spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
+
+    def observation_bounds(self) -> tuple[Array, Array]:
+        """Per-component bounds (finite: each holds by construction, nothing is clipped)."""
+        raise NotImplementedError
+
+    def render_items(self, i: int) -> list[tuple[str, Any]]:
+        """What the renderer draws beside the arm for env i: ("point", p), ("path", P), ..."""
+        return []
+
+    def reset_envs(self, idx: Sequence[int], options: Mapping[str, Any] | None = None) -> Array:
+        """Reset the envs in ``idx`` (their generators in ``self.rngs``); returns all observations."""
+        options = dict(options or {})
+        unknown = set(options) - set(self.option_keys())
+        if unknown:
+            raise ValueError(
+                f"unknown reset options {sorted(unknown)}; allowed: {sorted(self.option_keys())}"
+            )
+        self.physics.randomize_models(idx, [self.rngs[i] for i in idx])
+        for k, i in enumerate(idx):
+            one = {key: _row(np.asarray(v, float), k, len(idx), key) for key, v in options.items()}
+            self._reset_one(i, self.rngs[i], one)
+            self.t[i] = 0
+        obs = self._observe(self.physics.tool_poses())
+        self.last_obs[list(idx)] = obs[list(idx)]
+        return obs
+
+    def option_keys(self) -> tuple[str, ...]:
+        return ("q0", "qd0")
+
+    def _set_start(self, i: int, rng: np.random.Generator, options: Mapping[str, Array]) -> None:
+        ph = self.physics
+        q0 = options.get("q0")
+        if q0 is not None:
+            q0 = _checked(q0, (self.n,), "q0")
+            if np.any(q0 < ph.q_bound_low) or np.any(q0 > ph.q_bound_high):
+                raise ValueError(f"option 'q0' must lie in [{ph.q_bound_low}, {ph.q_bound_high}]")
+        ph.q[i] = ph.sample_q(rng) if q0 is None else q0
+        qd0 = options.get("qd0")
+        if qd0 is not None:
+            qd0 = _checked(qd0, (self.n,), "qd0")
+            if np.any(np.abs(qd0) > ph.ctrl[3]):
+                raise ValueError(f"option 'qd0' must satisfy |qd0| <= {ph.ctrl[3]} (the blow-up bound)")
+        ph.qd[i] = 0.0 if qd0 is None else qd0
+
+    def step(
+        self, action: Array
+    ) -> tuple[Array, Array, NDArray[np.bool_], NDArray[np.bool_], dict[str, Array]]:
+        """One env step for all N envs; ``action`` (N, n) finite. Returns batched results."""
+        a = np.minimum(np.maximum(action, -1.0), 1.0)
+        saturated = (a != action).sum(-1)
+        self._before_step()
+        numerical, out_of_range = self.physics.step(self.physics.command(a), self.rngs)
+        self.t += 1
+        tool = self.physics.tool_poses()
+        obs = self._observe(tool)
+        success = self._success(tool)
+        if self.reward_type == "sparse":
+            terms = {"sparse": success - 1.0}
+        else:
+            terms = self._reward_terms(tool, a)
+        reward = sum(terms.values())
+        terminated = numerical | out_of_range
+        if terminated.any():  # never hand out a state the integrator could not produce
+            obs[terminated] = self.last_obs[terminated]
+            reward[terminated] = 0.0
+            for v in terms.values():
+                v[terminated] = 0.0
+        if self.terminate_on_success:
+            terminated = terminated | success
+        self.last_obs = obs
+        truncated = (self.t >= self.max_episode_steps) & ~terminated
+        info: dict[str, Array] = {f"reward_{k}": v for k, v in terms.items()}
+        info["is_success"] = success
+        info["saturated"] = saturated
+        info["numerical_error"] = numerical
+        info["out_of_range"] = out_of_range
+        info.update(self._extra_info(tool))
+        return obs, reward, terminated, truncated, info
+
+    def _extra_info(self, tool: Array) -> dict[str, Array]:
+        return {}
+
+
+def _row(v: Array, k: int, count: int, key: str) -> Array:
+    """Row k of a batched option value (count, ...) or the value itself if not batched."""
+    if v.ndim >= 2 and v.shape[0] == count:
+        return v[k]
+    if v.ndim >= 2:
+        raise ValueError(f"option {key!r} has {v.shape[0]} rows for {count} envs")
+    return v
+
+
+def _checked(v: Array, shape: tuple[int, ...], name: str) -> Array:
+    if v.shape != shape:
+        raise ValueError(f"option {name!r} must have shape {shape}, got {v.shape}")
+    if not np.all(np.isfinite(v)):
+        raise ValueError(f"option {name!r} contains NaN or inf")
+    return v
+
+
+def check_action(action: Any, shape: tuple[int, ...]) -> Array:
+    """The action as float64 of ``shape``; ``ValueError`` for a wrong shape or NaN/inf."""
+    try:
+        a = np.asarray(action, dtype=np.float64)
+    except (TypeError, ValueError) as err:
+        raise ValueError(f"action must be a numeric array of shape {shape}: {err}") from err
+    if a.shape != shape:
+        raise ValueError(f"action must have shape {shape}, got {a.shape}")
+    if not fast.all_finite(a.reshape(-1)):
+        raise ValueError("action contains NaN or inf")
+    return a
+
+
+class ArmEnv(gym.Env):
+    """A single robot. Subclasses set ``task_class``; kwargs go to the task (see its docstring)."""
+
+    task_class: ClassVar[type[ArmTask]]
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array", "human"], "render_fps": 50}
+
+    def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None")
+        self.render_mode = render_mode
+        self._kwargs = dict(kwargs)
+        self.task = self.task_class(num_envs=1, **kwargs)
+        n = self.task.n
+        self.action_space = spaces.Box(-1.0, 1.0, (n,), dtype=np.float32)
+        self.observation_space = self.task.observation_space()
+        self.dt = self.task.physics.dt
+        self.metadata = {**self.metadata, "render_fps": round(1.0 / self.dt)}
+        self._renderer = None
+
+    @property
+    def model(self):
+        return self.task.model
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        self.task.rngs[0] = self.np_random
+        obs = self.task.reset_envs([0], options)
+        return obs[0].astype(np.float32), {}
+
+    def step(self, action):
+        a = check_action(action, (self.task.n,))
+        obs, reward, terminated, truncated, info = self.task.step(a.reshape(1, -1))
+        info = {k: v.item() for k, v in info.items()}
+        return obs[0].astype(np.float32), float(reward[0]), bool(terminated[0]), bool(truncated[0]), info
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
+            return None
+        from armgym.envs.rendering import Renderer
+
+        if self._renderer is None:
+            self._renderer = Renderer(self.task, human=self.render_mode == "human")
+        frame = self._renderer.draw(0)
+        return None if self.render_mode == "human" else frame
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_renderer"] = None
+        return state
+
+
+class ArmVectorEnv(VectorEnv):
+    """``num_envs`` robots stepped by one batched dynamics call, with their own time limit and
+    same-step autoreset: an env that ends is reset inside ``step``; its last observation and info
+    are in ``info["final_obs"]`` / ``info["final_info"]`` (masks ``_final_obs``, ``_final_info``)."""
+
+    task_class: ClassVar[type[ArmTask]]
+    metadata: ClassVar[dict[str, Any]] = {
+        "render_modes": ["rgb_array"],
+        "render_fps": 50,
+        "autoreset_mode": AutoresetMode.SAME_STEP,
+    }
+
+    def __init__(self, num_envs: int = 1, render_mode: str | None = None, **kwargs: Any) -> None:
+        self.num_envs = num_envs
+        self.render_mode = render_mode
+        self._kwargs = dict(kwargs)
+        self.task = self.task_class(num_envs=num_envs, **kwargs)
+        n = self.task.n
+        self.single_action_space = spaces.Box(-1.0, 1.0, (n,), dtype=np.float32)
+        self.action_space = gym.vector.utils.batch_space(self.single_action_space, num_envs)
+        self.single_observation_space = self.task.observation_space()
+        self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, num_envs)
+        self.dt = self.task.physics.dt
+        self.metadata = {**self.metadata, "render_fps": round(1.0 / self.dt)}
+        self._renderer = None
+
+    def reset(self, *, seed: int | Sequence[int] | None = None, options: dict[str, Any] | None = None):
+        if seed is None:
+            seeds = [None] * self.num_envs
+        elif isinstance(seed, int | np.integer):
+            seeds = [int(seed) + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"seed must be an int or {self.num_envs} ints, got {len(seeds)}")
+        if seed is not None or not hasattr(self, "_seeded"):
+            self.task.rngs = [seeding.np_random(s)[0] for s in seeds]
+            self._seeded = True
+        obs = self.task.reset_envs(range(self.num_envs), options)
+        return obs.astype(np.float32), {}
+
+    def step(self, actions):
+        a = check_action(actions, (self.num_envs, self.task.n))
+        obs, reward, terminated, truncated, info = self.task.step(a)
+        done = terminated | truncated
+        mask = np.ones(self.num_envs, dtype=bool)
+        infos: dict[str, Any] = {}
+        for k, v in info.items():
+            infos[k], infos[f"_{k}"] = v, mask
+        if done.any():
+            idx = np.flatnonzero(done)
+            final_obs = np.zeros_like(obs, dtype=np.float32)
+            final_obs[idx] = obs[idx]
+            infos["final_obs"], infos["_final_obs"] = final_obs, done.copy()
+            infos["final_info"] = {k: v for k, v in infos.items() if k not in ("final_obs", "_final_obs")}
+            infos["_final_info"] = done.copy()
+            obs = self.task.reset_envs(idx)
+        return obs.astype(np.float32), reward, terminated, truncated, infos
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        from armgym.envs.rendering import Renderer
+
+        if self._renderer is None:
+            self._renderer = Renderer(self.task, human=False)
+        return tuple(self._renderer.draw(i) for i in range(self.num_envs))
+
+    def close_extras(self, **kwargs: Any) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None

@@ -1,0 +1,253 @@
+"""The physics every armgym env steps: the in-house dynamics of :mod:`armgym.dynamics`, batched.
+
+One :class:`ArmPhysics` serves a single env (N = 1) and a native vector env (N = num_envs) alike,
+so both run the same code. Actions in [-1, 1] are mapped to commands:
+
+============  ===========================================  ==========================================
+control       command                                      applied torque (every simulation step)
+============  ===========================================  ==========================================
+``torque``    tau = a * tau_max                             tau
+``position``  q* = mid + a * half range of the limits       sat(K_P (q* - q) - K_D qd, tau_max)
+``velocity``  qd* = a * qd_max                              sat(K_D (qd* - qd), tau_max)
+============  ===========================================  ==========================================
+
+Default PD gains give each joint, with the inertia B_jj it sees at the middle of its range, a
+critically damped response at 10 rad/s (position) or a 20 rad/s velocity loop.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from armgym.dynamics import RobotModel, fast, inertia_matrix, load_robot
+from armgym.dynamics.integrators import METHODS
+from armgym.dynamics.parameters import pack
+
+Array = NDArray[np.float64]
+CONTROLS = {
+    "torque": fast.CONTROL_TORQUE,
+    "position": fast.CONTROL_POSITION,
+    "velocity": fast.CONTROL_VELOCITY,
+}
+RANDOMIZABLE = ("mass", "friction")
+#: |qd| beyond this many times the joint's velocity limit counts as a numerical blow-up.
+EXPLOSION_FACTOR = 1e3
+
+
+def _positive(name: str, value: float) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not np.isfinite(value) or value <= 0:
+        raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+    return float(value)
+
+
+class ArmPhysics:
+    """Batched robot state (q, qd) and its time stepping, for ``num_envs`` robots.
+
+    Args:
+        robot: library name or YAML path.
+        num_envs: number of robots stepped together.
+        control: ``"torque"``, ``"position"`` or ``"velocity"`` (module table).
+        sim_dt: integration step [s]; frame_skip: integration steps per env step.
+        integrator: ``"semi_implicit_euler"`` or ``"rk4"``.
+        disturbance_std: std of a random wrench on the tool, (force [N], moment [N m]), drawn
+            every env step, or 0 for none.
+        randomize: per-episode relative spread of model parameters, e.g. ``{"mass": 0.1,
+            "friction": 0.2}``: each link mass (and its inertia) and each friction coefficient is
+            scaled by a factor uniform in [1 - s, 1 + s].
+        kp, kd: PD gains (n,) overriding the defaults.
+    """
+
+    def __init__(
+        self,
+        robot: str,
+        num_envs: int = 1,
+        control: str = "torque",
+        sim_dt: float = 0.005,
+        frame_skip: int = 4,
+        integrator: str = "semi_implicit_euler",
+        disturbance_std: float | Sequence[float] = 0.0,
+        randomize: Mapping[str, float] | None = None,
+        kp: Sequence[float] | None = None,
+        kd: Sequence[float] | None = None,
+    ) -> None:
+        if control not in CONTROLS:
+            raise ValueError(f"control must be one of {sorted(CONTROLS)}, got {control!r}")
+        if integrator not in METHODS:
+            raise ValueError(f"integrator must be one of {sorted(METHODS)}, got {integrator!r}")
+        if isinstance(frame_skip, bool) or not isinstance(frame_skip, int | np.integer) or frame_skip < 1:
+            raise ValueError(f"frame_skip must be an integer >= 1, got {frame_skip!r}")
+        if isinstance(num_envs, bool) or not isinstance(num_envs, int | np.integer) or num_envs < 1:
+            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        self.model: RobotModel = load_robot(robot)
+        m = self.model
+        self.n, self.num_envs = m.n, int(num_envs)
+        self.control, self.mode = control, CONTROLS[control]
+        self.sim_dt, self.frame_skip = _positive("sim_dt", sim_dt), int(frame_skip)
+        self.integrator, self.method = integrator, METHODS[integrator]
+        self.dt = self.sim_dt * self.frame_skip
+        std = (
+            np.broadcast_to(np.asarray(disturbance_std, float), (2,))
+            if np.ndim(disturbance_std) == 0
+            else np.asarray(disturbance_std, float)
+        )
+        if std.shape != (2,) or not np.all(np.isfinite(std)) or np.any(std < 0):
+            raise ValueError(
+                f"disturbance_std must be >= 0, a number or (force, moment), got {disturbance_std!r}"
+            )
+        self.disturbance_std = std
+        self.randomize = dict(randomize or {})
+        for key, spread in self.randomize.items():
+            if key not in RANDOMIZABLE:
+                raise ValueError(f"randomize keys must be in {RANDOMIZABLE}, got {key!r}")
+            if not (isinstance(spread, int | float) and 0 <= spread < 1):
+                raise ValueError(f"randomize[{key!r}] must be in [0, 1), got {spread!r}")
+        lo, hi = m.position_limits[:, 0], m.position_limits[:, 1]
+        self.q_low = np.where(m.revolute, np.maximum(lo, -np.pi), lo)
+        self.q_high = np.where(m.revolute, np.minimum(hi, np.pi), hi)
+        self.tau_max = m.torque_limits.copy()
+        self.qd_max = m.velocity_limits.copy()
+        self._inv_qd_max = 1.0 / self.qd_max
+        self._all_revolute = bool(m.revolute.all())
+        B_mid = np.diag(inertia_matrix(m, 0.5 * (self.q_low + self.q_high)))
+        self.ctrl = np.zeros((6, self.n))
+        self.ctrl[0] = B_mid * 10.0**2 if kp is None else np.asarray(kp, float)
+        if kd is not None:
+            self.ctrl[1] = np.asarray(kd, float)
+        else:
+            self.ctrl[1] = B_mid * (2 * 10.0 if control == "position" else 20.0)
+        self.ctrl[2] = self.tau_max
+        if (
+            self.ctrl.shape != (6, self.n)
+            or not np.all(np.isfinite(self.ctrl[:3]))
+            or np.any(self.ctrl[:3] < 0)
+        ):
+            raise ValueError(f"kp and kd must be {self.n} finite non-negative gains")
+        base = pack(self.model)
+        self.P = np.array(base[None] if not self.randomize else np.repeat(base[None], self.num_envs, 0))
+        self.contact = np.zeros(10)
+        self.q = np.zeros((self.num_envs, self.n))
+        self.qd = np.zeros((self.num_envs, self.n))
+        self.wrench = np.zeros((self.num_envs, 6))  # contact wrench at the end of the last step
+        self._status = np.zeros(self.num_envs, dtype=np.int64)
+        # prismatic joints are not stopped by their limits in the model; far beyond them the
+        # episode ends (``out_of_range``) so that observations stay inside their declared bounds
+        span = self.q_high - self.q_low
+        self.q_bound_low = np.where(m.revolute, -np.inf, self.q_low - 10 * span)
+        self.q_bound_high = np.where(m.revolute, np.inf, self.q_high + 10 * span)
+        self.ctrl[3] = EXPLOSION_FACTOR * self.qd_max
+        self.ctrl[4], self.ctrl[5] = self.q_bound_low, self.q_bound_high
+        self._no_h = np.zeros((1, 6))
+        self._all_ok = np.zeros(self.num_envs, dtype=bool)
+        self._all_ok.setflags(write=False)
+
+    # ------------------------------------------------------------------ commands and models
+
+    def command(self, action: Array) -> Array:
+        """Commands (N, n) from actions (N, n) already clipped to [-1, 1]."""
+        if self.mode == fast.CONTROL_TORQUE:
+            return action * self.tau_max
+        if self.mode == fast.CONTROL_POSITION:
+            return 0.5 * (self.q_low + self.q_high) + action * 0.5 * (self.q_high - self.q_low)
+        return action * self.qd_max
+
+    def randomize_models(self, idx: Sequence[int], rngs: Sequence[np.random.Generator]) -> None:
+        """Draw new masses and friction for the envs in ``idx`` (one generator each)."""
+        if not self.randomize:
+            return
+        for i, rng in zip(idx, rngs, strict=True):
+            links = []
+            for lk in self.model.links:
+                s_m = 1.0 + rng.uniform(-1, 1) * self.randomize.get("mass", 0.0)
+                s_f = 1.0 + rng.uniform(-1, 1) * self.randomize.get("friction", 0.0)
+                links.append(
+                    dataclasses.replace(
+                        lk,
+                        mass=lk.mass * s_m,
+                        inertia=lk.inertia * s_m,
+                        viscous=lk.viscous * s_f,
+                        coulomb=lk.coulomb * s_f,
+                    )
+                )
+            self.P[i] = pack(self.model.replace(links=tuple(links)))
+
+    # ------------------------------------------------------------------ stepping
+
+    def step(self, command: Array, rngs: Sequence[np.random.Generator] | None = None) -> tuple[Array, Array]:
+        """Advance every robot by one env step under ``command`` (N, n).
+
+        Returns two bool (N,) arrays: ``numerical`` (non-finite or exploding state, B not positive
+        definite) and ``out_of_range`` (a prismatic joint far beyond its limits). Robots with
+        either keep their state from before the step."""
+        has_h = bool(self.disturbance_std[0] > 0 or self.disturbance_std[1] > 0)
+        if has_h:
+            H = np.zeros((self.num_envs, 6))
+            for i, rng in enumerate(rngs):
+                H[i, :3] = -rng.normal(size=3) * self.disturbance_std[0]
+                H[i, 3:] = -rng.normal(size=3) * self.disturbance_std[1]
+        else:
+            H = self._no_h
+        kernel = fast.simulate_batch if self.num_envs >= fast.PARALLEL_MIN_BATCH else fast.simulate_serial
+        if not kernel(
+            self.P,
+            self.n,
+            self.q,
+            self.qd,
+            command,
+            H,
+            has_h,
+            self.sim_dt,
+            self.frame_skip,
+            self.method,
+            self.mode,
+            self.ctrl,
+            self.contact,
+            self.wrench,
+            self._status,
+        ):
+            return self._all_ok, self._all_ok
+        st = self._status
+        out_of_range = st == fast.STATUS_OUT_OF_RANGE
+        return (st != fast.STATUS_OK) & ~out_of_range, out_of_range
+
+    def reach(self) -> float:
+        """An upper bound [m] on the distance of the tool point from the base-frame origin."""
+        m = self.model
+        r = float(np.linalg.norm(m.base[:3, 3]) + np.linalg.norm(m.tool[:3, 3]))
+        for i, lk in enumerate(m.links):
+            r += abs(lk.a) + abs(lk.d)
+            if not m.revolute[i]:
+                r += max(abs(self.q_bound_low[i]), abs(self.q_bound_high[i]))
+        return r
+
+    def joint_feature_bounds(self) -> tuple[Array, Array]:
+        """Bounds of :meth:`joint_features`: [-1, 1] for cos/sin, the out-of-range bounds for
+        prismatic q, +-EXPLOSION_FACTOR for qd / qd_max."""
+        rev = self.model.revolute
+        n_rev = int(rev.sum())
+        low = [-np.ones(2 * n_rev), self.q_bound_low[~rev], -EXPLOSION_FACTOR * np.ones(self.n)]
+        high = [np.ones(2 * n_rev), self.q_bound_high[~rev], EXPLOSION_FACTOR * np.ones(self.n)]
+        return np.concatenate(low), np.concatenate(high)
+
+    def tool_poses(self) -> Array:
+        """Tool poses (N, 4, 4) at the current state."""
+        out = np.empty((self.num_envs, 4, 4))
+        fast.tool_poses(self.P, self.n, self.q, out)
+        return out
+
+    def joint_features(self) -> Array:
+        """(cos q, sin q) for revolute joints, q for prismatic ones, and qd / qd_max: (N, 2 n_R + n_P + n)."""
+        rev = self.model.revolute
+        if self._all_revolute:
+            return np.concatenate((np.cos(self.q), np.sin(self.q), self.qd * self._inv_qd_max), axis=1)
+        return np.concatenate(
+            (np.cos(self.q[:, rev]), np.sin(self.q[:, rev]), self.q[:, ~rev], self.qd * self._inv_qd_max),
+            axis=1,
+        )
+
+    def sample_q(self, rng: np.random.Generator) -> Array:
+        """Uniform joint positions inside the (capped) limits, (n,)."""
+        return rng.uniform(self.q_low, self.q_high)

@@ -1,0 +1,190 @@
+"""``armgym/Reach-v0``: move the end effector to a goal inside the reachable workspace."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from armgym.dynamics import matrix_to_quaternion, rotation_log
+from armgym.envs.base import ArmEnv, ArmTask, ArmVectorEnv, _checked
+
+Array = NDArray[np.float64]
+GOALS = ("position", "pose")
+
+
+class ReachTask(ArmTask):
+    """Batched logic of the Reach task (documented on :class:`ReachEnv`)."""
+
+    default_robot = "two_link_planar"
+    reward_weights_default: ClassVar[dict[str, float]] = {
+        "distance": 1.0,
+        "orientation": 0.3,
+        "control": 0.01,
+        "velocity": 0.0,
+    }
+
+    def __init__(
+        self, num_envs: int, goal: str = "position", orientation_tolerance: float = 0.1, **kwargs: Any
+    ) -> None:
+        if goal not in GOALS:
+            raise ValueError(f"goal must be one of {GOALS}, got {goal!r}")
+        self.goal_kind = goal
+        self.orientation_tolerance = float(orientation_tolerance)
+        super().__init__(num_envs, **kwargs)
+        self.goal_pos = np.zeros((num_envs, 3))
+        self.goal_rot = np.tile(np.eye(3), (num_envs, 1, 1))
+
+    @property
+    def obs_size(self) -> int:  # type: ignore[override]
+        m = self.model
+        joint = 2 * int(m.revolute.sum()) + int((~m.revolute).sum()) + m.n
+        return joint + 3 + 3 + (4 + 4 + 3 if self.goal_kind == "pose" else 0)
+
+    def option_keys(self) -> tuple[str, ...]:
+        return ("q0", "qd0", "goal")
+
+    def observation_bounds(self) -> tuple[Array, Array]:
+        jl, jh = self.physics.joint_feature_bounds()
+        r = self.physics.reach()
+        low = [jl, np.full(3, -r), np.full(3, -2 * r)]
+        high = [jh, np.full(3, r), np.full(3, 2 * r)]
+        if self.goal_kind == "pose":
+            low += [-np.ones(8), np.full(3, -np.pi)]
+            high += [np.ones(8), np.full(3, np.pi)]
+        return np.concatenate(low), np.concatenate(high)
+
+    def render_items(self, i: int) -> list[tuple[str, Any]]:
+        return [("point", self.goal_pos[i])]
+
+    def _reset_one(self, i: int, rng: np.random.Generator, options: Mapping[str, Array]) -> None:
+        self._set_start(i, rng, options)
+        goal = options.get("goal")
+        if goal is None:  # a pose the arm reaches: forward kinematics of random joint positions
+            from armgym.dynamics import forward_kinematics
+
+            T = forward_kinematics(self.model, self.physics.sample_q(rng))
+            self.goal_pos[i], self.goal_rot[i] = T[:3, 3], T[:3, :3]
+        elif self.goal_kind == "position":
+            self.goal_pos[i] = _checked(goal, (3,), "goal")
+        else:
+            T = _checked(goal, (4, 4), "goal")
+            self.goal_pos[i], self.goal_rot[i] = T[:3, 3], T[:3, :3]
+
+    def _orientation_error(self, tool: Array) -> Array:
+        return rotation_log(self.goal_rot @ np.swapaxes(tool[:, :3, :3], -1, -2))
+
+    def _observe(self, tool: Array) -> Array:
+        p = tool[:, :3, 3]
+        delta = self.goal_pos - p
+        self.distance = np.sqrt(np.einsum("ij,ij->i", delta, delta))  # used by reward and success
+        parts = [self.physics.joint_features(), p, delta]
+        if self.goal_kind == "pose":
+            parts += [
+                matrix_to_quaternion(tool[:, :3, :3]),
+                matrix_to_quaternion(self.goal_rot),
+                self._orientation_error(tool),
+            ]
+        return np.concatenate(parts, axis=-1)
+
+    def _reward_terms(self, tool: Array, action: Array) -> dict[str, Array]:
+        w = self.reward_weights
+        terms = {
+            "distance": -w["distance"] * self.distance,
+            "control": -w["control"] * np.einsum("ij,ij->i", action, action),
+        }
+        if w["velocity"]:
+            terms["velocity"] = -w["velocity"] * np.sum((self.physics.qd / self.physics.qd_max) ** 2, axis=-1)
+        if self.goal_kind == "pose":
+            terms["orientation"] = -w["orientation"] * np.linalg.norm(self._orientation_error(tool), axis=-1)
+        return terms
+
+    def _success(self, tool: Array) -> NDArray[np.bool_]:
+        ok = self.distance < self.success_tolerance
+        if self.goal_kind == "pose":
+            ok &= np.linalg.norm(self._orientation_error(tool), axis=-1) < self.orientation_tolerance
+        return ok
+
+    def _extra_info(self, tool: Array) -> dict[str, Array]:
+        return {"distance": self.distance}
+
+
+class ReachEnv(ArmEnv):
+    """Move the tool of a library robot to a goal drawn inside its reachable workspace.
+
+    The goal is the tool pose at joint positions drawn uniformly inside the joint limits, so it is
+    always reachable. The physics is the textbook model (:mod:`armgym.dynamics`) with the robot's
+    friction always on, stepped ``frame_skip`` times at ``sim_dt`` per env step
+    (``env.dt = sim_dt * frame_skip``).
+
+    ## Action space
+
+    ``Box(-1, 1, (n,), float32)``, scaled per joint by ``control`` (see
+    :mod:`armgym.envs.physics`): torques ``a * tau_max`` [N m or N], or position / velocity
+    targets for an inner PD loop at the simulation rate. Finite actions outside [-1, 1]
+    saturate like an actuator and are counted in ``info["saturated"]``; NaN, inf or a wrong shape
+    raise ``ValueError``.
+
+    ## Observation space
+
+    ``Box(float32)``; for ``goal="position"``:
+
+    ====================  =================================  ==========
+    component             size                               unit
+    ====================  =================================  ==========
+    cos q, sin q          2 x (revolute joints)              -
+    q (prismatic)         prismatic joints                   m
+    qd / qd_max           n                                  -
+    tool position p       3                                  m (base frame)
+    goal - p              3                                  m
+    ====================  =================================  ==========
+
+    ``goal="pose"`` appends the tool quaternion (4), the goal quaternion (4) and the orientation
+    error as a rotation vector of R_goal R^T (3, rad).
+
+    ## Reward
+
+    Dense: ``distance = -w_d |goal - p|``, ``control = -w_u |a|^2``, ``orientation = -w_o |e_O|``
+    (pose goals), ``velocity = -w_v |qd / qd_max|^2`` (off by default); weights
+    ``reward_weights`` (defaults ``{"distance": 1.0, "orientation": 0.3, "control": 0.01,
+    "velocity": 0.0}``). Sparse: ``sparse = -1`` until success, 0 then. Each term is in
+    ``info["reward_<name>"]`` and the reward is their sum.
+
+    ## Starting state
+
+    q uniform inside the joint limits (revolute ranges capped at [-pi, pi]), qd = 0.
+    ``reset(options={"q0": ..., "qd0": ..., "goal": ...})`` sets them exactly (``goal``: a
+    position (3,) or, for pose goals, a 4x4 pose).
+
+    ## Episode end
+
+    Truncated after ``max_episode_steps`` (default 200, 4 s at the default dt = 0.02 s).
+    Terminated on a numerical failure (``info["numerical_error"]``; the observation is the last
+    finite one and the reward 0), or on success if ``terminate_on_success``.
+    ``info["is_success"]``: |goal - p| < ``success_tolerance`` (default 0.05 m), and for pose goals
+    the orientation error below ``orientation_tolerance`` (default 0.1 rad).
+
+    ## Arguments
+
+    ``robot`` (default ``"two_link_planar"``, the textbook's arm in a vertical plane), ``goal``,
+    ``control`` (``"torque"``), ``sim_dt`` (0.005 s), ``frame_skip`` (4), ``integrator``
+    (``"semi_implicit_euler"`` or ``"rk4"``), ``max_episode_steps``, ``reward_type``
+    (``"dense"``/``"sparse"``), ``reward_weights``, ``success_tolerance``,
+    ``orientation_tolerance``, ``terminate_on_success`` (False), ``disturbance_std`` (force [N],
+    moment [N m] of a random tool wrench each step), ``randomize`` (e.g. ``{"mass": 0.1,
+    "friction": 0.2}``, per episode, seeded), ``kp``/``kd`` (PD gains), ``render_mode``.
+
+    ## Version history
+
+    v0: initial version.
+    """
+
+    task_class = ReachTask
+
+
+class ReachVectorEnv(ArmVectorEnv):
+    """Native vector version of :class:`ReachEnv` (same arguments plus ``num_envs``)."""
+
+    task_class = ReachTask

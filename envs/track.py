@@ -1,0 +1,196 @@
+"""``armgym/Track-v0``: follow a time-parameterised end-effector path."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from armgym.envs.base import ArmEnv, ArmTask, ArmVectorEnv
+from armgym.envs.trajectories import KINDS, Paths, random_plane
+
+Array = NDArray[np.float64]
+
+
+class TrackTask(ArmTask):
+    """Batched logic of the Track task (documented on :class:`TrackEnv`)."""
+
+    default_robot = "two_link_planar"
+    reward_weights_default: ClassVar[dict[str, float]] = {"tracking": 1.0, "control": 0.01}
+
+    def __init__(
+        self,
+        num_envs: int,
+        paths: tuple[str, ...] = KINDS,
+        path_size: float = 0.15,
+        path_period: float = 4.0,
+        preview_steps: tuple[int, ...] = (5, 10, 20),
+        **kwargs: Any,
+    ) -> None:
+        bad = [p for p in paths if p not in KINDS]
+        if not paths or bad:
+            raise ValueError(f"paths must be a non-empty subset of {KINDS}, got {paths!r}")
+        if not (0 < path_size < 1):
+            raise ValueError(
+                f"path_size (fraction of the robot's reach) must be in (0, 1), got {path_size!r}"
+            )
+        if not path_period > 0:
+            raise ValueError(f"path_period must be > 0 s, got {path_period!r}")
+        if not preview_steps or any(int(k) < 1 for k in preview_steps):
+            raise ValueError(f"preview_steps must be positive step counts, got {preview_steps!r}")
+        self.path_kinds = tuple(paths)
+        self.path_size, self.path_period = float(path_size), float(path_period)
+        self.preview_steps = np.array(preview_steps, dtype=float)
+        kwargs.setdefault("success_tolerance", 0.05)
+        super().__init__(num_envs, **kwargs)
+        self.paths = Paths.empty(num_envs)
+        self.planar = "z" not in self.model.task_space
+        self.error = np.zeros(num_envs)
+        self.sq_error_sum = np.zeros(num_envs)
+
+    @property
+    def obs_size(self) -> int:  # type: ignore[override]
+        m = self.model
+        joint = 2 * int(m.revolute.sum()) + int((~m.revolute).sum()) + m.n
+        return joint + 3 + 3 + 3 + 3 * len(self.preview_steps)
+
+    def option_keys(self) -> tuple[str, ...]:
+        return ("q0", "qd0", "path")
+
+    def observation_bounds(self) -> tuple[Array, Array]:
+        jl, jh = self.physics.joint_feature_bounds()
+        r = self.physics.reach()
+        vmax = 2 * np.pi * r / (0.5 * self.path_period)  # the largest path the reset options accept
+        k = 3 * len(self.preview_steps)
+        low = np.concatenate([jl, np.full(3, -r), np.full(3, -4 * r), np.full(3, -vmax), np.full(k, -4 * r)])
+        high = np.concatenate([jh, np.full(3, r), np.full(3, 4 * r), np.full(3, vmax), np.full(k, 4 * r)])
+        return low, high
+
+    def _reset_one(self, i: int, rng: np.random.Generator, options: Mapping[str, Any]) -> None:
+        self._set_start(i, rng, options)
+        from armgym.dynamics import forward_kinematics
+
+        start = forward_kinematics(self.model, self.physics.q[i])[:3, 3]
+        u, v = random_plane(rng, self.planar)
+        kind = self.path_kinds[rng.integers(len(self.path_kinds))]
+        size = self.path_size * self.physics.reach() * rng.uniform(0.5, 1.0)
+        period = self.path_period * rng.uniform(0.75, 1.25)
+        phase = rng.uniform(-np.pi, np.pi)
+        path = options.get("path")
+        if path is not None:  # [kind index, size, period, phase]
+            if np.shape(path) != (4,) or int(path[0]) not in range(len(KINDS)):
+                raise ValueError(f"option 'path' must be [kind index 0-2, size, period, phase], got {path!r}")
+            kind, size, period, phase = KINDS[int(path[0])], float(path[1]), float(path[2]), float(path[3])
+            if not (0 < size <= self.physics.reach() and period >= 0.5 * self.path_period):
+                raise ValueError(
+                    f"option 'path' needs 0 < size <= {self.physics.reach():.3g} m and "
+                    f"period >= {0.5 * self.path_period:.3g} s, got {size}, {period}"
+                )
+        self.paths.set(i, kind, start, u, v, size, period, phase)
+        self.sq_error_sum[i] = 0.0
+
+    def _reference(self) -> tuple[Array, Array]:
+        times = self.physics.dt * (self.t[:, None] + np.concatenate([[0.0], self.preview_steps])[None])
+        return self.paths.evaluate(times)
+
+    def _observe(self, tool: Array) -> Array:
+        p = tool[:, :3, 3]
+        pos, vel = self._reference()
+        delta = pos - p[:, None, :]
+        self.error = np.sqrt(np.einsum("ij,ij->i", delta[:, 0], delta[:, 0]))
+        parts = [
+            self.physics.joint_features(),
+            p,
+            delta[:, 0],
+            vel[:, 0],
+            delta[:, 1:].reshape(self.num_envs, -1),
+        ]
+        return np.concatenate(parts, axis=-1)
+
+    def _reward_terms(self, tool: Array, action: Array) -> dict[str, Array]:
+        w = self.reward_weights
+        return {
+            "tracking": -w["tracking"] * self.error,
+            "control": -w["control"] * np.einsum("ij,ij->i", action, action),
+        }
+
+    def _success(self, tool: Array) -> NDArray[np.bool_]:
+        return self.error < self.success_tolerance
+
+    def _extra_info(self, tool: Array) -> dict[str, Array]:
+        self.sq_error_sum += self.error**2
+        return {"tracking_error": self.error, "rms_error": np.sqrt(self.sq_error_sum / np.maximum(self.t, 1))}
+
+    def render_items(self, i: int) -> list[tuple[str, Any]]:
+        T = self.paths.period[i]
+        sub = Paths(
+            self.paths.kind[i : i + 1],
+            self.paths.start[i : i + 1],
+            self.paths.u[i : i + 1],
+            self.paths.v[i : i + 1],
+            self.paths.size[i : i + 1],
+            self.paths.period[i : i + 1],
+            self.paths.phase[i : i + 1],
+        )
+        path, _ = sub.evaluate(np.linspace(0, T, 100)[None])
+        now, _ = sub.evaluate(np.array([[self.physics.dt * self.t[i]]]))
+        return [("path", path[0]), ("point", now[0, 0])]
+
+
+class TrackEnv(ArmEnv):
+    """Follow a time-parameterised end-effector path: a circle, a figure-eight or a straight line
+    with a smooth (quintic) timing law, drawn per episode, starting at the tool's start position.
+
+    ## Action space
+
+    As :class:`armgym.envs.reach.ReachEnv`.
+
+    ## Observation space
+
+    ====================================  ===============  ===========
+    component                             size             unit
+    ====================================  ===============  ===========
+    joint features (as Reach)             2 n_R + n_P + n  -, m
+    tool position p                       3                m
+    reference r(t) - p                    3                m
+    reference velocity r_dot(t)           3                m/s
+    preview r(t + k dt) - p               3 x len(preview_steps)  m
+    ====================================  ===============  ===========
+
+    ## Reward
+
+    ``tracking = -w_t |r(t) - p|``, ``control = -w_u |a|^2`` (defaults 1.0, 0.01); sparse: -1 while
+    |r - p| >= ``success_tolerance``. Terms in ``info["reward_<name>"]``; ``info["tracking_error"]``
+    and the running ``info["rms_error"]`` [m].
+
+    ## Starting state and paths
+
+    q uniform inside the limits, qd = 0; the path starts at the tool position, in the x-y plane for
+    planar robots and a random plane otherwise; size ``path_size`` x reach x U(0.5, 1), period
+    ``path_period`` x U(0.75, 1.25) [s]. The size is a fraction of an upper bound on the reach, so
+    a path near the workspace boundary may be partly unreachable. ``reset(options={"q0": ...,
+    "qd0": ..., "path": [kind index into (circle, figure_eight, line), size, period, phase]})``.
+
+    ## Episode end
+
+    As Reach: truncation after ``max_episode_steps`` (200), termination on numerical failure.
+
+    ## Arguments
+
+    Those of Reach except ``goal``, plus ``paths`` (subset of ``("circle", "figure_eight",
+    "line")``), ``path_size`` (0.15), ``path_period`` (4.0 s), ``preview_steps`` ((5, 10, 20)).
+
+    ## Version history
+
+    v0: initial version.
+    """
+
+    task_class = TrackTask
+
+
+class TrackVectorEnv(ArmVectorEnv):
+    """Native vector version of :class:`TrackEnv` (same arguments plus ``num_envs``)."""
+
+    task_class = TrackTask

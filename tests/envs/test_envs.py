@@ -1,0 +1,210 @@
+"""Gymnasium contract of every env id on every library robot, and the env semantics."""
+
+from __future__ import annotations
+
+import pickle
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import armgym.envs  # noqa: F401  (registers the ids)
+from armgym.dynamics import library_robots
+from armgym.envs import ENV_IDS
+
+IDS = sorted(ENV_IDS)
+
+
+@pytest.mark.parametrize("env_id", IDS)
+@pytest.mark.parametrize("robot", library_robots())
+def test_gymnasium_check_env_without_warnings(env_id, robot):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        env = gym.make(env_id, robot=robot)
+        check_env(env.unwrapped)
+        obs, _ = env.reset(seed=3)
+        for _ in range(30):
+            obs, r, te, tr, info = env.step(env.action_space.sample() * 1.5)
+            assert env.observation_space.contains(obs)
+            assert np.isfinite(r)
+            if te or tr:
+                obs, _ = env.reset()
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_sb3_check_env(env_id):
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sb3_check_env(gym.make(env_id).unwrapped, warn=True)
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_reward_is_the_sum_of_its_terms(env_id):
+    env = gym.make(env_id, robot="puma560")
+    env.reset(seed=0)
+    for _ in range(20):
+        _, r, _, _, info = env.step(env.action_space.sample())
+        terms = [v for k, v in info.items() if k.startswith("reward_")]
+        assert len(terms) >= 2
+        assert r == pytest.approx(sum(terms), abs=1e-12)
+
+
+def test_sparse_reward():
+    env = gym.make("armgym/Reach-v0", reward_type="sparse")
+    env.reset(seed=0)
+    _, r, _, _, info = env.step(np.zeros(2, np.float32))
+    assert r in (-1.0, 0.0) and (r == 0.0) == info["is_success"]
+    assert set(k for k in info if k.startswith("reward_")) == {"reward_sparse"}
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_seeded_runs_are_bitwise_reproducible(env_id):
+    def run():
+        env = gym.make(env_id, robot="stanford", disturbance_std=(1.0, 0.1), randomize={"mass": 0.2})
+        obs, _ = env.reset(seed=42)
+        out = [obs]
+        rng = np.random.default_rng(0)
+        for _ in range(60):
+            obs, r, te, tr, _ = env.step(rng.uniform(-1, 1, 6).astype(np.float32))
+            out.append(np.append(obs, r))
+        return np.concatenate(out)
+
+    np.testing.assert_array_equal(run(), run())
+
+
+def test_truncation_at_the_time_limit():
+    env = gym.make("armgym/Reach-v0", max_episode_steps=7)
+    env.reset(seed=0)
+    flags = [env.step(np.zeros(2, np.float32))[3] for _ in range(7)]
+    assert flags == [False] * 6 + [True]
+
+
+def test_reset_options_give_exact_starts():
+    env = gym.make("armgym/Reach-v0", robot="puma560").unwrapped
+    q0 = np.array([0.1, -0.2, 0.3, 0.0, 0.5, 0.2])
+    obs, _ = env.reset(seed=0, options={"q0": q0, "goal": [0.3, 0.2, 0.4]})
+    np.testing.assert_array_equal(env.task.physics.q[0], q0)
+    np.testing.assert_allclose(obs[-3:] + obs[-6:-3], [0.3, 0.2, 0.4], atol=1e-6)
+    with pytest.raises(ValueError, match="unknown reset options"):
+        env.reset(options={"q_start": q0})
+    with pytest.raises(ValueError, match="'q0' must have shape"):
+        env.reset(options={"q0": q0[:3]})
+
+
+def test_bad_actions_raise_and_out_of_bounds_saturate():
+    env = gym.make("armgym/Reach-v0").unwrapped
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="NaN or inf"):
+        env.step(np.array([np.nan, 0.0]))
+    with pytest.raises(ValueError, match="shape"):
+        env.step(np.zeros(3))
+    _, _, _, _, info = env.step(np.array([3.0, -0.5]))
+    assert info["saturated"] == 1
+    env2 = gym.make("armgym/Reach-v0").unwrapped
+    env2.reset(seed=0)
+    a = env.task.physics.q.copy()
+    env.reset(seed=1)
+    env2.reset(seed=1)
+    o1 = env.step(np.array([5.0, -7.0]))[0]
+    o2 = env2.step(np.array([1.0, -1.0]))[0]
+    np.testing.assert_array_equal(o1, o2)  # saturation = the bound
+    assert a.shape == (1, 2)
+
+
+@pytest.mark.parametrize("control", ["torque", "position", "velocity"])
+def test_control_modes_run(control):
+    env = gym.make("armgym/Reach-v0", robot="puma560", control=control)
+    env.reset(seed=0)
+    for _ in range(50):
+        obs, r, te, tr, info = env.step(env.action_space.sample())
+        assert not info["numerical_error"]
+
+
+def test_position_control_settles_where_pd_balances_gravity():
+    """PD without gravity compensation: at rest K_P (q* - q) = g(q), the textbook's steady state."""
+    from armgym.dynamics import gravity_torque
+
+    env = gym.make(
+        "armgym/Reach-v0", robot="two_link_planar", control="position", max_episode_steps=400
+    ).unwrapped
+    env.reset(seed=0, options={"q0": [0.0, 0.0]})
+    a = np.array([0.2, -0.3])
+    for _ in range(300):
+        env.step(a)
+    ph = env.task.physics
+    q, target = ph.q[0], ph.command(a[None])[0]
+    np.testing.assert_allclose(ph.qd[0], 0.0, atol=1e-6)
+    np.testing.assert_allclose(ph.ctrl[0] * (target - q), gravity_torque(ph.model, q), rtol=1e-6)
+    assert np.abs(target - q).max() > 0.01  # the gravity offset is really there
+
+
+def test_pickle_round_trip():
+    env = gym.make("armgym/Track-v0", robot="panda")
+    env.reset(seed=5)
+    env.step(env.action_space.sample())
+    clone = pickle.loads(pickle.dumps(env))
+    a = env.action_space.sample()
+    np.testing.assert_array_equal(env.step(a)[0], clone.step(a)[0])
+
+
+def test_numerical_failure_ends_the_episode_with_finite_outputs():
+    env = gym.make(
+        "armgym/Reach-v0",
+        robot="spherical_wrist",
+        sim_dt=0.5,
+        frame_skip=4,
+        control="position",
+        kp=[1e6] * 3,
+        kd=[0.0] * 3,
+    )
+    obs0, _ = env.reset(seed=0)
+    for _ in range(50):
+        obs, r, te, tr, info = env.step(env.action_space.sample())
+        assert np.all(np.isfinite(obs)) and np.isfinite(r)
+        assert env.observation_space.contains(obs)
+        if te:
+            assert info["numerical_error"]
+            break
+    else:
+        pytest.fail("an unstable gain and step never produced a numerical error")
+
+
+def test_rgb_array_frames_change_when_the_arm_moves():
+    env = gym.make("armgym/Reach-v0", robot="puma560", render_mode="rgb_array")
+    env.reset(seed=0)
+    f0 = env.render()
+    assert f0.shape == (256, 256, 3) and f0.dtype == np.uint8
+    for _ in range(10):
+        env.step(np.ones(6, np.float32))
+    f1 = env.render()
+    assert np.abs(f0.astype(int) - f1).sum() > 1000
+
+
+def test_env_dt_is_sim_dt_times_frame_skip():
+    env = gym.make("armgym/Reach-v0", sim_dt=0.001, frame_skip=7)
+    assert env.unwrapped.dt == pytest.approx(0.007)
+
+
+def test_registration_entry_points():
+    for env_id in IDS:
+        spec = gym.spec(env_id)
+        assert isinstance(spec.entry_point, str) and isinstance(spec.vector_entry_point, str)
+        env = gym.make(f"armgym.envs:{env_id}")
+        assert env.unwrapped.__class__.__name__.endswith("Env")
+
+
+def test_bad_constructor_arguments():
+    with pytest.raises(ValueError, match="control"):
+        gym.make("armgym/Reach-v0", control="force")
+    with pytest.raises(ValueError, match="sim_dt"):
+        gym.make("armgym/Reach-v0", sim_dt=-1.0)
+    with pytest.raises(ValueError, match="reward term"):
+        gym.make("armgym/Reach-v0", reward_weights={"speed": 1.0})
+    with pytest.raises(ValueError, match="randomize"):
+        gym.make("armgym/Reach-v0", randomize={"colour": 0.1})
+    with pytest.raises(FileNotFoundError):
+        gym.make("armgym/Reach-v0", robot="r2d2")
