@@ -46,7 +46,7 @@ def test_vector_env_equals_single_envs(env_id, robot):
 def test_vector_env_autoresets_same_step():
     venv = ReachVectorEnv(num_envs=3, max_episode_steps=5)
     venv.reset(seed=0)
-    for k in range(5):
+    for _ in range(5):
         obs, r, te, tr, info = venv.step(np.zeros((3, 2)))
     assert tr.all() and info["_final_obs"].all()
     assert (venv.task.t == 0).all()
