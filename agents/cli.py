@@ -8,6 +8,17 @@ from collections.abc import Sequence
 
 
 def _speed(args: argparse.Namespace) -> int:
+    if args.what == "envs":
+        from pathlib import Path
+
+        from armgym.benchmarks import speed_envs
+
+        rows = speed_envs.run(seconds=max(args.seconds, 0.5))
+        text = speed_envs.format_table(rows) + "\n\n" + speed_envs.target_report(rows)
+        print(text)
+        Path(args.out).mkdir(parents=True, exist_ok=True)
+        (Path(args.out) / "envs.md").write_text(text + "\n")
+        return 0
     from armgym.benchmarks.speed import main as speed_main
 
     return speed_main(args)
@@ -34,7 +45,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("speed", help="benchmark the dynamics against Pinocchio and pybullet")
     p.add_argument(
-        "what", nargs="?", default="dynamics", choices=["dynamics"], help="what to time (default: dynamics)"
+        "what",
+        nargs="?",
+        default="dynamics",
+        choices=["dynamics", "envs"],
+        help="what to time (default: dynamics)",
     )
     p.add_argument("--robots", nargs="+", default=["puma560", "panda"], help="library robots")
     p.add_argument("--batches", nargs="+", type=int, default=[1, 64, 4096], help="batch sizes")

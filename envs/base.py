@@ -156,7 +156,8 @@ class ArmTask:
             terms = {"sparse": success - 1.0}
         else:
             terms = self._reward_terms(tool, a)
-        reward = sum(terms.values())
+        values = list(terms.values())
+        reward = values[0] + values[1] if len(values) == 2 else np.sum(values, axis=0)
         terminated = numerical | out_of_range
         if terminated.any():  # never hand out a state the integrator could not produce
             obs[terminated] = self.last_obs[terminated]
@@ -241,7 +242,7 @@ class ArmEnv(gym.Env):
     def step(self, action):
         a = check_action(action, (self.task.n,))
         obs, reward, terminated, truncated, info = self.task.step(a.reshape(1, -1))
-        info = {k: v.item() for k, v in info.items()}
+        info = {k: v[0] for k, v in info.items()}  # numpy scalars (np.float64 is a float)
         return obs[0].astype(np.float32), float(reward[0]), bool(terminated[0]), bool(truncated[0]), info
 
     def render(self):
