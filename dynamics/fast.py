@@ -788,8 +788,9 @@ def _stop_reversals(P, n, q, qd, qd_before, ws):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _sim_one(P2, n, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, contact, Hout, status, i, ws, k):
+def _sim_one(P2, n, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status, i, ws, k):
     P = P2[i] if P2.shape[0] > 1 else P2[0]
+    contact = C2[i] if C2.shape[0] > 1 else C2[0]
     h = H[i] if has_h else H[0]
     q, qd = Q[i], QD[i]
     st = _input_status(q, qd, U[i], h, has_h)
@@ -824,7 +825,8 @@ def simulate_batch(P2, n, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, 
     P2: (1, L) one model for all, or (N, L) one per state (domain randomisation). H: external
     wrenches (N, 6), or a (1, 6) dummy when has_h is False. mode: see ``_actuate``; ctrl (6, n):
     kp, kd, tau_max, then the bounds |qd| <= ctrl[3], ctrl[4] <= q <= ctrl[5] beyond which a step
-    fails (STATUS_EXPLODED / STATUS_OUT_OF_RANGE). contact: see ``_contact_wrench``. Hout (N, 6)
+    fails (STATUS_EXPLODED / STATUS_OUT_OF_RANGE). contact (1, 10) or (N, 10): see
+    ``_contact_wrench``. Hout (N, 6)
     receives the contact wrench at the end (pass a (0, 6) array to skip). A failed state keeps its
     value from before the step. Returns the number of failed states (status != 0).
     """

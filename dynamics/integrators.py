@@ -32,7 +32,7 @@ def _free_control(n: int) -> Array:
     return ctrl
 
 
-_NO_CONTACT = np.zeros(10)
+_NO_CONTACT = np.zeros((1, 10))
 _NO_HOUT = np.zeros((0, 6))
 
 

@@ -180,6 +180,11 @@ class RobotModel:
         """Indices into the 6 Jacobian rows (x, y, z, rx, ry, rz) of the robot's task space."""
         return np.array([TASK_ROWS.index(r) for r in self.task_space])
 
+    @property
+    def planar(self) -> bool:
+        """True when the task space lies in the base x-y plane (rows among x, y, rz)."""
+        return set(self.task_space) <= {"x", "y", "rz"}
+
     def replace(self, **changes: Any) -> RobotModel:
         """A copy with fields replaced (``dataclasses.replace``); derived arrays are recomputed."""
         return dataclasses.replace(self, **changes)

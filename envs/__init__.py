@@ -12,6 +12,7 @@ from gymnasium.envs.registration import register, registry
 ENV_IDS = {
     "armgym/Reach-v0": ("armgym.envs.reach:ReachEnv", "armgym.envs.reach:ReachVectorEnv"),
     "armgym/Track-v0": ("armgym.envs.track:TrackEnv", "armgym.envs.track:TrackVectorEnv"),
+    "armgym/Contact-v0": ("armgym.envs.contact:ContactEnv", "armgym.envs.contact:ContactVectorEnv"),
 }
 
 for _id, (_entry, _vector_entry) in ENV_IDS.items():

@@ -128,7 +128,7 @@ class ArmPhysics:
             raise ValueError(f"kp and kd must be {self.n} finite non-negative gains")
         base = pack(self.model)
         self.P = np.array(base[None] if not self.randomize else np.repeat(base[None], self.num_envs, 0))
-        self.contact = np.zeros(10)
+        self.contact = np.zeros((1, 10))  # no surface; the Contact task sets (N, 10) planes
         self.q = np.zeros((self.num_envs, self.n))
         self.qd = np.zeros((self.num_envs, self.n))
         self.wrench = np.zeros((self.num_envs, 6))  # contact wrench at the end of the last step

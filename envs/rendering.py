@@ -32,7 +32,7 @@ class Renderer:
         from matplotlib.figure import Figure
 
         self.task, self.human = task, human
-        self.planar = "z" not in task.model.task_space
+        self.planar = task.model.planar
         self.reach = task.physics.reach()
         if human:
             import matplotlib.pyplot as plt

@@ -46,7 +46,7 @@ class TrackTask(ArmTask):
         kwargs.setdefault("success_tolerance", 0.05)
         super().__init__(num_envs, **kwargs)
         self.paths = Paths.empty(num_envs)
-        self.planar = "z" not in self.model.task_space
+        self.planar = self.model.planar
         self.error = np.zeros(num_envs)
         self.sq_error_sum = np.zeros(num_envs)
 

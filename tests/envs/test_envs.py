@@ -208,3 +208,25 @@ def test_bad_constructor_arguments():
         gym.make("armgym/Reach-v0", randomize={"colour": 0.1})
     with pytest.raises(FileNotFoundError):
         gym.make("armgym/Reach-v0", robot="r2d2")
+
+
+def test_contact_statics_and_spring_law():
+    """Pressing on the surface at rest: tau = g + J^T h holds the arm still and f_n = k delta."""
+    from armgym.dynamics import contact_torque, forward_kinematics, gravity_torque
+
+    k, delta = 5000.0, 2e-3
+    env = gym.make("armgym/Contact-v0", robot="puma560", stiffness=k).unwrapped
+    m = env.model
+    q0 = np.array([0.2, -0.5, 0.3, 0.0, 0.4, 0.0])
+    p0 = forward_kinematics(m, q0)[:3, 3]
+    n = np.array([0.0, 0.0, 1.0])
+    env.reset(seed=0, options={"q0": q0, "surface": np.concatenate([n, p0 + delta * n])})
+    h = np.concatenate([-k * delta * n, np.zeros(3)])  # what the tool exerts on the surface
+    tau = gravity_torque(m, q0) + contact_torque(m, q0, h)
+    for _ in range(5):
+        _, _, _, _, info = env.step(tau / m.torque_limits)
+    ph = env.task.physics
+    np.testing.assert_allclose(ph.q[0], q0, atol=1e-9)
+    np.testing.assert_allclose(ph.qd[0], 0.0, atol=1e-9)
+    assert info["normal_force"] == pytest.approx(k * delta, rel=1e-6)
+    np.testing.assert_allclose(ph.wrench[0], h, atol=1e-6)

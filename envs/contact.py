@@ -1,0 +1,235 @@
+"""``armgym/Contact-v0``: slide the tool along a compliant surface while regulating the normal force."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from armgym.dynamics import forward_kinematics
+from armgym.envs.base import ArmEnv, ArmTask, ArmVectorEnv
+from armgym.envs.trajectories import Paths, random_plane
+
+Array = NDArray[np.float64]
+
+
+class ContactTask(ArmTask):
+    """Batched logic of the Contact task (documented on :class:`ContactEnv`)."""
+
+    default_robot = "two_link_planar"
+    reward_weights_default: ClassVar[dict[str, float]] = {"tracking": 1.0, "force": 0.5, "control": 0.01}
+
+    def __init__(
+        self,
+        num_envs: int,
+        desired_force: float = 20.0,
+        stiffness: float = 5000.0,
+        damping: float = 100.0,
+        friction: float = 0.1,
+        path_size: float = 0.1,
+        path_period: float = 3.0,
+        preview_steps: tuple[int, ...] = (5, 10),
+        **kwargs: Any,
+    ) -> None:
+        for name, v in (
+            ("desired_force", desired_force),
+            ("stiffness", stiffness),
+            ("path_size", path_size),
+            ("path_period", path_period),
+        ):
+            if not (isinstance(v, int | float) and np.isfinite(v) and v > 0):
+                raise ValueError(f"{name} must be a positive finite number, got {v!r}")
+        for name, v in (("damping", damping), ("friction", friction)):
+            if not (isinstance(v, int | float) and np.isfinite(v) and v >= 0):
+                raise ValueError(f"{name} must be a non-negative finite number, got {v!r}")
+        self.desired_force, self.stiffness, self.damping, self.friction = map(
+            float, (desired_force, stiffness, damping, friction)
+        )
+        self.path_size, self.path_period = float(path_size), float(path_period)
+        self.preview_steps = np.array(preview_steps, dtype=float)
+        super().__init__(num_envs, **kwargs)
+        self.planar = self.model.planar
+        self.paths = Paths.empty(num_envs)
+        self.physics.contact = np.zeros((num_envs, 10))
+        self.error = np.zeros(num_envs)
+        self.normal_force = np.zeros(num_envs)
+
+    @property
+    def obs_size(self) -> int:  # type: ignore[override]
+        m = self.model
+        joint = 2 * int(m.revolute.sum()) + int((~m.revolute).sum()) + m.n
+        return joint + 3 + 3 + 3 * len(self.preview_steps) + 1 + 6 + 1
+
+    def option_keys(self) -> tuple[str, ...]:
+        return ("q0", "qd0", "surface")
+
+    def observation_bounds(self) -> tuple[Array, Array]:
+        jl, jh = self.physics.joint_feature_bounds()
+        r = self.physics.reach()
+        k = 3 * len(self.preview_steps)
+        # f_n <= k delta + d |v|, delta <= 2 r (tool and surface point within r of the origin),
+        # |v| <= sum_j |qd_j| 2 r with |qd_j| below the blow-up bound; friction adds mu f_n
+        from armgym.envs.physics import EXPLOSION_FACTOR
+
+        v_max = EXPLOSION_FACTOR * float(np.sum(self.physics.qd_max)) * 2 * r
+        f_max = (self.stiffness * 2 * r + self.damping * v_max) * (1 + self.friction)
+        low = np.concatenate(
+            [jl, np.full(3, -r), np.full(3, -4 * r), np.full(k, -4 * r), [-2 * r], np.full(6, -f_max), [0.0]]
+        )
+        high = np.concatenate(
+            [
+                jh,
+                np.full(3, r),
+                np.full(3, 4 * r),
+                np.full(k, 4 * r),
+                [2 * r],
+                np.full(6, f_max),
+                [self.desired_force],
+            ]
+        )
+        return low, high
+
+    def _reset_one(self, i: int, rng: np.random.Generator, options: Mapping[str, Any]) -> None:
+        self._set_start(i, rng, options)
+        start = forward_kinematics(self.model, self.physics.q[i])[:3, 3]
+        if self.planar:  # surface normal against gravity (in the robot's plane), path along it
+            g = self.model.gravity
+            normal = -g / np.linalg.norm(g) if np.linalg.norm(g) > 0 else np.array([0.0, 1.0, 0.0])
+            normal[2] = 0.0
+            normal /= np.linalg.norm(normal)
+            u = np.array([-normal[1], normal[0], 0.0])
+        else:
+            normal = np.array([0.0, 0.0, 1.0])
+            u, _ = random_plane(rng, False)
+            u = u - (u @ normal) * normal
+            u /= np.linalg.norm(u)
+        surface = options.get("surface")
+        if surface is not None:  # [normal (3), point (3)]
+            surface = np.asarray(surface, float)
+            if surface.shape != (6,) or np.linalg.norm(surface[:3]) < 1e-9:
+                raise ValueError("option 'surface' must be [normal (3, non-zero), point (3)]")
+            normal, point = surface[:3] / np.linalg.norm(surface[:3]), surface[3:]
+            if np.linalg.norm(point) > self.physics.reach():
+                raise ValueError(
+                    f"option 'surface' point must lie within {self.physics.reach():.3g} m of the base"
+                )
+            u = np.cross(normal, [0.0, 0.0, 1.0]) if self.planar else np.cross(normal, [1.0, 0.0, 0.0])
+            if np.linalg.norm(u) < 1e-9:
+                u = np.cross(normal, [0.0, 1.0, 0.0])
+            u /= np.linalg.norm(u)
+        else:
+            point = start  # the tool starts on the surface
+        c = self.physics.contact[i]
+        c[0], c[1:4], c[4:7] = 1.0, normal, point
+        self.physics.wrench[i] = 0.0  # measured at the end of each step; none before the first
+        c[7], c[8], c[9] = self.stiffness, self.damping, self.friction
+        on_surface = start - ((start - point) @ normal) * normal
+        size = self.path_size * self.physics.reach() * rng.uniform(0.5, 1.0)
+        sign = 1.0 if rng.uniform() < 0.5 else -1.0
+        self.paths.set(i, "line", on_surface, sign * u, np.cross(normal, u), size, self.path_period)
+
+    def _reference(self) -> tuple[Array, Array]:
+        times = self.physics.dt * (self.t[:, None] + np.concatenate([[0.0], self.preview_steps])[None])
+        return self.paths.evaluate(times)
+
+    def _observe(self, tool: Array) -> Array:
+        p = tool[:, :3, 3]
+        pos, _ = self._reference()
+        delta = pos - p[:, None, :]
+        normal, point = self.physics.contact[:, 1:4], self.physics.contact[:, 4:7]
+        depth = np.einsum("ij,ij->i", point - p, normal)
+        h = self.physics.wrench  # what the tool exerts on the surface
+        self.normal_force = -np.einsum("ij,ij->i", h[:, :3], normal)  # f_n: the tool presses along -n
+        tangential = delta[:, 0] - np.einsum("ij,ij->i", delta[:, 0], normal)[:, None] * normal
+        self.error = np.sqrt(np.einsum("ij,ij->i", tangential, tangential))
+        parts = [
+            self.physics.joint_features(),
+            p,
+            delta[:, 0],
+            delta[:, 1:].reshape(self.num_envs, -1),
+            depth[:, None],
+            h,
+            np.full((self.num_envs, 1), self.desired_force),
+        ]
+        return np.concatenate(parts, axis=-1)
+
+    def _reward_terms(self, tool: Array, action: Array) -> dict[str, Array]:
+        w = self.reward_weights
+        return {
+            "tracking": -w["tracking"] * self.error,
+            "force": -w["force"] * np.abs(self.normal_force - self.desired_force) / self.desired_force,
+            "control": -w["control"] * np.einsum("ij,ij->i", action, action),
+        }
+
+    def _success(self, tool: Array) -> NDArray[np.bool_]:
+        return (self.error < self.success_tolerance) & (
+            np.abs(self.normal_force - self.desired_force) < 0.2 * self.desired_force
+        )
+
+    def _extra_info(self, tool: Array) -> dict[str, Array]:
+        return {"tracking_error": self.error, "normal_force": self.normal_force}
+
+    def render_items(self, i: int) -> list[tuple[str, Any]]:
+        point = self.physics.contact[i, 4:7]
+        along = self.paths.u[i] * self.physics.reach() * 0.6
+        surface = np.stack([point - along, point + along])
+        p = (self.physics.tool_poses()[i])[:3, 3]
+        scale = 0.2 * self.physics.reach() / max(self.desired_force, 1e-9)
+        force_on_tool = -self.physics.wrench[i, :3]
+        return [("segment", surface), ("arrow", (p, scale * force_on_tool))]
+
+
+class ContactEnv(ArmEnv):
+    """Slide the tool along a straight path on a compliant surface while pressing on it with a
+    desired normal force. The surface is a plane with a spring-damper normal force and Coulomb
+    friction (smoothed at low speed): with penetration delta = (point - p) . n > 0 the surface
+    pushes on the tool with f_n = max(0, k delta - d (v . n)) along n plus friction mu f_n against
+    the sliding velocity; the wrench the tool exerts, h = -that, enters the dynamics as -J^T h at
+    every simulation step.
+
+    ## Observation space
+
+    ====================================  ===============  ==========
+    component                             size             unit
+    ====================================  ===============  ==========
+    joint features (as Reach)             2 n_R + n_P + n  -, m
+    tool position p                       3                m
+    path reference r(t) - p               3                m
+    preview r(t + k dt) - p               3 x len(preview_steps)  m
+    penetration depth delta               1                m
+    measured wrench h (tool on surface)   6                N, N m
+    desired normal force                  1                N
+    ====================================  ===============  ==========
+
+    ## Reward
+
+    ``tracking = -w_t |tangential part of r - p|``, ``force = -w_f |f_n - f_d| / f_d``,
+    ``control = -w_u |a|^2`` (defaults 1.0, 0.5, 0.01). Success: tracking error below
+    ``success_tolerance`` and |f_n - f_d| < 0.2 f_d. ``info["normal_force"]`` is f_n [N].
+
+    ## Starting state
+
+    q uniform inside the limits, qd = 0, the surface through the start tool position: normal
+    against gravity in the robot's plane for planar robots, +z for spatial ones (a table);
+    ``reset(options={"surface": [n (3), point (3)]})`` places it exactly.
+
+    ## Arguments
+
+    Those of Reach except ``goal``, plus ``desired_force`` (20 N), ``stiffness`` (5000 N/m),
+    ``damping`` (100 N s/m), ``friction`` (0.1), ``path_size`` (0.1 of the reach bound),
+    ``path_period`` (duration of the move along the path, 3 s), ``preview_steps`` ((5, 10)).
+
+    ## Version history
+
+    v0: initial version.
+    """
+
+    task_class = ContactTask
+
+
+class ContactVectorEnv(ArmVectorEnv):
+    """Native vector version of :class:`ContactEnv` (same arguments plus ``num_envs``)."""
+
+    task_class = ContactTask
