@@ -30,6 +30,12 @@ def _crosscheck(args: argparse.Namespace) -> int:
     return crosscheck_main(args)
 
 
+def _render(args: argparse.Namespace) -> int:
+    from armgym.agents.render import main as render_main
+
+    return render_main(args)
+
+
 def _demo(args: argparse.Namespace) -> int:
     from armgym.agents.demo import main as demo_main
 
@@ -62,6 +68,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--states", type=int, default=20, help="seeded random states per robot")
     p.add_argument("--seed", type=int, default=0)
     p.set_defaults(func=_crosscheck)
+
+    p = sub.add_parser("render", help="roll out a policy and write a GIF or MP4 clip")
+    p.add_argument("--env", default="armgym/Reach-v0", help="env id or task file name (configs/tasks)")
+    p.add_argument("--robot", default=None, help="override the robot")
+    p.add_argument("--policy", default="random", help="random | zero")
+    p.add_argument("--steps", type=int, default=100)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", default="runs/render/clip.gif", help="output .gif or .mp4")
+    p.set_defaults(func=_render)
 
     p = sub.add_parser("demo", help="the main job: cross-check the physics and time it")
     p.add_argument("--out", default="runs/demo", help="output folder")

@@ -230,3 +230,17 @@ def test_contact_statics_and_spring_law():
     np.testing.assert_allclose(ph.qd[0], 0.0, atol=1e-9)
     assert info["normal_force"] == pytest.approx(k * delta, rel=1e-6)
     np.testing.assert_allclose(ph.wrench[0], h, atol=1e-6)
+
+
+@pytest.mark.parametrize("suffix", [".gif", ".mp4"])
+def test_render_cli_writes_a_clip(tmp_path, suffix):
+    import imageio.v2 as imageio
+
+    from armgym.agents.cli import main
+
+    out = tmp_path / f"clip{suffix}"
+    assert main(["render", "--env", "contact", "--steps", "5", "--out", str(out)]) == 0
+    reader = imageio.get_reader(out)
+    count = reader.count_frames() if suffix == ".mp4" else len(imageio.mimread(out))
+    assert count == 6 and reader.get_data(0).shape[:2] == (256, 256)
+    reader.close()
