@@ -17,7 +17,7 @@ def main(args: argparse.Namespace) -> int:
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    print("== 1/2  physics: armgym vs pybullet on every library robot ==")
+    print("== 1/3  physics: armgym vs pybullet on every library robot ==")
     rows = []
     for name in library_robots():
         rows += crosscheck.crosscheck(load_robot(name), states=10)
@@ -25,11 +25,17 @@ def main(args: argparse.Namespace) -> int:
     failed = sum(not r.passed for r in rows)
     print(table)
     print(f"{len(rows) - failed} passed, {failed} failed")
-    print("\n== 2/2  speed: states per second against Pinocchio and pybullet ==")
+    print("\n== 2/3  speed: states per second against Pinocchio and pybullet ==")
     _, speed_rows = speed.run(["puma560", "panda"], [1, 64, 4096], seconds=0.2)
     speed_table = speed.format_rows(speed_rows)
     print(speed_table)
     print(speed.target_report(speed_rows))
+    print("\n== 3/3  envs: steps per second against Gymnasium's Reacher-v5 ==")
+    from armgym.benchmarks import speed_envs
+
+    env_rows = speed_envs.run(seconds=1.0)
+    env_table = speed_envs.format_table(env_rows) + "\n\n" + speed_envs.target_report(env_rows)
+    print(env_table)
     (out / "report.md").write_text(
         "# armgym demo\n\n## Cross-check against pybullet\n\n"
         + table
@@ -37,6 +43,8 @@ def main(args: argparse.Namespace) -> int:
         + speed_table
         + "\n\n"
         + speed.target_report(speed_rows)
+        + "\n\n## Env throughput\n\n"
+        + env_table
         + "\n"
     )
     print(f"\nreport: {out / 'report.md'}")
