@@ -13,6 +13,17 @@ from armgym.dynamics.equations_of_motion import (
     inverse_dynamics,
 )
 from armgym.dynamics.integrators import StepResult, step, total_energy
+from armgym.dynamics.inverse_kinematics import (
+    ClikResult,
+    IKSolution,
+    clik,
+    ik_anthropomorphic,
+    ik_decoupled,
+    ik_spherical_wrist,
+    ik_three_link_planar,
+    numerical_ik,
+    orientation_error,
+)
 from armgym.dynamics.jacobians import (
     SingularityReport,
     analytical_jacobian,
