@@ -204,7 +204,7 @@ def ik_decoupled(model: RobotModel, T: ArrayLike) -> tuple[Array, Mask]:
 # ----------------------------------------------------------------------------------- CLIK
 
 ORIENTATION_ERRORS = ("angle_axis", "quaternion", "euler_zyz")
-CLIK_METHODS = ("inverse", "pseudo_inverse", "damped_least_squares", "transpose")
+CLIK_METHODS = ("inverse", "pseudo_inverse", "damped_least_squares", "transpose", "second_order")
 
 
 def orientation_error(R_d: ArrayLike, R_e: ArrayLike, kind: str = "angle_axis") -> Array:
@@ -256,6 +256,8 @@ def clik(
     method: str = "pseudo_inverse",
     orientation: str | None = "angle_axis",
     K: float | ArrayLike = 50.0,
+    K_D: float | ArrayLike | None = None,
+    xdd_d=None,
     damping: float = 0.0,
     adaptive_damping: float | None = None,
     null_space: str | None = None,
@@ -276,7 +278,10 @@ def clik(
     - ``damped_least_squares``: qd = J^T (J J^T + lambda^2 I)^-1 (xd_d + K e), lambda = ``damping``
       or, with ``adaptive_damping`` = lambda_max, lambda^2 = lambda_max^2 (1 - (s_min/eps)^2) near
       singularity (s_min < eps = 0.1),
-    - ``transpose``: qd = J^T K e (eq. 3.78; bounded error for xd_d != 0).
+    - ``transpose``: qd = J^T K e (eq. 3.78; bounded error for xd_d != 0),
+    - ``second_order``: qdd = J^+ (xdd_d + K_D (xd_d - J qd) + K e - J_dot qd) (eq. 3.93 with
+      the geometric Jacobian; K_D defaults to 2 sqrt(K), critical damping), integrated from qd = 0;
+      xdd_d(t) -> (a_d (3,), alpha_d (3,)) or a_d (3,), None for zero.
 
     The task rows are the robot's ``task_space`` when ``orientation`` is None, otherwise all six.
     """
@@ -290,6 +295,9 @@ def clik(
     rows = np.arange(6) if orientation is not None else np.array([r for r in model.task_rows if r < 3])
     m = len(rows)
     Kmat = np.eye(m) * np.asarray(K, float) if np.ndim(K) == 0 else np.diag(np.asarray(K, float))
+    KD = 2 * np.sqrt(np.asarray(K, float)) if K_D is None else np.asarray(K_D, float)
+    KDmat = np.eye(m) * KD if np.ndim(KD) == 0 else np.diag(KD)
+    qd_state = np.zeros(model.n)
     steps = round(duration / dt)
     T_hist, Q, QD, E = [], [], [], []
     singular = 0
@@ -338,8 +346,26 @@ def clik(
                 eps = 0.1
                 lam2 = adaptive_damping**2 * (1 - (s[-1] / eps) ** 2) if s[-1] < eps else 0.0
             qd = J.T @ np.linalg.solve(J @ J.T + lam2 * np.eye(m), u)
-        else:
+        elif method == "transpose":
             qd = J.T @ (Kmat @ e)
+        else:
+            from armgym.dynamics.jacobians import jacobian_derivative
+
+            acc = xdd_d(t) if xdd_d is not None else None
+            a = (
+                np.zeros(m)
+                if acc is None
+                else (
+                    np.concatenate([acc[0], acc[1]])
+                    if orientation is not None
+                    else np.asarray(acc, float)[rows]
+                )
+            )
+            Jd = jacobian_derivative(model, q, qd_state)[rows]
+            rhs = a + KDmat @ (v - J @ qd_state) + Kmat @ e - Jd @ qd_state
+            qdd = np.linalg.pinv(J, rcond=1e-10) @ rhs
+            qd = qd_state + dt * qdd
+            qd_state = qd
         T_hist.append(t)
         Q.append(q.copy())
         QD.append(qd)

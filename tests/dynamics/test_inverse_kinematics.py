@@ -252,3 +252,34 @@ def test_numerical_ik_reports_failure_truthfully():
     T[:3, 3] = [3.0, 0.0, 0.0]  # beyond the reach
     sol = numerical_ik(m, T, restarts=2)
     assert not sol.success and sol.position_error > 1.0
+
+
+def test_second_order_clik_tracks_with_jacobian_derivative():
+    m = load_robot("puma560")
+    q_ref = np.array([0.2, -0.6, 0.5, 0.3, 0.7, -0.2])
+    x_d, xd_d = _circle(m, q_ref)
+    w = 2 * np.pi / 2.0
+
+    def xdd_d(t):
+        return 0.05 * w**2 * np.array([-np.cos(w * t), -np.sin(w * t), 0.0]), np.zeros(3)
+
+    res = clik(m, q_ref + 0.02, x_d, xd_d, duration=2.0, dt=1e-3, method="second_order", K=400.0, xdd_d=xdd_d)
+    err = np.linalg.norm(res.error, axis=-1)
+    assert err[0] > 1e-2 and err[-300:].max() < 5e-4
+
+
+def test_euler_angle_clik_tracks_away_from_its_singularity():
+    m = load_robot("puma560")
+    q_ref = np.array([0.2, -0.6, 0.5, 0.3, 0.7, -0.2])
+    T0 = forward_kinematics(m, q_ref)
+    res = clik(
+        m,
+        q_ref + 0.02,
+        lambda t: (T0[:3, 3], T0[:3, :3]),
+        duration=1.0,
+        dt=2e-3,
+        orientation="euler_zyz",
+        K=50.0,
+        tol=1e-6,
+    )
+    assert res.converged and not res.representation_singularity
