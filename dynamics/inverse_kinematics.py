@@ -228,7 +228,9 @@ def orientation_error(R_d: ArrayLike, R_e: ArrayLike, kind: str = "angle_axis") 
 
 @dataclass(frozen=True)
 class ClikResult:
-    """History of a CLIK run: t (K,), q (K, n), qd (K, n), error (K, m) [m, rad];
+    """History of a CLIK run for a batch of robots with leading dims (...) (none for one q0):
+    t (K,), q (K, ..., n), qd (K, ..., n), error (K, ..., m) [m, rad]; the flags are bools for a
+    single run and (...) arrays for a batch.
     converged: final |error| below ``tol``; stalled: not converged and |J^T e| < 1e-9 |e| at the
     end (the error lies in the null space of J^T: the algorithm is stuck, sec. 3.7.2);
     joint_limit_violation: any q outside the limits; singular_steps: steps where the Jacobian
@@ -265,7 +267,8 @@ def clik(
     obstacle: ArrayLike | None = None,
     tol: float = 1e-6,
 ) -> ClikResult:
-    """Closed-loop inverse kinematics (sec. 3.7), integrated with Euler steps of ``dt``.
+    """Closed-loop inverse kinematics (sec. 3.7), integrated with Euler steps of ``dt``, for one
+    start q0 (n,) or a batch (..., n) of them (targets may then be (..., 3) / (..., 3, 3)).
 
     x_d(t) -> (p_d (3,), R_d (3, 3)) or p_d (3,) alone when ``orientation`` is None; xd_d(t) ->
     (v_d (3,), omega_d (3,)) or v_d (3,) (None: a fixed target). The error e = [p_d - p; e_O]
@@ -291,32 +294,43 @@ def clik(
         raise ValueError(f"orientation must be None or one of {ORIENTATION_ERRORS}, got {orientation!r}")
     if not (dt > 0 and duration > 0):
         raise ValueError(f"dt and duration must be > 0, got {dt}, {duration}")
-    q = as_float_array(q0, "q0", (model.n,)).copy()
+    q0 = as_float_array(q0, "q0", (model.n,))
+    batch = q0.shape[:-1]
+    q = q0.reshape(-1, model.n).copy()
+    B, n = q.shape
     rows = np.arange(6) if orientation is not None else np.array([r for r in model.task_rows if r < 3])
     m = len(rows)
     Kmat = np.eye(m) * np.asarray(K, float) if np.ndim(K) == 0 else np.diag(np.asarray(K, float))
     KD = 2 * np.sqrt(np.asarray(K, float)) if K_D is None else np.asarray(K_D, float)
     KDmat = np.eye(m) * KD if np.ndim(KD) == 0 else np.diag(KD)
-    qd_state = np.zeros(model.n)
+    qd_state = np.zeros((B, n))
     steps = round(duration / dt)
     T_hist, Q, QD, E = [], [], [], []
-    singular = 0
+    singular = np.zeros(B, dtype=np.int64)
     rep_singular = False
-    last_JTe = np.inf
+    last_JTe = np.full(B, np.inf)
+
+    def rows_of(value, size):  # (size,) or (B, size) or (*batch, size) -> (B, size)
+        return np.broadcast_to(np.asarray(value, float).reshape(-1, size), (B, size))
+
     for k in range(steps + 1):
         t = k * dt
         target = x_d(t)
         p_d, R_d = target if orientation is not None else (target, None)
         vel = xd_d(t) if xd_d is not None else None
         Te = forward_kinematics(model, q)
-        e_p = np.asarray(p_d, float) - Te[:3, 3]
+        e_p = rows_of(p_d, 3) - Te[:, :3, 3]
         if orientation is not None:
-            e = np.concatenate([e_p, orientation_error(R_d, Te[:3, :3], orientation)])
-            v = np.zeros(6) if vel is None else np.concatenate([vel[0], vel[1]])
+            R_d = np.broadcast_to(np.asarray(R_d, float).reshape(-1, 3, 3), (B, 3, 3))
+            e = np.concatenate([e_p, orientation_error(R_d, Te[:, :3, :3], orientation)], axis=-1)
+            v = (
+                np.zeros((B, 6))
+                if vel is None
+                else np.concatenate([rows_of(vel[0], 3), rows_of(vel[1], 3)], -1)
+            )
         else:
-            e = e_p[rows]
-            v = np.zeros(m) if vel is None else np.asarray(vel, float)[rows]
-        J = geometric_jacobian(model, q)
+            e = e_p[:, rows]
+            v = np.zeros((B, m)) if vel is None else rows_of(vel, 3)[:, rows]
         if orientation == "euler_zyz":
             from armgym.dynamics.jacobians import analytical_jacobian
 
@@ -325,66 +339,79 @@ def clik(
             except ValueError:
                 rep_singular = True
                 break
-        J = J[rows]
-        last_JTe = float(np.linalg.norm(J.T @ e))
-        s = np.linalg.svd(J, compute_uv=False)
-        if s[-1] < 1e-9:
-            singular += 1
-        u = v + Kmat @ e
+        else:
+            J = geometric_jacobian(model, q)
+        J = J[:, rows]
+        JT = np.swapaxes(J, -1, -2)
+        last_JTe = np.linalg.norm(np.einsum("bij,bj->bi", JT, e), axis=-1)
+        s_min = np.linalg.svd(J, compute_uv=False)[:, -1]
+        singular += s_min < 1e-9
+        u = v + e @ Kmat.T
         if method == "inverse":
-            qd = np.linalg.lstsq(J, u, rcond=None)[0] if s[-1] < 1e-12 else np.linalg.solve(J, u)
+            qd = np.einsum("bij,bj->bi", np.linalg.pinv(J, rcond=1e-12), u)
         elif method == "pseudo_inverse":
             Jp = np.linalg.pinv(J, rcond=1e-10)
-            qd = Jp @ u
+            qd = np.einsum("bij,bj->bi", Jp, u)
             if null_space is not None:
-                qd = qd + (np.eye(model.n) - Jp @ J) @ (
-                    k0 * _objective_gradient(model, q, null_space, obstacle, rows)
+                N = np.eye(n) - Jp @ J
+                qd = qd + k0 * np.einsum(
+                    "bij,bj->bi", N, _objective_gradient(model, q, null_space, obstacle, rows)
                 )
         elif method == "damped_least_squares":
-            lam2 = damping**2
+            lam2 = np.full(B, damping**2)
             if adaptive_damping is not None:
                 eps = 0.1
-                lam2 = adaptive_damping**2 * (1 - (s[-1] / eps) ** 2) if s[-1] < eps else 0.0
-            qd = J.T @ np.linalg.solve(J @ J.T + lam2 * np.eye(m), u)
+                lam2 = np.where(s_min < eps, adaptive_damping**2 * (1 - (s_min / eps) ** 2), 0.0)
+            A = J @ JT + lam2[:, None, None] * np.eye(m)
+            qd = np.einsum("bij,bj->bi", JT, np.linalg.solve(A, u[..., None])[..., 0])
         elif method == "transpose":
-            qd = J.T @ (Kmat @ e)
+            qd = np.einsum("bij,bj->bi", JT, e @ Kmat.T)
         else:
             from armgym.dynamics.jacobians import jacobian_derivative
 
             acc = xdd_d(t) if xdd_d is not None else None
-            a = (
-                np.zeros(m)
-                if acc is None
-                else (
-                    np.concatenate([acc[0], acc[1]])
-                    if orientation is not None
-                    else np.asarray(acc, float)[rows]
-                )
+            if acc is None:
+                a = np.zeros((B, m))
+            elif orientation is not None:
+                a = np.concatenate([rows_of(acc[0], 3), rows_of(acc[1], 3)], -1)
+            else:
+                a = rows_of(acc, 3)[:, rows]
+            Jd = jacobian_derivative(model, q, qd_state)[:, rows]
+            rhs = (
+                a
+                + (v - np.einsum("bij,bj->bi", J, qd_state)) @ KDmat.T
+                + e @ Kmat.T
+                - np.einsum("bij,bj->bi", Jd, qd_state)
             )
-            Jd = jacobian_derivative(model, q, qd_state)[rows]
-            rhs = a + KDmat @ (v - J @ qd_state) + Kmat @ e - Jd @ qd_state
-            qdd = np.linalg.pinv(J, rcond=1e-10) @ rhs
-            qd = qd_state + dt * qdd
+            qd = qd_state + dt * np.einsum("bij,bj->bi", np.linalg.pinv(J, rcond=1e-10), rhs)
             qd_state = qd
         T_hist.append(t)
         Q.append(q.copy())
         QD.append(qd)
         E.append(e)
         q = q + dt * qd
-    E_arr = np.array(E).reshape(-1, m)
-    Q_arr = np.array(Q).reshape(-1, model.n)
+    K_done = len(T_hist)
+    E_arr = np.array(E).reshape((K_done, B, m))
+    Q_arr = np.array(Q).reshape((K_done, B, n))
     lo, hi = model.position_limits[:, 0], model.position_limits[:, 1]
-    final = float(np.linalg.norm(E_arr[-1])) if len(E_arr) else np.inf
-    converged = final < tol and not rep_singular
+    final = np.linalg.norm(E_arr[-1], axis=-1) if K_done else np.full(B, np.inf)
+    converged = (final < tol) & (not rep_singular)
+    stalled = ~converged & (last_JTe < 1e-9 * final)
+    violation = np.any((Q_arr < lo) | (Q_arr > hi), axis=(0, 2))
+
+    def flag(x):
+        x = np.asarray(x).reshape(batch)
+        return bool(x) if not batch else x
+
     return ClikResult(
         t=np.array(T_hist),
-        q=Q_arr,
-        qd=np.array(QD).reshape(-1, model.n),
-        error=E_arr,
-        converged=converged,
-        stalled=bool(not converged and last_JTe < 1e-9 * final),
-        joint_limit_violation=bool(np.any((Q_arr < lo) | (Q_arr > hi))),
-        singular_steps=singular,
+        q=Q_arr.reshape((K_done, *batch, n)),
+        qd=np.array(QD).reshape((K_done, *batch, n)),
+        error=E_arr.reshape((K_done, *batch, m)),
+        converged=flag(converged),
+        stalled=flag(stalled),
+        joint_limit_violation=flag(violation),
+        singular_steps=int(singular.max()) if not batch else singular.reshape(batch),
         representation_singularity=rep_singular,
     )
 
@@ -392,31 +419,32 @@ def clik(
 def _objective_gradient(
     model: RobotModel, q: Array, kind: str, obstacle: ArrayLike | None, rows: Array
 ) -> Array:
-    """dw/dq by central differences of the textbook's objectives (eq. 3.56-3.58); the
-    manipulability is that of the task rows being controlled."""
+    """dw/dq (B, n) by central differences of the textbook's objectives (eq. 3.56-3.58) at q
+    (B, n); the manipulability is that of the task rows being controlled."""
+    n = model.n
     if kind == "manipulability":
 
         def w(x):
-            J = geometric_jacobian(model, x)[rows]
-            return float(np.sqrt(max(np.linalg.det(J @ J.T), 0.0)))
+            J = geometric_jacobian(model, x)[:, rows]
+            return np.sqrt(np.clip(np.linalg.det(J @ np.swapaxes(J, -1, -2)), 0.0, None))
     elif kind == "joint_limits":
         lo, hi = model.position_limits[:, 0], model.position_limits[:, 1]
         mid = 0.5 * (lo + hi)
 
         def w(x):
-            return float(-np.sum(((x - mid) / (hi - lo)) ** 2) / (2 * model.n))
+            return -np.sum(((x - mid) / (hi - lo)) ** 2, axis=-1) / (2 * n)
     elif kind == "obstacle":
         if obstacle is None:
             raise ValueError("null_space='obstacle' needs obstacle=(x, y, z)")
         o = as_float_array(obstacle, "obstacle", (3,))
 
         def w(x):
-            pts = link_frames(model, x)[1:, :3, 3]
-            return float(np.min(np.linalg.norm(pts - o, axis=-1)))
+            pts = link_frames(model, x)[:, 1:, :3, 3]
+            return np.min(np.linalg.norm(pts - o, axis=-1), axis=-1)
     else:
         raise ValueError(f"null_space must be 'manipulability', 'joint_limits' or 'obstacle', got {kind!r}")
     h = 1e-6
-    return np.array([(w(q + h * e) - w(q - h * e)) / (2 * h) for e in np.eye(model.n)])
+    return np.stack([(w(q + h * e) - w(q - h * e)) / (2 * h) for e in np.eye(n)], axis=-1)
 
 
 @dataclass(frozen=True)

@@ -283,3 +283,16 @@ def test_euler_angle_clik_tracks_away_from_its_singularity():
         tol=1e-6,
     )
     assert res.converged and not res.representation_singularity
+
+
+@pytest.mark.parametrize("method", ["pseudo_inverse", "damped_least_squares", "transpose", "second_order"])
+def test_clik_batch_equals_single_runs(method, rng):
+    m = load_robot("puma560")
+    q0 = np.array([0.2, -0.6, 0.5, 0.3, 0.7, -0.2]) + 0.05 * rng.normal(size=(2, 3, 6))
+    x_d, xd_d = _circle(m, np.array([0.2, -0.6, 0.5, 0.3, 0.7, -0.2]))
+    kw = {"duration": 0.2, "dt": 2e-3, "method": method, "K": 50.0, "damping": 1e-2}
+    batch = clik(m, q0, x_d, xd_d, **kw)
+    assert batch.q.shape == (101, 2, 3, 6) and batch.converged.shape == (2, 3)
+    one = clik(m, q0[1, 2], x_d, xd_d, **kw)
+    np.testing.assert_allclose(batch.q[:, 1, 2], one.q, atol=1e-12)
+    np.testing.assert_allclose(batch.error[:, 1, 2], one.error, atol=1e-12)
