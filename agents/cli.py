@@ -36,6 +36,57 @@ def _render(args: argparse.Namespace) -> int:
     return render_main(args)
 
 
+def _train(args: argparse.Namespace) -> int:
+    from armgym.agents.training import TrainArgs, train
+
+    run = train(
+        TrainArgs(
+            algo=args.algo,
+            env=args.env,
+            robot=args.robot,
+            config=args.config,
+            timesteps=args.timesteps,
+            n_envs=args.n_envs,
+            seed=args.seed,
+            out=args.out,
+            force=args.force,
+            eval_freq=args.eval_freq,
+            eval_episodes=args.eval_episodes,
+            progress_bar=not args.no_progress,
+        )
+    )
+    print(f"run written: {run}")
+    return 0
+
+
+def _policies(args: argparse.Namespace) -> dict:
+    from armgym.agents.baselines import BASELINES
+    from armgym.agents.training import load_run
+
+    policies = {}
+    for name in args.baselines or []:
+        if name not in BASELINES:
+            raise SystemExit(f"unknown baseline {name!r}; baselines: {sorted(BASELINES)}")
+        for err in args.model_error:
+            label = name if err == 0 else f"{name} (model error {err:+.0%})"
+            policies[label] = lambda venv, cls=BASELINES[name], err=err: cls(venv, model_error=err)
+    for run in args.runs or []:
+        policy, config = load_run(run)
+        policies[f"{config['algo']} ({run})"] = lambda venv, policy=policy: policy
+    if not policies:
+        raise SystemExit("give --baselines and/or --runs")
+    return policies
+
+
+def _evaluate(args: argparse.Namespace) -> int:
+    from armgym.agents.evaluation import benchmark, format_benchmark
+
+    kwargs = {"robot": args.robot} if args.robot else {}
+    rows = benchmark(_policies(args), {args.env: kwargs}, seeds=args.seeds, episodes=args.episodes)
+    print(format_benchmark(rows))
+    return 0
+
+
 def _demo(args: argparse.Namespace) -> int:
     from armgym.agents.demo import main as demo_main
 
@@ -77,6 +128,37 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", default="runs/render/clip.gif", help="output .gif or .mp4")
     p.set_defaults(func=_render)
+
+    p = sub.add_parser("train", help="train an SB3 agent on a native batched env")
+    p.add_argument("--algo", default="sac", choices=["ppo", "sac", "td3"])
+    p.add_argument("--env", default="armgym/Reach-v0")
+    p.add_argument("--robot", default=None)
+    p.add_argument(
+        "--config", default=None, help="hyperparameter YAML (zoo layout); default configs/training/ALGO.yaml"
+    )
+    p.add_argument("--timesteps", type=int, default=50_000)
+    p.add_argument("--n-envs", type=int, default=None)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", default=None, help="run folder (default runs/ALGO_ENV_SEED)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing run folder")
+    p.add_argument("--eval-freq", type=int, default=5_000)
+    p.add_argument("--eval-episodes", type=int, default=16)
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(func=_train)
+
+    for cmd, helptext in (
+        ("evaluate", "evaluate policies on seeded episodes"),
+        ("benchmark", "baselines and trained runs side by side on the same episodes"),
+    ):
+        p = sub.add_parser(cmd, help=helptext)
+        p.add_argument("--env", default="armgym/Reach-v0")
+        p.add_argument("--robot", default=None)
+        p.add_argument("--baselines", nargs="*", default=None, help="pd_gravity clik_pd clik_ct osc_ct")
+        p.add_argument("--model-error", nargs="*", type=float, default=[0.0], help="relative model errors")
+        p.add_argument("--runs", nargs="*", default=None, help="run folders of `armgym train`")
+        p.add_argument("--seeds", nargs="*", type=int, default=[0, 1, 2])
+        p.add_argument("--episodes", type=int, default=16)
+        p.set_defaults(func=_evaluate)
 
     p = sub.add_parser("demo", help="the main job: cross-check the physics and time it")
     p.add_argument("--out", default="runs/demo", help="output folder")

@@ -1,0 +1,117 @@
+"""Evaluation of any policy with SB3's ``predict`` signature on seeded episodes, and the benchmark
+table that puts baselines and trained agents side by side.
+
+Per episode: ``success`` (the env's ``is_success`` at the last step), ``final_error`` [m] (goal
+distance or tracking error at the last step), ``rms_error`` [m] over the episode, ``effort`` (mean
+|a|^2 of the applied, saturated action), ``time_to_goal`` [s] (first success; episodes that never
+succeed are left out of its mean and counted in ``never``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+import armgym.envs  # noqa: F401
+
+PolicyFactory = Callable[[Any], Any]  # venv -> object with predict(obs, state, episode_start, deterministic)
+METRICS = ("success", "final_error", "rms_error", "effort", "time_to_goal")
+
+
+def evaluate(
+    factory: PolicyFactory,
+    env_id: str,
+    env_kwargs: dict[str, Any] | None = None,
+    episodes: int = 16,
+    seed: int = 0,
+) -> dict[str, np.ndarray]:
+    """Run ``episodes`` episodes (one per env of a native vector env, seeds seed..seed+episodes-1)
+    and return per-episode metrics, arrays (episodes,)."""
+    venv = gym.make_vec(
+        env_id, num_envs=episodes, vectorization_mode="vector_entry_point", **(env_kwargs or {})
+    )
+    policy = factory(venv)
+    obs, _ = venv.reset(seed=seed)
+    dt = venv.unwrapped.dt
+    state, start = None, np.ones(episodes, dtype=bool)
+    active = np.ones(episodes, dtype=bool)
+    sq_err = np.zeros(episodes)
+    effort = np.zeros(episodes)
+    steps = np.zeros(episodes, dtype=np.int64)
+    first_success = np.full(episodes, -1)
+    out = {k: np.zeros(episodes) for k in METRICS}
+    while active.any():
+        action, state = policy.predict(obs, state, start, deterministic=True)
+        obs, _, te, tr, info = venv.step(action)
+        done = te | tr
+        err = np.asarray(info.get("distance", info.get("tracking_error")), float)
+        a = np.clip(np.asarray(action, float), -1, 1)
+        sq_err[active] += err[active] ** 2
+        effort[active] += np.sum(a[active] ** 2, axis=-1)
+        steps[active] += 1
+        newly = active & info["is_success"] & (first_success < 0)
+        first_success[newly] = steps[newly]
+        ending = active & done
+        out["success"][ending] = info["is_success"][ending]
+        out["final_error"][ending] = err[ending]
+        active &= ~done
+        start = done
+    out["rms_error"] = np.sqrt(sq_err / steps)
+    out["effort"] = effort / steps
+    out["time_to_goal"] = np.where(first_success > 0, first_success * dt, np.nan)
+    venv.close()
+    return out
+
+
+@dataclass(frozen=True)
+class BenchmarkRow:
+    env: str
+    policy: str
+    values: dict[str, tuple[float, float]]  # metric -> (mean over seeds, std over seeds)
+    never: int  # episodes that never reached success (all seeds)
+
+
+def benchmark(
+    policies: dict[str, PolicyFactory],
+    envs: dict[str, dict[str, Any]],
+    seeds: Sequence[int] = (0, 1, 2),
+    episodes: int = 16,
+) -> list[BenchmarkRow]:
+    """Every policy on the same seeded episodes of every env: mean and spread across seeds of the
+    per-seed means."""
+    rows = []
+    for env_id, kwargs in envs.items():
+        for name, factory in policies.items():
+            per_seed = [evaluate(factory, env_id, kwargs, episodes, 1000 * s) for s in seeds]
+            values = {}
+            for k in METRICS:
+                means = [np.nanmean(r[k]) if np.isfinite(r[k]).any() else np.nan for r in per_seed]
+                values[k] = (
+                    float(np.nanmean(means)) if np.isfinite(means).any() else float("nan"),
+                    float(np.nanstd(means)) if np.isfinite(means).any() else float("nan"),
+                )
+            never = int(sum(np.sum(~np.isfinite(r["time_to_goal"])) for r in per_seed))
+            rows.append(BenchmarkRow(env_id, name, values, never))
+    return rows
+
+
+def format_benchmark(rows: list[BenchmarkRow]) -> str:
+    head = "| env | policy | success | final error [m] | RMS error [m] | effort | time to goal [s] | never |"
+    lines = [head, "|---|---|---:|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        cells = []
+        for k, fmt in (
+            ("success", "{:.2f}"),
+            ("final_error", "{:.4f}"),
+            ("rms_error", "{:.4f}"),
+            ("effort", "{:.3f}"),
+            ("time_to_goal", "{:.2f}"),
+        ):
+            m, s = r.values[k]
+            cells.append("-" if not np.isfinite(m) else f"{fmt.format(m)} ± {fmt.format(s)}")
+        lines.append(f"| {r.env} | {r.policy} | " + " | ".join(cells) + f" | {r.never} |")
+    return "\n".join(lines)

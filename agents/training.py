@@ -1,0 +1,210 @@
+"""``armgym train``: Stable-Baselines3 on the native batched envs, read top to bottom.
+
+A run lives in ``runs/<name>/``: ``config.yaml`` (the resolved hyperparameters and env kwargs),
+``model.zip``, ``vecnormalize.pkl`` (when normalising), ``progress.csv`` and TensorBoard events,
+``eval/`` (periodic evaluation), and ``checkpoint.zip`` if training was interrupted (Ctrl-C or an
+exception in a callback). An existing run is never overwritten without ``force``. Files are
+written to a temporary name and renamed, so a run folder never holds a half-written file.
+
+SB3 model files are pickles: load only runs you made or trust.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+ALGOS = ("ppo", "sac", "td3")
+RUN_KEYS = {"policy", "n_envs", "normalize", "policy_kwargs", "action_noise_std"}
+
+
+@dataclass
+class TrainArgs:
+    """Everything a training run needs; the CLI fills it from its flags."""
+
+    algo: str = "sac"
+    env: str = "armgym/Reach-v0"
+    robot: str | None = None
+    config: str | None = None  # a YAML file in the zoo layout; default configs/training/<algo>.yaml
+    timesteps: int = 50_000
+    n_envs: int | None = None
+    seed: int = 0
+    out: str | None = None  # run folder; default runs/<algo>_<env>_<seed>
+    force: bool = False
+    eval_freq: int = 5_000  # env steps between evaluations
+    eval_episodes: int = 16
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+    progress_bar: bool = True
+
+
+def load_hyperparameters(algo: str, env_id: str, path: str | None = None) -> dict[str, Any]:
+    """``default`` updated by the env id's section of the zoo-layout YAML (safe loader)."""
+    if algo not in ALGOS:
+        raise ValueError(f"--algo must be one of {ALGOS}, got {algo!r}")
+    text = (
+        Path(path).read_text()
+        if path
+        else (resources.files("armgym.configs") / "training" / f"{algo}.yaml").read_text()
+    )
+    data = yaml.safe_load(text) or {}
+    if not isinstance(data, dict) or "default" not in data:
+        raise ValueError(f"{path or algo + '.yaml'}: needs a 'default' section (rl-baselines3-zoo layout)")
+    params = dict(data["default"])
+    params.update(data.get(env_id) or {})
+    return params
+
+
+def _atomic_write(path: Path, write) -> None:
+    """``write(tmp)`` into a temporary file beside ``path`` (same suffix), then rename it over."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix)
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def _save_model(model, path: Path) -> None:
+    _atomic_write(path, model.save)  # the temporary name ends in .zip, so SB3 writes it as given
+
+
+def make_vec(
+    env_id: str, n_envs: int, env_kwargs: dict[str, Any], seed: int, normalize: bool, training: bool
+):
+    """The native vector env as an SB3 VecEnv (optionally VecNormalize'd), seeded."""
+    import gymnasium as gym
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+    import armgym.envs  # noqa: F401
+    from armgym.envs.sb3 import SB3VecEnv
+
+    vec = SB3VecEnv(
+        gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **env_kwargs)
+    )
+    vec.seed(seed)
+    vec = VecMonitor(vec)  # episode returns and lengths for SB3's logs and EvalCallback
+    if normalize:
+        vec = VecNormalize(vec, norm_obs=True, norm_reward=training, training=training, gamma=0.98)
+    return vec
+
+
+def train(args: TrainArgs) -> Path:
+    """Train and save a run; returns the run folder."""
+    from stable_baselines3 import PPO, SAC, TD3
+    from stable_baselines3.common.callbacks import EvalCallback
+    from stable_baselines3.common.logger import configure
+    from stable_baselines3.common.noise import NormalActionNoise
+
+    params = load_hyperparameters(args.algo, args.env, args.config)
+    env_kwargs = dict(args.env_kwargs)
+    if args.robot:
+        env_kwargs["robot"] = args.robot
+    n_envs = int(args.n_envs or params.get("n_envs", 8))
+    normalize = bool(params.get("normalize", False))
+    name = f"{args.algo}_{args.env.split('/')[-1]}_{args.seed}"
+    run = Path(args.out) if args.out else Path("runs") / name
+    if run.exists() and any(run.iterdir()):
+        if not args.force:
+            raise FileExistsError(f"run folder {run} exists; pass --force to overwrite it")
+        shutil.rmtree(run)
+    run.mkdir(parents=True, exist_ok=True)
+    resolved = {
+        "algo": args.algo,
+        "env": args.env,
+        "env_kwargs": env_kwargs,
+        "seed": args.seed,
+        "timesteps": args.timesteps,
+        "n_envs": n_envs,
+        "hyperparameters": params,
+    }
+    _atomic_write(
+        run / "config.yaml", lambda tmp: Path(tmp).write_text(yaml.safe_dump(resolved, sort_keys=False))
+    )
+
+    env = make_vec(args.env, n_envs, env_kwargs, args.seed, normalize, training=True)
+    eval_env = make_vec(
+        args.env, min(args.eval_episodes, 16), env_kwargs, args.seed + 10_000, normalize, training=False
+    )
+    algo_kwargs = {k: v for k, v in params.items() if k not in RUN_KEYS}
+    policy_kwargs = params.get("policy_kwargs") or {}
+    cls = {"ppo": PPO, "sac": SAC, "td3": TD3}[args.algo]
+    if args.algo == "td3" and params.get("action_noise_std"):
+        n = env.action_space.shape[0]
+        algo_kwargs["action_noise"] = NormalActionNoise(np.zeros(n), params["action_noise_std"] * np.ones(n))
+    model = cls(
+        params.get("policy", "MlpPolicy"),
+        env,
+        seed=args.seed,
+        verbose=0,
+        policy_kwargs=policy_kwargs,
+        **algo_kwargs,
+    )
+    model.set_logger(configure(str(run), ["csv", "tensorboard"]))
+    if normalize:
+        eval_env.obs_rms = env.obs_rms  # evaluate with the statistics being learned
+    callback = EvalCallback(
+        eval_env,
+        n_eval_episodes=args.eval_episodes,
+        eval_freq=max(args.eval_freq // n_envs, 1),
+        log_path=str(run / "eval"),
+        best_model_save_path=None,
+        deterministic=True,
+        verbose=0,
+    )
+    try:
+        model.learn(total_timesteps=args.timesteps, callback=callback, progress_bar=args.progress_bar)
+    except (KeyboardInterrupt, Exception):
+        _save_model(model, run / "checkpoint.zip")
+        if normalize:
+            _atomic_write(run / "vecnormalize.pkl", env.save)
+        raise
+    _save_model(model, run / "model.zip")
+    if normalize:
+        _atomic_write(run / "vecnormalize.pkl", env.save)
+    env.close()
+    eval_env.close()
+    return run
+
+
+@dataclass
+class TrainedPolicy:
+    """A saved run as a batched policy with SB3's ``predict`` signature (observations normalised
+    with the run's statistics)."""
+
+    model: Any
+    normalizer: Any | None
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        obs = self.normalizer.normalize_obs(observation) if self.normalizer is not None else observation
+        return self.model.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
+
+
+def load_run(run: str | Path) -> tuple[TrainedPolicy, dict[str, Any]]:
+    """The policy and resolved config of a run folder (``model.zip``, else ``checkpoint.zip``)."""
+    import pickle
+
+    from stable_baselines3 import PPO, SAC, TD3
+
+    run = Path(run)
+    config = yaml.safe_load((run / "config.yaml").read_text())
+    path = run / "model.zip" if (run / "model.zip").exists() else run / "checkpoint.zip"
+    if not path.exists():
+        raise FileNotFoundError(f"{run} has neither model.zip nor checkpoint.zip")
+    cls = {"ppo": PPO, "sac": SAC, "td3": TD3}[config["algo"]]
+    model = cls.load(path, device="cpu")
+    normalizer = None
+    if (run / "vecnormalize.pkl").exists():
+        with open(run / "vecnormalize.pkl", "rb") as fh:  # a pickle: trusted runs only
+            normalizer = pickle.load(fh)
+        normalizer.training = False
+    return TrainedPolicy(model, normalizer), config

@@ -1,0 +1,120 @@
+"""Training through the CLI writes a loadable run; reloaded evaluation reproduces exactly; runs
+are never overwritten without --force; an interrupted run leaves a loadable checkpoint."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import yaml
+
+from armgym.agents.cli import main
+from armgym.agents.evaluation import benchmark, evaluate
+from armgym.agents.training import TrainArgs, load_run, train
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
+def test_short_training_writes_a_loadable_run_that_evaluates_reproducibly(algo, tmp_path):
+    out = tmp_path / algo
+    args = [
+        "train",
+        "--algo",
+        algo,
+        "--timesteps",
+        "600",
+        "--n-envs",
+        "4",
+        "--seed",
+        "3",
+        "--out",
+        str(out),
+        "--eval-freq",
+        "400",
+        "--eval-episodes",
+        "4",
+        "--no-progress",
+    ]
+    if algo != "ppo":
+        args += ["--config", str(_small_config(tmp_path, algo))]
+    assert main(args) == 0
+    for name in ("model.zip", "config.yaml", "progress.csv"):
+        assert (out / name).exists(), name
+    config = yaml.safe_load((out / "config.yaml").read_text())
+    assert config["algo"] == algo and config["seed"] == 3
+    policy, _ = load_run(out)
+    a = evaluate(lambda venv: policy, "armgym/Reach-v0", episodes=4, seed=7)
+    policy2, _ = load_run(out)
+    b = evaluate(lambda venv: policy2, "armgym/Reach-v0", episodes=4, seed=7)
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k])
+
+
+def _small_config(tmp_path, algo):
+    path = tmp_path / f"{algo}_small.yaml"
+    path.write_text(
+        yaml.safe_dump(
+            {
+                "default": {
+                    "policy": "MlpPolicy",
+                    "learning_starts": 100,
+                    "batch_size": 32,
+                    "buffer_size": 2000,
+                    "normalize": True,
+                    "policy_kwargs": {"net_arch": [32, 32]},
+                }
+            }
+        )
+    )
+    return path
+
+
+def test_existing_run_is_not_overwritten_without_force(tmp_path):
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "model.zip").write_text("precious")
+    with pytest.raises(FileExistsError, match="--force"):
+        train(TrainArgs(algo="ppo", timesteps=64, n_envs=2, out=str(out), progress_bar=False))
+    assert (out / "model.zip").read_text() == "precious"
+
+
+def test_exception_during_training_leaves_a_loadable_checkpoint(tmp_path, monkeypatch):
+    from stable_baselines3.common import callbacks
+
+    def boom(self):
+        if self.n_calls > 20:
+            raise RuntimeError("injected failure")
+        return True
+
+    monkeypatch.setattr(callbacks.EvalCallback, "_on_step", boom)
+    out = tmp_path / "crash"
+    with pytest.raises(RuntimeError, match="injected"):
+        train(TrainArgs(algo="ppo", timesteps=2000, n_envs=2, out=str(out), progress_bar=False))
+    assert (out / "checkpoint.zip").exists() and not (out / "model.zip").exists()
+    policy, _ = load_run(out)
+    evaluate(lambda venv: policy, "armgym/Reach-v0", episodes=2)
+
+
+def test_benchmark_numbers_match_an_independent_evaluation_loop():
+    import gymnasium as gym
+
+    from armgym.agents.baselines import OperationalSpaceCT
+
+    rows = benchmark(
+        {"osc": lambda venv: OperationalSpaceCT(venv)}, {"armgym/Reach-v0": {}}, seeds=(0,), episodes=4
+    )
+    assert len(rows) == 1 and rows[0].policy == "osc"
+    # independent loop: single envs, the same seeds
+    finals, successes = [], []
+    for i in range(4):
+        env = gym.make("armgym/Reach-v0")
+        obs, _ = env.reset(seed=i)
+        vec_like = gym.make_vec("armgym/Reach-v0", num_envs=1, vectorization_mode="vector_entry_point")
+        policy = OperationalSpaceCT(vec_like)
+        done, first = False, True
+        while not done:
+            a, _ = policy.predict(obs[None], None, np.array([first]))
+            obs, _, te, tr, info = env.step(a[0])
+            done, first = te or tr, False
+        finals.append(info["distance"])
+        successes.append(info["is_success"])
+    assert rows[0].values["final_error"][0] == pytest.approx(np.mean(finals), rel=1e-9, abs=1e-12)
+    assert rows[0].values["success"][0] == pytest.approx(np.mean(successes))
