@@ -34,12 +34,13 @@ def test_gymnasium_check_env_without_warnings(env_id, robot):
 
 
 @pytest.mark.parametrize("env_id", IDS)
-def test_sb3_check_env(env_id):
+@pytest.mark.parametrize("robot", library_robots())
+def test_sb3_check_env(env_id, robot):
     from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        sb3_check_env(gym.make(env_id).unwrapped, warn=True)
+        sb3_check_env(gym.make(env_id, robot=robot).unwrapped, warn=True)
 
 
 @pytest.mark.parametrize("env_id", IDS)
