@@ -144,8 +144,11 @@ class ArmTask:
         self, action: Array
     ) -> tuple[Array, Array, NDArray[np.bool_], NDArray[np.bool_], dict[str, Array]]:
         """One env step for all N envs; ``action`` (N, n) finite. Returns batched results."""
-        a = np.minimum(np.maximum(action, -1.0), 1.0)
-        saturated = (a != action).sum(-1)
+        if np.abs(action).max() <= 1.0:  # the common case: nothing saturates
+            a, saturated = action, np.zeros(self.num_envs, dtype=np.int64)
+        else:
+            a = np.minimum(np.maximum(action, -1.0), 1.0)
+            saturated = (a != action).sum(-1)
         self._before_step()
         numerical, out_of_range = self.physics.step(self.physics.command(a), self.rngs)
         self.t += 1

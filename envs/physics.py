@@ -99,6 +99,7 @@ class ArmPhysics:
                 f"disturbance_std must be >= 0, a number or (force, moment), got {disturbance_std!r}"
             )
         self.disturbance_std = std
+        self._disturbed = bool(np.any(std > 0))
         self.randomize = dict(randomize or {})
         for key, spread in self.randomize.items():
             if key not in RANDOMIZABLE:
@@ -182,7 +183,7 @@ class ArmPhysics:
         Returns two bool (N,) arrays: ``numerical`` (non-finite or exploding state, B not positive
         definite) and ``out_of_range`` (a prismatic joint far beyond its limits). Robots with
         either keep their state from before the step."""
-        has_h = bool(self.disturbance_std[0] > 0 or self.disturbance_std[1] > 0)
+        has_h = self._disturbed
         if has_h:
             H = np.zeros((self.num_envs, 6))
             for i, rng in enumerate(rngs):
@@ -233,7 +234,7 @@ class ArmPhysics:
         return np.concatenate(low), np.concatenate(high)
 
     def tool_poses(self) -> Array:
-        """Tool poses (N, 4, 4) at the current state."""
+        """Tool poses (N, 4, 4) at the current state (a fresh array)."""
         out = np.empty((self.num_envs, 4, 4))
         fast.tool_poses(self.P, self.n, self.q, out)
         return out

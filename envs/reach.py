@@ -92,8 +92,8 @@ class ReachTask(ArmTask):
     def _reward_terms(self, tool: Array, action: Array) -> dict[str, Array]:
         w = self.reward_weights
         terms = {
-            "distance": -w["distance"] * self.distance,
-            "control": -w["control"] * np.einsum("ij,ij->i", action, action),
+            "distance": self.distance * -w["distance"],
+            "control": np.einsum("ij,ij->i", action, action) * -w["control"],
         }
         if w["velocity"]:
             terms["velocity"] = -w["velocity"] * np.sum((self.physics.qd / self.physics.qd_max) ** 2, axis=-1)
