@@ -102,7 +102,8 @@ def analytical_jacobian(model: RobotModel, q: ArrayLike, representation: str = "
     det = np.linalg.det(T)
     if np.any(np.abs(det) < REPRESENTATION_SINGULAR_TOL):
         raise ValueError(
-            f"analytical_jacobian: representation singularity of {representation!r} angles "
+            f"analytical_jacobian: the tool orientation at q is a representation singularity of "
+            f"{representation!r} angles "
             f"(|det T(phi)| < {REPRESENTATION_SINGULAR_TOL}); use the geometric Jacobian or "
             "another representation"
         )

@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from armgym.dynamics import fast
-from armgym.dynamics.equations_of_motion import _batch
+from armgym.dynamics.equations_of_motion import _batch, raise_for_status
 from armgym.dynamics.parameters import PARAMETERS_PER_JOINT, pack
 from armgym.dynamics.robot import RobotModel
 
@@ -31,7 +31,10 @@ def regressor(model: RobotModel, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) ->
     for k in range(p):
         e = np.zeros(p)
         e[k] = 1.0
-        fast.inverse_dynamics_batch(pack(model, params=e), n, Q, QD, QDD, H, False, True, 1.0, out, status)
+        if fast.inverse_dynamics_batch(
+            pack(model, params=e), n, Q, QD, QDD, H, False, True, 1.0, out, status
+        ):
+            raise_for_status(status, batch, ("q", "qd", "qdd"))
         Y[:, :, k] = out
     return Y.reshape(batch + (n, p))
 

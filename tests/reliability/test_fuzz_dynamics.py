@@ -13,6 +13,7 @@ from hypothesis.extra import numpy as hnp
 
 from armgym.dynamics import (
     DynamicsError,
+    analytical_jacobian,
     coriolis_matrix,
     forward_dynamics,
     forward_kinematics,
@@ -21,7 +22,12 @@ from armgym.dynamics import (
     inertia_matrix,
     inverse_dynamics,
     jacobian_derivative,
+    kinetic_energy,
     load_robot,
+    manipulability,
+    potential_energy,
+    regressor,
+    singularity_report,
     step,
 )
 
@@ -36,6 +42,12 @@ FUNCTIONS = {
     "jacobian_derivative": (jacobian_derivative, ("q", "qd")),
     "inverse_dynamics": (inverse_dynamics, ("q", "qd", "qdd")),
     "forward_dynamics": (forward_dynamics, ("q", "qd", "tau")),
+    "kinetic_energy": (kinetic_energy, ("q", "qd")),
+    "potential_energy": (potential_energy, ("q",)),
+    "manipulability": (manipulability, ("q",)),
+    "analytical_jacobian": (analytical_jacobian, ("q",)),
+    "regressor": (regressor, ("q", "qd", "qdd")),
+    "singularity_report": (lambda m, q: singularity_report(m, q).sigma_min, ("q",)),
 }
 
 finite = st.floats(-1e3, 1e3, allow_nan=False)
