@@ -168,7 +168,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    return int(args.func(args) or 0)
+    try:
+        return int(args.func(args) or 0)
+    except KeyboardInterrupt:
+        print("interrupted (a training run leaves checkpoint.zip in its folder)", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -118,3 +118,42 @@ def test_benchmark_numbers_match_an_independent_evaluation_loop():
         successes.append(info["is_success"])
     assert rows[0].values["final_error"][0] == pytest.approx(np.mean(finals), rel=1e-9, abs=1e-12)
     assert rows[0].values["success"][0] == pytest.approx(np.mean(successes))
+
+
+def test_sigint_during_training_leaves_a_loadable_checkpoint(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "interrupted"
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "armgym.agents.cli",
+            "train",
+            "--algo",
+            "ppo",
+            "--timesteps",
+            "10000000",
+            "--n-envs",
+            "4",
+            "--out",
+            str(out),
+            "--no-progress",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    deadline = time.time() + 120
+    while not (out / "progress.csv").exists() and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.2)
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err.decode()[-2000:]
+    assert (out / "checkpoint.zip").exists() and (out / "config.yaml").exists()
+    policy, config = load_run(out)
+    assert config["algo"] == "ppo"
+    evaluate(lambda venv: policy, "armgym/Reach-v0", episodes=2)

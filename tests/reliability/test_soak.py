@@ -40,3 +40,35 @@ def test_soak_short():
 def test_soak_million_steps():
     counts = soak(1_000_000)
     assert counts["steps"] >= 990_000
+
+
+@pytest.mark.parametrize("robot", library_robots())
+def test_energy_bookkeeping_adds_up(robot):
+    """Work done by the (step-constant) torques, tau . dq, equals the change of mechanical energy
+    plus what friction dissipated, integral of qd . F(qd) dt (trapezoid), over a long random run."""
+    from armgym.dynamics import friction_torque, total_energy
+
+    N, steps, dt = 8, 1500, 1e-3
+    venv = ReachVectorEnv(num_envs=N, robot=robot, sim_dt=dt, frame_skip=1, integrator="rk4")
+    venv.reset(seed=2)
+    ph = venv.task.physics
+    m = ph.model
+    rng = np.random.default_rng(1)
+    E0 = total_energy(m, ph.q, ph.qd)
+    work = np.zeros(N)
+    dissipated = np.zeros(N)
+    a = rng.uniform(-0.3, 0.3, (N, m.n))
+    for k in range(steps):
+        if k % 50 == 0:
+            a = rng.uniform(-0.3, 0.3, (N, m.n))
+        q0, qd0 = ph.q.copy(), ph.qd.copy()
+        venv.task.step(a)  # the task step: no autoreset, so the energy account is continuous
+        work += np.sum(ph.command(a) * (ph.q - q0), axis=-1)
+        p0 = np.sum(qd0 * friction_torque(m, qd0), axis=-1)
+        p1 = np.sum(ph.qd * friction_torque(m, ph.qd), axis=-1)
+        dissipated += 0.5 * dt * (p0 + p1)
+    dE = total_energy(m, ph.q, ph.qd) - E0
+    scale = np.abs(work) + np.abs(dE) + dissipated + 1.0
+    assert np.all(dissipated >= 0)
+    # measured: below 1e-4 of the scale without Coulomb stops, 7e-4 on the PUMA's (trapezoid error)
+    np.testing.assert_array_less(np.abs(work - dE - dissipated), 3e-3 * scale)
