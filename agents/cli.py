@@ -82,6 +82,21 @@ def _evaluate(args: argparse.Namespace) -> int:
     from armgym.agents.evaluation import benchmark, format_benchmark
 
     kwargs = {"robot": args.robot} if args.robot else {}
+    if args.command == "benchmark":
+        from armgym.agents.report import write_report
+
+        report = write_report(
+            _policies(args),
+            {args.env: kwargs},
+            args.out,
+            seeds=tuple(args.seeds),
+            episodes=args.episodes,
+            runs={r: r for r in args.runs or []},
+            gifs=not args.no_gifs,
+        )
+        print(report.read_text().split("\n\n")[1])
+        print(f"report: {report}")
+        return 0
     rows = benchmark(_policies(args), {args.env: kwargs}, seeds=args.seeds, episodes=args.episodes)
     print(format_benchmark(rows))
     return 0
@@ -158,6 +173,9 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--runs", nargs="*", default=None, help="run folders of `armgym train`")
         p.add_argument("--seeds", nargs="*", type=int, default=[0, 1, 2])
         p.add_argument("--episodes", type=int, default=16)
+        if cmd == "benchmark":
+            p.add_argument("--out", default="runs/benchmark", help="folder for report.md, plots and GIFs")
+            p.add_argument("--no-gifs", action="store_true")
         p.set_defaults(func=_evaluate)
 
     p = sub.add_parser("demo", help="the main job: cross-check the physics and time it")

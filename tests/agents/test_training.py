@@ -157,3 +157,34 @@ def test_sigint_during_training_leaves_a_loadable_checkpoint(tmp_path):
     policy, config = load_run(out)
     assert config["algo"] == "ppo"
     evaluate(lambda venv: policy, "armgym/Reach-v0", episodes=2)
+
+
+def test_benchmark_cli_writes_a_report_with_a_row_per_policy(tmp_path):
+    out = tmp_path / "bench"
+    assert (
+        main(
+            [
+                "benchmark",
+                "--env",
+                "armgym/Reach-v0",
+                "--baselines",
+                "osc_ct",
+                "pd_gravity",
+                "--model-error",
+                "0",
+                "0.2",
+                "--seeds",
+                "0",
+                "--episodes",
+                "2",
+                "--out",
+                str(out),
+                "--no-gifs",
+            ]
+        )
+        == 0
+    )
+    text = (out / "report.md").read_text()
+    rows = [line for line in text.splitlines() if line.startswith("| armgym/Reach-v0")]
+    assert len(rows) == 4
+    assert (out / "Reach-v0_error.png").exists() and (out / "Reach-v0_paths.png").exists()
