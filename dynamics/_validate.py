@@ -35,3 +35,14 @@ def broadcast_batch(*arrays: NDArray[np.float64], trailing: tuple[int, ...]) -> 
         return np.broadcast_shapes(*shapes)
     except ValueError as err:
         raise ValueError(f"batch shapes do not broadcast: {shapes}") from err
+
+
+class DynamicsError(FloatingPointError):
+    """The dynamics could not be evaluated (B not positive definite or a non-finite result)."""
+
+
+def finite_result(x: NDArray[np.float64], what: str) -> NDArray[np.float64]:
+    """``x`` if every entry is finite, else :class:`DynamicsError` (the inputs overflowed)."""
+    if not np.isfinite(x).all():
+        raise DynamicsError(f"{what}: non-finite result (the inputs are too large to evaluate)")
+    return x

@@ -19,16 +19,12 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from armgym.dynamics import fast
-from armgym.dynamics._validate import as_float_array
+from armgym.dynamics._validate import DynamicsError, as_float_array
 from armgym.dynamics.lagrangian import lagrangian_terms
 from armgym.dynamics.parameters import pack
 from armgym.dynamics.robot import RobotModel
 
 Array = NDArray[np.float64]
-
-
-class DynamicsError(FloatingPointError):
-    """The dynamics could not be evaluated (B not positive definite or a non-finite result)."""
 
 
 @lru_cache(maxsize=64)

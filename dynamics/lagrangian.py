@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from armgym.dynamics._validate import as_float_array
+from armgym.dynamics._validate import as_float_array, finite_result
 from armgym.dynamics.kinematics import joint_axes, joint_positions, link_frames
 from armgym.dynamics.robot import RobotModel
 from armgym.dynamics.rotations import skew
@@ -158,7 +158,9 @@ def coriolis_matrix(model: RobotModel, q: ArrayLike, qd: ArrayLike) -> Array:
     """C(q, qd) (..., n, n) with c_ij = sum_k c_ijk qd_k (eq. 7.44), so that B_dot - 2C is
     skew-symmetric. See also: RTB ``coriolis``, Pinocchio ``computeCoriolisMatrix``."""
     q, qd = _check_state(model, q, qd)
-    return np.einsum("...ijk,...k->...ij", christoffel_symbols(model, q), qd)
+    with np.errstate(over="ignore", invalid="ignore"):
+        C = np.einsum("...ijk,...k->...ij", christoffel_symbols(model, q), qd)
+    return finite_result(C, "coriolis_matrix")
 
 
 def _gravity_lagrangian(model: RobotModel, q: Array) -> Array:
@@ -195,10 +197,13 @@ def kinetic_energy(model: RobotModel, q: ArrayLike, qd: ArrayLike) -> Array:
                 Jo[..., :, j] = z[..., j, :]
         if body.spin_joint >= 0:
             Jo[..., :, body.spin_joint] = body.gear_ratio * body.spin_axis
-        v = np.einsum("...ij,...j->...i", Jp, qd)
-        w = np.einsum("...ij,...j->...i", Jo, qd)
-        T += 0.5 * body.mass * np.sum(v * v, -1) + 0.5 * np.einsum("...i,...ij,...j->...", w, body.inertia, w)
-    return T
+        with np.errstate(over="ignore", invalid="ignore"):
+            v = np.einsum("...ij,...j->...i", Jp, qd)
+            w = np.einsum("...ij,...j->...i", Jo, qd)
+            T += 0.5 * body.mass * np.sum(v * v, -1) + 0.5 * np.einsum(
+                "...i,...ij,...j->...", w, body.inertia, w
+            )
+    return finite_result(T, "kinetic_energy")
 
 
 def potential_energy(model: RobotModel, q: ArrayLike) -> Array:

@@ -95,10 +95,9 @@ class ContactTask(ArmTask):
         self._set_start(i, rng, options)
         start = forward_kinematics(self.model, self.physics.q[i])[:3, 3]
         if self.planar:  # surface normal against gravity (in the robot's plane), path along it
-            g = self.model.gravity
-            normal = -g / np.linalg.norm(g) if np.linalg.norm(g) > 0 else np.array([0.0, 1.0, 0.0])
-            normal[2] = 0.0
-            normal /= np.linalg.norm(normal)
+            g = -np.array(self.model.gravity, float)
+            g[2] = 0.0  # the in-plane part; +y when gravity is normal to the plane (arm laid flat)
+            normal = g / np.linalg.norm(g) if np.linalg.norm(g) > 1e-9 else np.array([0.0, 1.0, 0.0])
             u = np.array([-normal[1], normal[0], 0.0])
         else:
             normal = np.array([0.0, 0.0, 1.0])
@@ -212,7 +211,8 @@ class ContactEnv(ArmEnv):
     ## Starting state
 
     q uniform inside the limits, qd = 0, the surface through the start tool position: normal
-    against gravity in the robot's plane for planar robots, +z for spatial ones (a table);
+    against gravity in the robot's plane for planar robots (+y if gravity is normal to that
+    plane), +z for spatial ones (a table);
     ``reset(options={"surface": [n (3), point (3)]})`` places it exactly.
 
     ## Arguments

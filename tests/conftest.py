@@ -2,12 +2,20 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
+from hypothesis import settings
 
 from armgym.dynamics import RobotModel, library_robots, load_robot
 
 ROBOTS = library_robots()
+
+# CI runs the fuzz tests on a fixed example sequence (reproducible); locally they explore anew
+settings.register_profile("ci", derandomize=True, print_blob=True)
+if os.environ.get("CI"):
+    settings.load_profile("ci")
 
 
 def random_q(model: RobotModel, rng: np.random.Generator, batch: tuple[int, ...] = ()) -> np.ndarray:
