@@ -20,7 +20,6 @@ Baselines need torque control (``control="torque"``), the env's default.
 
 from __future__ import annotations
 
-import dataclasses
 from typing import Any
 
 import numpy as np
@@ -44,20 +43,7 @@ def perturbed(model: RobotModel, model_error: float) -> RobotModel:
     """The model with link masses, inertias, rotor inertias and friction scaled by 1 + model_error."""
     if model_error == 0:
         return model
-    s = 1.0 + model_error
-    links = tuple(
-        dataclasses.replace(
-            lk,
-            mass=lk.mass * s,
-            inertia=lk.inertia * s,
-            motor_mass=lk.motor_mass * s,
-            motor_inertia=lk.motor_inertia * s,
-            viscous=lk.viscous * s,
-            coulomb=lk.coulomb * s,
-        )
-        for lk in model.links
-    )
-    return model.replace(links=links)
+    return model.scaled(mass=1.0 + model_error, friction=1.0 + model_error)
 
 
 def decode(task: Any, obs: Array) -> dict[str, Array]:

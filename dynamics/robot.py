@@ -22,7 +22,6 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -189,6 +188,25 @@ class RobotModel:
         """A copy with fields replaced (``dataclasses.replace``); derived arrays are recomputed."""
         return dataclasses.replace(self, **changes)
 
+    def scaled(self, mass: Any = 1.0, friction: Any = 1.0) -> RobotModel:
+        """A copy with each link's mass and inertia (rotor mass and inertia included) scaled by
+        ``mass`` and its friction by ``friction``: numbers, or one factor per link (n,)."""
+        m = np.broadcast_to(np.asarray(mass, float), (self.n,))
+        f = np.broadcast_to(np.asarray(friction, float), (self.n,))
+        links = tuple(
+            dataclasses.replace(
+                lk,
+                mass=lk.mass * m[i],
+                inertia=lk.inertia * m[i],
+                motor_mass=lk.motor_mass * m[i],
+                motor_inertia=lk.motor_inertia * m[i],
+                viscous=lk.viscous * f[i],
+                coulomb=lk.coulomb * f[i],
+            )
+            for i, lk in enumerate(self.links)
+        )
+        return self.replace(links=links)
+
     def without_rotor_inertia(self) -> RobotModel:
         """The same robot with the rotors' spin inertia set to zero (pybullet and URDF cannot
         express it); rotor masses stay, as part of the links that carry them."""
@@ -210,8 +228,9 @@ class RobotModel:
 
 def library_robots() -> list[str]:
     """Names of the robots shipped in ``armgym.configs/robots``."""
-    folder = resources.files("armgym.configs") / "robots"
-    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".yaml"))
+    from armgym.configs import names
+
+    return names("robots")
 
 
 def load_robot(name_or_path: str | Path) -> RobotModel:
@@ -220,19 +239,9 @@ def load_robot(name_or_path: str | Path) -> RobotModel:
     Raises :class:`RobotFileError` (a ``ValueError``) naming file, link and field for a bad file,
     ``FileNotFoundError`` for an unknown name.
     """
-    text_path = str(name_or_path)
-    if text_path.endswith((".yaml", ".yml")) or "/" in text_path or Path(text_path).exists():
-        path = Path(text_path)
-        if not path.is_file():
-            raise FileNotFoundError(f"robot file not found: {path}")
-        text, label = path.read_text(), str(path)
-    else:
-        res = resources.files("armgym.configs") / "robots" / f"{text_path}.yaml"
-        if not res.is_file():
-            raise FileNotFoundError(
-                f"unknown robot {text_path!r}; library robots: {', '.join(library_robots())}"
-            )
-        text, label = res.read_text(), f"{text_path}.yaml"
+    from armgym.configs import read
+
+    text, label = read("robots", name_or_path)
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as err:

@@ -17,7 +17,6 @@ critically damped response at 10 rad/s (position) or a 20 rad/s velocity loop.
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Mapping, Sequence
 
 import numpy as np
@@ -56,7 +55,7 @@ class ArmPhysics:
         disturbance_std: std of a random wrench on the tool, (force [N], moment [N m]), drawn
             every env step, or 0 for none.
         randomize: per-episode relative spread of model parameters, e.g. ``{"mass": 0.1,
-            "friction": 0.2}``: each link mass (and its inertia) and each friction coefficient is
+            "friction": 0.2}``: each link's mass and inertia (its rotor's included) and its friction are
             scaled by a factor uniform in [1 - s, 1 + s].
         kp, kd: PD gains (n,) overriding the defaults.
     """
@@ -160,20 +159,10 @@ class ArmPhysics:
         if not self.randomize:
             return
         for i, rng in zip(idx, rngs, strict=True):
-            links = []
-            for lk in self.model.links:
-                s_m = 1.0 + rng.uniform(-1, 1) * self.randomize.get("mass", 0.0)
-                s_f = 1.0 + rng.uniform(-1, 1) * self.randomize.get("friction", 0.0)
-                links.append(
-                    dataclasses.replace(
-                        lk,
-                        mass=lk.mass * s_m,
-                        inertia=lk.inertia * s_m,
-                        viscous=lk.viscous * s_f,
-                        coulomb=lk.coulomb * s_f,
-                    )
-                )
-            self.P[i] = pack(self.model.replace(links=tuple(links)))
+            draws = rng.uniform(-1, 1, (self.n, 2))  # per link: mass, friction
+            s_m = 1.0 + draws[:, 0] * self.randomize.get("mass", 0.0)
+            s_f = 1.0 + draws[:, 1] * self.randomize.get("friction", 0.0)
+            self.P[i] = pack(self.model.scaled(mass=s_m, friction=s_f))
 
     # ------------------------------------------------------------------ stepping
 

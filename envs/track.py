@@ -179,24 +179,7 @@ class TrackEnv(ArmEnv):
 
     ## Arguments
 
-    - ``robot`` (``"two_link_planar"``): library robot name or path to a robot YAML file.
-    - ``control`` (``"torque"``): ``"torque"``, ``"position"`` or ``"velocity"`` (inner PD loop).
-    - ``sim_dt`` (0.005): integration step [s].
-    - ``frame_skip`` (4): integration steps per env step; ``env.dt = sim_dt * frame_skip``.
-    - ``integrator`` (``"semi_implicit_euler"``): or ``"rk4"``.
-    - ``max_episode_steps`` (200): time limit of the env itself (``gym.make``'s argument of the
-      same name adds Gymnasium's TimeLimit wrapper instead).
-    - ``reward_type`` (``"dense"``): or ``"sparse"``.
-    - ``reward_weights`` (None): overrides of the term weights listed under Reward.
-    - ``success_tolerance`` (0.05): [m].
-    - ``terminate_on_success`` (False): end the episode at the first success.
-    - ``disturbance_std`` (0.0): std of a random tool wrench drawn every step, a number or
-      (force [N], moment [N m]).
-    - ``randomize`` (None): per-episode relative spread of parameters, e.g. ``{"mass": 0.1,
-      "friction": 0.2}`` (seeded).
-    - ``kp`` (None): PD position gains (n,), default from the inertia at mid-range.
-    - ``kd`` (None): PD damping / velocity gains (n,).
-    - ``render_mode`` (None): ``"rgb_array"`` or ``"human"``.
+    - COMMON_ARGUMENTS
     - ``paths`` (``("circle", "figure_eight", "line")``): the kinds drawn from.
     - ``path_size`` (0.15): path size as a fraction of the reach bound.
     - ``path_period`` (4.0): period of the path (line: duration of the move) [s].
