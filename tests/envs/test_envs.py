@@ -25,6 +25,7 @@ def test_gymnasium_check_env_without_warnings(env_id, robot):
         env = gym.make(env_id, robot=robot)
         check_env(env.unwrapped)
         obs, _ = env.reset(seed=3)
+        env.action_space.seed(3)
         for _ in range(30):
             obs, r, te, tr, info = env.step(env.action_space.sample() * 1.5)
             assert env.observation_space.contains(obs)
@@ -120,6 +121,7 @@ def test_bad_actions_raise_and_out_of_bounds_saturate():
 def test_control_modes_run(control):
     env = gym.make("armgym/Reach-v0", robot="puma560", control=control)
     env.reset(seed=0)
+    env.action_space.seed(0)
     for _ in range(50):
         obs, r, te, tr, info = env.step(env.action_space.sample())
         assert not info["numerical_error"]
@@ -153,6 +155,8 @@ def test_pickle_round_trip():
 
 
 def test_numerical_failure_ends_the_episode_with_finite_outputs():
+    """An unstable PD gain with a huge step (saturated torques pump energy in every step) until the
+    state passes the blow-up bound: the episode ends, outputs stay finite and inside the space."""
     env = gym.make(
         "armgym/Reach-v0",
         robot="spherical_wrist",
@@ -162,13 +166,13 @@ def test_numerical_failure_ends_the_episode_with_finite_outputs():
         kp=[1e6] * 3,
         kd=[0.0] * 3,
     )
-    obs0, _ = env.reset(seed=0)
-    for _ in range(50):
-        obs, r, te, tr, info = env.step(env.action_space.sample())
+    env.reset(seed=0)
+    for _ in range(200):
+        obs, r, te, tr, info = env.step(np.zeros(3, np.float32))  # deterministic: fails at step 10
         assert np.all(np.isfinite(obs)) and np.isfinite(r)
         assert env.observation_space.contains(obs)
         if te:
-            assert info["numerical_error"]
+            assert info["numerical_error"] and r == 0.0
             break
     else:
         pytest.fail("an unstable gain and step never produced a numerical error")
