@@ -163,7 +163,7 @@ def train(args: TrainArgs) -> Path:
     )
     try:
         model.learn(total_timesteps=args.timesteps, callback=callback, progress_bar=args.progress_bar)
-    except (KeyboardInterrupt, Exception):
+    except (KeyboardInterrupt, Exception):  # keep what was learned, then let the caller know
         _save_model(model, run / "checkpoint.zip")
         if normalize:
             _atomic_write(run / "vecnormalize.pkl", env.save)

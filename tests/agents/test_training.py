@@ -147,9 +147,13 @@ def test_sigint_during_training_leaves_a_loadable_checkpoint(tmp_path):
         stderr=subprocess.PIPE,
     )
     deadline = time.time() + 120
-    while not (out / "progress.csv").exists() and time.time() < deadline and proc.poll() is None:
+
+    def logged_rows() -> int:  # the first CSV row is written after the first PPO iteration: learning runs
+        path = out / "progress.csv"
+        return len(path.read_text().splitlines()) if path.exists() else 0
+
+    while logged_rows() < 2 and time.time() < deadline and proc.poll() is None:
         time.sleep(0.2)
-    time.sleep(1.0)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err.decode()[-2000:]
