@@ -115,7 +115,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    p = sub.add_parser("speed", help="benchmark the dynamics against Pinocchio and pybullet")
+    p = sub.add_parser("speed", help="time the dynamics (vs Pinocchio, pybullet) or the envs (vs Reacher-v5)")
     p.add_argument(
         "what",
         nargs="?",
@@ -178,7 +178,7 @@ def build_parser() -> argparse.ArgumentParser:
             p.add_argument("--no-gifs", action="store_true")
         p.set_defaults(func=_evaluate)
 
-    p = sub.add_parser("demo", help="the main job: cross-check the physics and time it")
+    p = sub.add_parser("demo", help="the main job: cross-check, speed benchmarks and controller benchmark")
     p.add_argument("--out", default="runs/demo", help="output folder")
     p.set_defaults(func=_demo)
     return parser
