@@ -98,10 +98,6 @@ def raise_for_status(status: NDArray[np.int64], batch: tuple[int, ...], names: t
     raise DynamicsError(f"dynamics failed for {bad.size} state(s), first at {where}: {kind}")
 
 
-def _kernel(parallel, serial, N: int):
-    return parallel if N >= fast.PARALLEL_MIN_BATCH else serial
-
-
 def inverse_dynamics(
     model: RobotModel,
     q: ArrayLike,
@@ -140,7 +136,7 @@ def inverse_dynamics(
     N = len(Q)
     out = np.empty((N, n))
     status = np.empty(N, dtype=np.int64)
-    kernel = _kernel(fast.inverse_dynamics_batch, fast.inverse_dynamics_serial, N)
+    kernel = fast.pick(fast.inverse_dynamics_batch, fast.inverse_dynamics_serial, N)
     if kernel(packed(model), n, Q, QD, QDD, H, h is not None, True, 1.0, out, status):
         raise_for_status(status, batch, names)
     return out.reshape(batch + (n,))
@@ -163,7 +159,7 @@ def forward_dynamics(
     N = len(Q)
     out = np.empty((N, n))
     status = np.empty(N, dtype=np.int64)
-    kernel = _kernel(fast.forward_dynamics_batch, fast.forward_dynamics_serial, N)
+    kernel = fast.pick(fast.forward_dynamics_batch, fast.forward_dynamics_serial, N)
     if kernel(packed(model), n, Q, QD, TAU, H, h is not None, out, status):
         raise_for_status(status, batch, names)
     return out.reshape(batch + (n,))
@@ -186,7 +182,7 @@ def inertia_matrix(model: RobotModel, q: ArrayLike, method: str = "crba") -> Arr
     N = len(Q)
     out = np.empty((N, n, n))
     status = np.empty(N, dtype=np.int64)
-    if _kernel(fast.inertia_matrix_batch, fast.inertia_matrix_serial, N)(packed(model), n, Q, out, status):
+    if fast.pick(fast.inertia_matrix_batch, fast.inertia_matrix_serial, N)(packed(model), n, Q, out, status):
         raise_for_status(status, batch, ("q",))
     return out.reshape(batch + (n, n))
 
@@ -197,7 +193,7 @@ def _velocity_terms(model: RobotModel, q: ArrayLike, qd: ArrayLike | None, gravi
     QD = np.broadcast_to(QD, Q.shape) if qd is None else QD
     out = np.empty_like(Q)
     status = np.empty(len(Q), dtype=np.int64)
-    kernel = _kernel(fast.inverse_dynamics_batch, fast.inverse_dynamics_serial, len(Q))
+    kernel = fast.pick(fast.inverse_dynamics_batch, fast.inverse_dynamics_serial, len(Q))
     zeros = np.zeros_like(Q)
     if kernel(
         packed(model), n, Q, np.ascontiguousarray(QD), zeros, _NO_WRENCH, False, False, gravity, out, status

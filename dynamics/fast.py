@@ -50,6 +50,11 @@ STATUS_BAD_INPUT = 10  # + index of the first non-finite argument (q, qd, tau/qd
 PARALLEL_MIN_BATCH = 64
 
 
+def pick(parallel, serial, N: int):
+    """The parallel driver for batches of at least PARALLEL_MIN_BATCH states, else the serial one."""
+    return parallel if N >= PARALLEL_MIN_BATCH else serial
+
+
 @njit(cache=True, error_model="numpy")
 def all_finite(a):
     """True if every entry of the 1-D array ``a`` is finite (cheaper than numpy for small arrays)."""

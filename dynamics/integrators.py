@@ -72,7 +72,7 @@ def step(
     )
     Q, QD = Q.copy(), QD.copy()
     status = np.empty(len(Q), dtype=np.int64)
-    kernel = fast.simulate_batch if len(Q) >= fast.PARALLEL_MIN_BATCH else fast.simulate_serial
+    kernel = fast.pick(fast.simulate_batch, fast.simulate_serial, len(Q))
     P2 = packed(model)[None]
     args = (
         float(dt),

@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 
 from armgym.dynamics import forward_kinematics
 from armgym.envs.base import ArmEnv, ArmTask, ArmVectorEnv
-from armgym.envs.trajectories import Paths, random_plane
+from armgym.envs.trajectories import Paths, evaluate_with_preview, random_plane
 
 Array = NDArray[np.float64]
 
@@ -58,8 +58,7 @@ class ContactTask(ArmTask):
 
     @property
     def obs_size(self) -> int:  # type: ignore[override]
-        m = self.model
-        joint = 2 * int(m.revolute.sum()) + int((~m.revolute).sum()) + m.n
+        joint = self.physics.joint_feature_size
         return joint + 3 + 3 + 3 * len(self.preview_steps) + 1 + 6 + 1
 
     def option_keys(self) -> tuple[str, ...]:
@@ -130,8 +129,7 @@ class ContactTask(ArmTask):
         self.paths.set(i, "line", on_surface, sign * u, np.cross(normal, u), size, self.path_period)
 
     def _reference(self) -> tuple[Array, Array]:
-        times = self.physics.dt * (self.t[:, None] + np.concatenate([[0.0], self.preview_steps])[None])
-        return self.paths.evaluate(times)
+        return evaluate_with_preview(self.paths, self.t, self.physics.dt, self.preview_steps)
 
     def _observe(self, tool: Array) -> Array:
         p = tool[:, :3, 3]

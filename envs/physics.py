@@ -180,7 +180,7 @@ class ArmPhysics:
                 H[i, 3:] = -rng.normal(size=3) * self.disturbance_std[1]
         else:
             H = self._no_h
-        kernel = fast.simulate_batch if self.num_envs >= fast.PARALLEL_MIN_BATCH else fast.simulate_serial
+        kernel = fast.pick(fast.simulate_batch, fast.simulate_serial, self.num_envs)
         if not kernel(
             self.P,
             self.n,
@@ -212,6 +212,12 @@ class ArmPhysics:
             if not m.revolute[i]:
                 r += max(abs(self.q_bound_low[i]), abs(self.q_bound_high[i]))
         return r
+
+    @property
+    def joint_feature_size(self) -> int:
+        """Length of :meth:`joint_features`: 2 per revolute joint, 1 per prismatic, plus n."""
+        rev = self.model.revolute
+        return 2 * int(rev.sum()) + int((~rev).sum()) + self.n
 
     def joint_feature_bounds(self) -> tuple[Array, Array]:
         """Bounds of :meth:`joint_features`: [-1, 1] for cos/sin, the out-of-range bounds for

@@ -39,8 +39,7 @@ class ReachTask(ArmTask):
 
     @property
     def obs_size(self) -> int:  # type: ignore[override]
-        m = self.model
-        joint = 2 * int(m.revolute.sum()) + int((~m.revolute).sum()) + m.n
+        joint = self.physics.joint_feature_size
         return joint + 3 + 3 + (4 + 4 + 3 if self.goal_kind == "pose" else 0)
 
     def option_keys(self) -> tuple[str, ...]:

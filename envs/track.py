@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from armgym.envs.base import ArmEnv, ArmTask, ArmVectorEnv
-from armgym.envs.trajectories import KINDS, Paths, random_plane
+from armgym.envs.trajectories import KINDS, Paths, evaluate_with_preview, random_plane
 
 Array = NDArray[np.float64]
 
@@ -52,8 +52,7 @@ class TrackTask(ArmTask):
 
     @property
     def obs_size(self) -> int:  # type: ignore[override]
-        m = self.model
-        joint = 2 * int(m.revolute.sum()) + int((~m.revolute).sum()) + m.n
+        joint = self.physics.joint_feature_size
         return joint + 3 + 3 + 3 + 3 * len(self.preview_steps)
 
     def option_keys(self) -> tuple[str, ...]:
@@ -92,8 +91,7 @@ class TrackTask(ArmTask):
         self.sq_error_sum[i] = 0.0
 
     def _reference(self) -> tuple[Array, Array]:
-        times = self.physics.dt * (self.t[:, None] + np.concatenate([[0.0], self.preview_steps])[None])
-        return self.paths.evaluate(times)
+        return evaluate_with_preview(self.paths, self.t, self.physics.dt, self.preview_steps)
 
     def _observe(self, tool: Array) -> Array:
         p = tool[:, :3, 3]

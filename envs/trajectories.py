@@ -94,6 +94,14 @@ class Paths:
         return pos, vel
 
 
+def evaluate_with_preview(
+    paths: Paths, step: NDArray[np.int64], dt: float, preview_steps: Array
+) -> tuple[Array, Array]:
+    """Reference now and at ``preview_steps`` steps ahead: positions, velocities (N, 1 + K, 3)."""
+    times = dt * (step[:, None] + np.concatenate([[0.0], preview_steps])[None])
+    return paths.evaluate(times)
+
+
 def random_plane(rng: np.random.Generator, planar: bool) -> tuple[Array, Array]:
     """Two orthonormal vectors: the x-y plane for planar robots, a random plane otherwise."""
     if planar:
