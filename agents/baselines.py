@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from armgym.dynamics import (
+    CLIK_METHODS,
     RobotModel,
     coriolis_torque,
     forward_kinematics,
@@ -35,6 +36,7 @@ from armgym.dynamics import (
     inertia_matrix,
     jacobian_derivative,
 )
+from armgym.dynamics.inverse_kinematics import clik_velocity
 
 Array = NDArray[np.float64]
 
@@ -88,6 +90,14 @@ class Baseline:
     def torques(self, s: dict[str, Array], state: Any, episode_start: Array) -> tuple[Array, Any]:
         raise NotImplementedError
 
+    def joint_error(self, q_r: Array, q: Array) -> Array:
+        """q_r - q (N, n), revolute components wrapped to [-pi, pi): the observation gives q
+        modulo 2 pi (cos, sin) while a reference may have turned past pi."""
+        e = q_r - q
+        rev = self.env_model.revolute
+        e[:, rev] = (e[:, rev] + np.pi) % (2 * np.pi) - np.pi
+        return e
+
     def predict(
         self,
         observation: Array,
@@ -129,56 +139,90 @@ class PDGravity(Baseline):
 
 
 class _ClikReference(Baseline):
-    """Joint references from first-order CLIK (damped least squares) run at the env rate:
-    qd_r = J^T (J J^T + l^2 I)^-1 (xd_d + K_clik (x_d - k(q_r))), scaled down where needed to
-    ``speed`` times the joint velocity limits (a smooth approach to far goals), reset to q at
-    episode start."""
+    """Joint references q_r from CLIK (sec. 3.7) run at the env rate with any method of
+    :func:`armgym.dynamics.clik` (``method``, default damped least squares): qd_r from the task
+    error x_d - k(q_r) and the desired velocity, scaled down where needed to ``speed`` times the
+    joint velocity limits (a smooth approach to far goals); q_r (and qd_r) restart from the
+    measured state at episode start. The policy state is (q_r, qd_r)."""
 
     k_clik = 4.0
-    speed = 0.25  # fraction of the joint velocity limits the reference may use
+    speed = 0.8  # fraction of the joint velocity limits the reference may use
     damping = 1e-2
 
+    def __init__(
+        self,
+        env: Any,
+        model_error: float = 0.0,
+        kp: float = 25.0,
+        kd: float | None = None,
+        method: str = "damped_least_squares",
+    ) -> None:
+        if method not in CLIK_METHODS:
+            raise ValueError(f"method must be one of {CLIK_METHODS}, got {method!r}")
+        super().__init__(env, model_error, kp, kd)
+        self.method = method
+        m = len(self.rows)
+        self.K = self.k_clik * np.eye(m)
+        self.K_D = 2 * np.sqrt(self.k_clik) * np.eye(m)
+
     def reference(self, s, state, episode_start):
-        q_r = s["q"].copy() if state is None else state.copy()
-        q_r[episode_start] = s["q"][episode_start]
+        q, N = s["q"], len(s["q"])
+        q_r, qd_r = (q.copy(), np.zeros_like(q)) if state is None else (state[0].copy(), state[1].copy())
+        q_r[episode_start], qd_r[episode_start] = q[episode_start], 0.0
         p_r = forward_kinematics(self.model, q_r)[:, :3, 3]
         J = geometric_jacobian(self.model, q_r)[:, self.rows]
         v = s.get("target_velocity", np.zeros_like(s["p"]))[:, self.rows]
-        u = v + self.k_clik * (s["target"] - p_r)[:, self.rows]
-        JT = np.swapaxes(J, -1, -2)
-        A = J @ JT + self.damping**2 * np.eye(len(self.rows))
-        qd_r = np.einsum("bij,bj->bi", JT, np.linalg.solve(A, u[..., None])[..., 0])
+        e = (s["target"] - p_r)[:, self.rows]
+        qd_r = clik_velocity(
+            self.model,
+            q_r,
+            J,
+            e,
+            v,
+            self.method,
+            self.K,
+            K_D=self.K_D,
+            rows=self.rows,
+            damping=self.damping,
+            qd_prev=qd_r,
+            a=np.zeros((N, len(self.rows))),
+            dt=self.dt,
+        )
         ratio = np.max(np.abs(qd_r) / (self.speed * self.model.velocity_limits), axis=-1, keepdims=True)
         qd_r = qd_r / np.maximum(ratio, 1.0)
-        return q_r, qd_r, q_r + self.dt * qd_r
+        return q_r, qd_r, (q_r + self.dt * qd_r, qd_r)
 
 
 class ClikPD(_ClikReference):
     """CLIK joint references tracked by PD with gravity compensation at the env rate
     (kp, kd per unit of each joint's inertia at mid-range: natural frequency sqrt(kp))."""
 
-    def __init__(self, env: Any, model_error: float = 0.0, kp: float = 25.0, kd: float | None = None) -> None:
-        super().__init__(env, model_error, kp, kd)
+    def __init__(
+        self,
+        env: Any,
+        model_error: float = 0.0,
+        kp: float = 25.0,
+        kd: float | None = None,
+        method: str = "damped_least_squares",
+    ) -> None:
+        super().__init__(env, model_error, kp, kd, method)
         B = inertia_matrix(self.model, 0.5 * (self.task.physics.q_low + self.task.physics.q_high))
         self.scale = np.diag(B)
 
     def torques(self, s, state, episode_start):
         q_r, qd_r, next_state = self.reference(s, state, episode_start)
-        tau = self.scale * (self.kp * (q_r - s["q"]) + self.kd * (qd_r - s["qd"])) + gravity_torque(
-            self.model, s["q"]
-        )
+        tau = self.scale * (
+            self.kp * self.joint_error(q_r, s["q"]) + self.kd * (qd_r - s["qd"])
+        ) + gravity_torque(self.model, s["q"])
         return tau, next_state
 
 
 class ClikComputedTorque(_ClikReference):
     """CLIK references tracked by joint-space computed torque (inverse dynamics control)."""
 
-    def __init__(self, env: Any, model_error: float = 0.0, kp: float = 25.0, kd: float | None = None) -> None:
-        super().__init__(env, model_error, kp, kd)
-
     def torques(self, s, state, episode_start):
         q_r, qd_r, next_state = self.reference(s, state, episode_start)
-        a = self.kp * (q_r - s["q"]) + self.kd * (qd_r - s["qd"])
+        a = self.kp * self.joint_error(q_r, s["q"]) + self.kd * (qd_r - s["qd"])
         B = inertia_matrix(self.model, s["q"])
         n = (
             coriolis_torque(self.model, s["q"], s["qd"])

@@ -145,7 +145,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_render)
 
     p = sub.add_parser("train", help="train an SB3 agent on a native batched env")
-    p.add_argument("--algo", default="sac", choices=["ppo", "sac", "td3"])
+    p.add_argument(
+        "--algo", default="ppo", choices=["ppo", "sac", "td3"], help="default: ppo, the tuned agent"
+    )
     p.add_argument("--env", default="armgym/Reach-v0")
     p.add_argument("--robot", default=None)
     p.add_argument(

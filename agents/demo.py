@@ -1,15 +1,20 @@
-"""``armgym demo`` (``make demo``): the main job, until trained agents join it.
+"""``armgym demo`` (``make demo``): the main job.
 
 It shows what armgym stands on: the physics agrees with an independent engine (pybullet
 cross-check of every library robot), it is fast (dynamics against Pinocchio and pybullet, envs
-against Reacher-v5), and the classical controllers work on its envs, with exact and wrong models
-(table, error plots, tool paths and GIFs). Results go to ``runs/demo/``.
+against Reacher-v5), an agent learns on it in minutes (the default agent, PPO on the native
+vector env, trained on Reach and briefly on Track), and learned and classical control compare on
+the same seeded episodes, the controllers with exact and 30 % wrong models (table, error plots,
+tool paths, learning curves and GIFs). Results go to ``runs/demo/``.
 """
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
+
+#: the demo's training runs: env id -> env steps of the default agent (PPO, configs/training/ppo.yaml)
+TRAINING = {"armgym/Reach-v0": 6_000_000, "armgym/Track-v0": 1_500_000}
 
 
 def main(args: argparse.Namespace) -> int:
@@ -18,7 +23,7 @@ def main(args: argparse.Namespace) -> int:
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    print("== 1/4  physics: armgym vs pybullet on every library robot ==")
+    print("== 1/5  physics: armgym vs pybullet on every library robot ==")
     rows = []
     for name in library_robots():
         rows += crosscheck.crosscheck(load_robot(name), states=10)
@@ -26,35 +31,57 @@ def main(args: argparse.Namespace) -> int:
     failed = sum(not r.passed for r in rows)
     print(table)
     print(f"{len(rows) - failed} passed, {failed} failed")
-    print("\n== 2/4  speed: states per second against Pinocchio and pybullet ==")
+    print("\n== 2/5  speed: states per second against Pinocchio and pybullet ==")
     _, speed_rows = speed.run(["puma560", "panda"], [1, 64, 4096], seconds=0.2)
     speed_table = speed.format_rows(speed_rows)
     print(speed_table)
     print(speed.target_report(speed_rows))
-    print("\n== 3/4  envs: steps per second against Gymnasium's Reacher-v5 ==")
+    print("\n== 3/5  envs: steps per second against Gymnasium's Reacher-v5 ==")
     from armgym.benchmarks import speed_envs
 
     env_rows = speed_envs.run(seconds=1.0)
     env_table = speed_envs.format_table(env_rows) + "\n\n" + speed_envs.target_report(env_rows)
     print(env_table)
-    print("\n== 4/4  controllers: analytic baselines, exact and 30 % wrong models, on Reach and Track ==")
+    print("\n== 4/5  training: the default agent (PPO, native vector env) ==")
+    from armgym.agents.training import TrainArgs, load_run, train
+
+    runs = {}
+    for env_id, steps in TRAINING.items():
+        print(f"{env_id}: {steps:,} env steps")
+        runs[env_id] = train(
+            TrainArgs(
+                algo="ppo",
+                env=env_id,
+                timesteps=steps,
+                out=str(out / "training" / env_id.split("/")[-1]),
+                force=True,
+                eval_freq=max(steps // 20, 1),
+            )
+        )
+    print("\n== 5/5  benchmark: trained agent vs analytic baselines (exact and 30 % wrong models) ==")
     from armgym.agents.baselines import BASELINES
     from armgym.agents.report import write_report
 
-    policies = {}
+    controllers = {}
     for name in ("osc_ct", "clik_ct", "pd_gravity"):
         for err in (0.0, 0.3):
             label = name if err == 0 else f"{name} (model +30%)"
-            policies[label] = lambda venv, cls=BASELINES[name], err=err: cls(venv, model_error=err)
-    controllers = write_report(
-        policies,
-        {"armgym/Reach-v0": {}, "armgym/Track-v0": {}},
-        out / "controllers",
-        seeds=(0, 1, 2),
-        episodes=16,
-    )
-    controller_table = controllers.read_text().split("\n\n")[1]
-    print(controller_table)
+            controllers[label] = lambda venv, cls=BASELINES[name], err=err: cls(venv, model_error=err)
+    tables = []
+    for env_id, run in runs.items():
+        policy, _ = load_run(run)
+        policies = {"ppo (trained here)": lambda venv, policy=policy: policy, **controllers}
+        report = write_report(
+            policies,
+            {env_id: {}},
+            out / "benchmark" / env_id.split("/")[-1],
+            seeds=(0, 1, 2),
+            episodes=16,
+            runs={"ppo": run},
+        )
+        tables.append(report.read_text().split("\n\n")[1])
+    benchmark_table = "\n".join([tables[0]] + [t.split("\n", 2)[2] for t in tables[1:]])
+    print(benchmark_table)
     (out / "report.md").write_text(
         "# armgym demo\n\n## Cross-check against pybullet\n\n"
         + table
@@ -64,8 +91,8 @@ def main(args: argparse.Namespace) -> int:
         + speed.target_report(speed_rows)
         + "\n\n## Env throughput\n\n"
         + env_table
-        + "\n\n## Controllers (plots and clips in controllers/)\n\n"
-        + controller_table
+        + "\n\n## Trained agent and controllers (plots, learning curves and clips in benchmark/)\n\n"
+        + benchmark_table
         + "\n"
     )
     print(f"\nreport: {out / 'report.md'}")

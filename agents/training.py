@@ -23,14 +23,14 @@ import numpy as np
 import yaml
 
 ALGOS = ("ppo", "sac", "td3")
-RUN_KEYS = {"policy", "n_envs", "normalize", "policy_kwargs", "action_noise_std"}
+RUN_KEYS = {"policy", "n_envs", "normalize", "policy_kwargs", "action_noise_std", "env_kwargs"}
 
 
 @dataclass
 class TrainArgs:
     """Everything a training run needs; the CLI fills it from its flags."""
 
-    algo: str = "sac"
+    algo: str = "ppo"
     env: str = "armgym/Reach-v0"
     robot: str | None = None
     config: str | None = None  # a YAML file in the zoo layout; default configs/training/<algo>.yaml
@@ -79,7 +79,13 @@ def _save_model(model, path: Path) -> None:
 
 
 def make_vec(
-    env_id: str, n_envs: int, env_kwargs: dict[str, Any], seed: int, normalize: bool, training: bool
+    env_id: str,
+    n_envs: int,
+    env_kwargs: dict[str, Any],
+    seed: int,
+    normalize: bool,
+    training: bool,
+    gamma: float = 0.99,
 ):
     """The native vector env as an SB3 VecEnv (optionally VecNormalize'd), seeded."""
     import gymnasium as gym
@@ -94,7 +100,7 @@ def make_vec(
     vec.seed(seed)
     vec = VecMonitor(vec)  # episode returns and lengths for SB3's logs and EvalCallback
     if normalize:
-        vec = VecNormalize(vec, norm_obs=True, norm_reward=training, training=training, gamma=0.98)
+        vec = VecNormalize(vec, norm_obs=True, norm_reward=training, training=training, gamma=gamma)
     return vec
 
 
@@ -106,7 +112,7 @@ def train(args: TrainArgs) -> Path:
     from stable_baselines3.common.noise import NormalActionNoise
 
     params = load_hyperparameters(args.algo, args.env, args.config)
-    env_kwargs = dict(args.env_kwargs)
+    env_kwargs = {**(params.get("env_kwargs") or {}), **args.env_kwargs}
     if args.robot:
         env_kwargs["robot"] = args.robot
     n_envs = int(args.n_envs or params.get("n_envs", 8))
@@ -131,9 +137,10 @@ def train(args: TrainArgs) -> Path:
         run / "config.yaml", lambda tmp: Path(tmp).write_text(yaml.safe_dump(resolved, sort_keys=False))
     )
 
-    env = make_vec(args.env, n_envs, env_kwargs, args.seed, normalize, training=True)
+    gamma = float(params.get("gamma", 0.99))
+    env = make_vec(args.env, n_envs, env_kwargs, args.seed, normalize, training=True, gamma=gamma)
     eval_env = make_vec(
-        args.env, min(args.eval_episodes, 16), env_kwargs, args.seed + 10_000, normalize, training=False
+        args.env, min(args.eval_episodes, 16), env_kwargs, args.seed + 10_000, normalize, False, gamma
     )
     algo_kwargs = {k: v for k, v in params.items() if k not in RUN_KEYS}
     policy_kwargs = params.get("policy_kwargs") or {}

@@ -14,6 +14,7 @@ from armgym.dynamics.equations_of_motion import (
 )
 from armgym.dynamics.integrators import StepResult, step, total_energy
 from armgym.dynamics.inverse_kinematics import (
+    CLIK_METHODS,
     ClikResult,
     IKSolution,
     clik,

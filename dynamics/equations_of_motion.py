@@ -42,19 +42,24 @@ _NO_WRENCH.setflags(write=False)
 
 
 def _batch(
-    model: RobotModel, *named: tuple[ArrayLike | None, str, int], check_finite: bool = True
+    model: RobotModel,
+    *named: tuple[ArrayLike | None, str, int],
+    check_finite: bool = True,
+    optional: tuple[str, ...] = ("h",),
 ) -> tuple[tuple[int, ...], list[Array]]:
     """Validate arrays with trailing size (``n`` or 6), broadcast their batch dims, flatten to 2-D.
 
     float64 arrays of the right trailing size take a fast path (no copy when contiguous and of the
     common batch shape); anything else goes through :func:`as_float_array`. With
     ``check_finite=False`` fast-path arrays are not scanned for NaN/inf: the compiled kernels
-    check them per state. A missing (None) argument comes back as a (1, size) zero dummy. The
+    check them per state. A missing (None) ``optional`` argument comes back as a (1, size) zero dummy. The
     returned arrays may be views of the inputs: do not write to them.
     """
     arrays: list[Array | None] = []
     for x, name, size in named:
         if x is None:
+            if name not in optional:
+                raise TypeError(f"{name} must be an array of shape (..., {size}), got None")
             arrays.append(None)
         elif type(x) is np.ndarray and x.dtype == np.float64 and x.ndim >= 1 and x.shape[-1] == size:
             if check_finite and not fast.all_finite(x.reshape(-1)):
@@ -187,10 +192,9 @@ def inertia_matrix(model: RobotModel, q: ArrayLike, method: str = "crba") -> Arr
     return out.reshape(batch + (n, n))
 
 
-def _velocity_terms(model: RobotModel, q: ArrayLike, qd: ArrayLike | None, gravity: float) -> Array:
+def _velocity_terms(model: RobotModel, q: ArrayLike, qd: ArrayLike, gravity: float) -> Array:
     n = model.n
-    batch, (Q, QD) = _batch(model, (q, "q", n), (qd, "qd", n) if qd is not None else (None, "qd", n))
-    QD = np.broadcast_to(QD, Q.shape) if qd is None else QD
+    batch, (Q, QD) = _batch(model, (q, "q", n), (qd, "qd", n))
     out = np.empty_like(Q)
     status = np.empty(len(Q), dtype=np.int64)
     kernel = fast.pick(fast.inverse_dynamics_batch, fast.inverse_dynamics_serial, len(Q))
@@ -204,7 +208,7 @@ def _velocity_terms(model: RobotModel, q: ArrayLike, qd: ArrayLike | None, gravi
 
 def gravity_torque(model: RobotModel, q: ArrayLike) -> Array:
     """Gravity torques g(q) = dU/dq (..., n) [N m or N]. See also: RTB ``gravload``."""
-    return _velocity_terms(model, q, None, 1.0)
+    return _velocity_terms(model, q, np.zeros(model.n), 1.0)
 
 
 def coriolis_torque(model: RobotModel, q: ArrayLike, qd: ArrayLike) -> Array:

@@ -25,6 +25,8 @@ from armgym.dynamics.parameters import (
     G_GRAV,
     G_SIZE,
     G_TOOL,
+    J_A,
+    J_CA,
     J_D,
     J_FS,
     J_FV,
@@ -33,9 +35,9 @@ from armgym.dynamics.parameters import (
     J_IM,
     J_KR,
     J_M,
-    J_POST,
-    J_PRE,
+    J_MOD,
     J_REV,
+    J_SA,
     J_SIZE,
     J_THETA,
 )
@@ -49,13 +51,18 @@ STATUS_BAD_INPUT = 10  # + index of the first non-finite argument (q, qd, tau/qd
 
 PARALLEL_MIN_BATCH = 64
 
+#: numba options of every kernel: cached, numpy's float semantics, and fused multiply-add (each
+#: a * b + c rounded once; no other fast-math liberty, so NaN and inf stay detectable). FMA made
+#: the batched forward dynamics about 9 % faster.
+_JIT = {"cache": True, "error_model": "numpy", "fastmath": {"contract"}}
+
 
 def pick(parallel, serial, N: int):
     """The parallel driver for batches of at least PARALLEL_MIN_BATCH states, else the serial one."""
     return parallel if N >= PARALLEL_MIN_BATCH else serial
 
 
-@njit(cache=True, error_model="numpy")
+@njit(inline="always", **_JIT)
 def all_finite(a):
     """True if every entry of the 1-D array ``a`` is finite (cheaper than numpy for small arrays)."""
     for x in a:
@@ -64,12 +71,12 @@ def all_finite(a):
     return True
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(inline="always", **_JIT)
 def _cross(a0, a1, a2, b0, b1, b2):
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
 
 
-@njit(cache=True, error_model="numpy")
+@njit(**_JIT)
 def _workspace(n):
     return (
         np.empty((n, 3, 3)),  # R: link rotations
@@ -97,33 +104,18 @@ def _workspace(n):
     )
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(inline="always", **_JIT)
 def _kinematics(P, n, q, R, o, z, p, pe, S3, oc, S):
     """Link rotations/origins, joint axes/origins, joint motion subspaces and the tool point,
     all in the base frame."""
-    Rc, Rj, Rm = S3[0], S3[1], S3[2]
+    Rc = S3[0]  # the frame before joint j (the base, then link j-1)
     for r in range(3):
         for c in range(3):
             Rc[r, c] = P[G_BASE + 4 * r + c]
         oc[r] = P[G_BASE + 4 * r + 3]
     for j in range(n):
         b = G_SIZE + J_SIZE * j
-        # joint frame = current @ pre
-        for r in range(3):
-            for c in range(3):
-                Rj[r, c] = (
-                    Rc[r, 0] * P[b + J_PRE + c]
-                    + Rc[r, 1] * P[b + J_PRE + 4 + c]
-                    + Rc[r, 2] * P[b + J_PRE + 8 + c]
-                )
-        for r in range(3):
-            p[j, r] = (
-                Rc[r, 0] * P[b + J_PRE + 3]
-                + Rc[r, 1] * P[b + J_PRE + 7]
-                + Rc[r, 2] * P[b + J_PRE + 11]
-                + oc[r]
-            )
-            z[j, r] = Rj[r, 2]
+        a, ca, sa = P[b + J_A], P[b + J_CA], P[b + J_SA]
         if P[b + J_REV] > 0.5:
             th = P[b + J_THETA] + q[j]
             d = P[b + J_D]
@@ -131,25 +123,30 @@ def _kinematics(P, n, q, R, o, z, p, pe, S3, oc, S):
             th = P[b + J_THETA]
             d = P[b + J_D] + q[j]
         ct, st = np.cos(th), np.sin(th)
-        for r in range(3):
-            Rm[r, 0] = ct * Rj[r, 0] + st * Rj[r, 1]
-            Rm[r, 1] = -st * Rj[r, 0] + ct * Rj[r, 1]
-            Rm[r, 2] = Rj[r, 2]
-        # link frame = joint frame @ Rz Tz @ post
-        for r in range(3):
-            om = p[j, r] + Rj[r, 2] * d
-            for c in range(3):
-                R[j, r, c] = (
-                    Rm[r, 0] * P[b + J_POST + c]
-                    + Rm[r, 1] * P[b + J_POST + 4 + c]
-                    + Rm[r, 2] * P[b + J_POST + 8 + c]
-                )
-            o[j, r] = (
-                Rm[r, 0] * P[b + J_POST + 3]
-                + Rm[r, 1] * P[b + J_POST + 7]
-                + Rm[r, 2] * P[b + J_POST + 11]
-                + om
-            )
+        if P[b + J_MOD] > 0.5:
+            # joint frame = C Rot_x(alpha) Trans_x(a); link frame = joint frame Rot_z(th) Trans_z(d)
+            for r in range(3):
+                c0, c1, c2 = Rc[r, 0], Rc[r, 1], Rc[r, 2]
+                j1 = ca * c1 + sa * c2
+                j2 = ca * c2 - sa * c1
+                p[j, r] = oc[r] + a * c0
+                z[j, r] = j2
+                R[j, r, 0] = ct * c0 + st * j1
+                R[j, r, 1] = ct * j1 - st * c0
+                R[j, r, 2] = j2
+                o[j, r] = p[j, r] + d * j2
+        else:
+            # joint frame = C; link frame = C Rot_z(th) Trans_z(d) Trans_x(a) Rot_x(alpha)
+            for r in range(3):
+                c0, c1, c2 = Rc[r, 0], Rc[r, 1], Rc[r, 2]
+                m0 = ct * c0 + st * c1
+                m1 = ct * c1 - st * c0
+                p[j, r] = oc[r]
+                z[j, r] = c2
+                R[j, r, 0] = m0
+                R[j, r, 1] = ca * m1 + sa * c2
+                R[j, r, 2] = ca * c2 - sa * m1
+                o[j, r] = oc[r] + d * c2 + a * m0
         for r in range(3):
             Rc[r, 0], Rc[r, 1], Rc[r, 2] = R[j, r, 0], R[j, r, 1], R[j, r, 2]
             oc[r] = o[j, r]
@@ -165,7 +162,7 @@ def _kinematics(P, n, q, R, o, z, p, pe, S3, oc, S):
             S[j, 3], S[j, 4], S[j, 5] = z[j, 0], z[j, 1], z[j, 2]
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(inline="always", **_JIT)
 def _body_inertias(P, n, R, o, z, Ib, S3):
     """Spatial inertia about the base origin of every augmented body: m, h, IO (xx yy zz xy xz yz)."""
     for j in range(n):
@@ -214,13 +211,13 @@ def _body_inertias(P, n, R, o, z, Ib, S3):
         Ib[j, 7], Ib[j, 8], Ib[j, 9] = Ixy, Ixz, Iyz
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(inline="always", **_JIT)
 def _motion_subspace(S, j):
     """Joint j's spatial axis s = (s_w, s_v) about the base origin, from ``_kinematics``."""
     return S[j, 0], S[j, 1], S[j, 2], S[j, 3], S[j, 4], S[j, 5]
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(inline="always", **_JIT)
 def _rnea(P, n, q, qd, qdd, gravity_scale, ws, tau):
     """tau = B qdd + C qd + g (gravity scaled by ``gravity_scale``), friction excluded.
 
@@ -311,7 +308,7 @@ def _rnea(P, n, q, qd, qdd, gravity_scale, ws, tau):
                 frc[j - 1, c] += frc[j, c]
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(inline="always", **_JIT)
 def _crba(P, n, ws, B):
     """Inertia matrix B(q) by composite rigid bodies, rotor terms included."""
     z, Ib, S = ws[2], ws[8], ws[21]
@@ -351,7 +348,7 @@ def _crba(P, n, ws, B):
                 B[k, j] += c
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(inline="always", **_JIT)
 def _contact(P, n, ws, h, out):
     """out += J^T h at the tool point (h = [f; mu] in the base frame)."""
     z, p, pe = ws[2], ws[3], ws[4]
@@ -363,34 +360,38 @@ def _contact(P, n, ws, h, out):
             out[j] += z[j, 0] * h[0] + z[j, 1] * h[1] + z[j, 2] * h[2]
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def _cholesky_solve(A, idx, k, b, L, x):
-    """Solve A[idx,idx] x = b[idx] for the first k indices of idx. Returns False if not PD."""
+@njit(inline="always", **_JIT)
+def _cholesky_solve(A, k, b, L, x):
+    """Solve A[:k, :k] x = b[:k] by Cholesky; returns False if A[:k, :k] is not positive definite.
+
+    L's diagonal holds the reciprocals of the factor's (multiplications instead of divisions).
+    """
     for r in range(k):
-        for c in range(r + 1):
-            s = A[idx[r], idx[c]]
+        for c in range(r):
+            s = A[r, c]
             for t in range(c):
                 s -= L[r, t] * L[c, t]
-            if r == c:
-                if not s > 0.0:
-                    return False
-                L[r, r] = np.sqrt(s)
-            else:
-                L[r, c] = s / L[c, c]
+            L[r, c] = s * L[c, c]
+        s = A[r, r]
+        for t in range(r):
+            s -= L[r, t] * L[r, t]
+        if not s > 0.0:
+            return False
+        L[r, r] = 1.0 / np.sqrt(s)
     for r in range(k):
-        s = b[idx[r]]
+        s = b[r]
         for t in range(r):
             s -= L[r, t] * x[t]
-        x[r] = s / L[r, r]
+        x[r] = s * L[r, r]
     for r in range(k - 1, -1, -1):
         s = x[r]
         for t in range(r + 1, k):
             s -= L[t, r] * x[t]
-        x[r] = s / L[r, r]
+        x[r] = s * L[r, r]
     return True
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(inline="always", **_JIT)
 def _forward_dynamics(P, n, q, qd, tau, h, has_h, ws, qdd):
     """qdd = B^-1 (tau - C qd - g - F_v qd - F_s sgn(qd) - J^T h), Coulomb stick-slip resolved.
 
@@ -400,6 +401,7 @@ def _forward_dynamics(P, n, q, qd, tau, h, has_h, ws, qdd):
     """
     R, o, z, p, pe = ws[0], ws[1], ws[2], ws[3], ws[4]
     Ib, B, L, rhs, x, idx = ws[8], ws[9], ws[10], ws[11], ws[12], ws[13]
+    A, e = ws[15], ws[16]
     _kinematics(P, n, q, R, o, z, p, pe, ws[18], ws[19], ws[21])
     _body_inertias(P, n, R, o, z, Ib, ws[18])
     for j in range(n):
@@ -416,32 +418,39 @@ def _forward_dynamics(P, n, q, qd, tau, h, has_h, ws, qdd):
             rhs[j] -= x[j]
     _crba(P, n, ws, B)
     # Coulomb: sliding joints get -F_s sgn(qd); resting joints start stuck
+    stuck = ws[20]
     nstuck = 0
     for j in range(n):
         fs = P[G_SIZE + J_SIZE * j + J_FS]
+        stuck[j] = False
         if qd[j] > 0.0:
             rhs[j] -= fs
         elif qd[j] < 0.0:
             rhs[j] += fs
         elif fs > 0.0:
+            stuck[j] = True
             nstuck += 1
-    stuck = ws[20]
-    for j in range(n):
-        stuck[j] = nstuck > 0 and qd[j] == 0.0 and P[G_SIZE + J_SIZE * j + J_FS] > 0.0
-    for _ in range(n + 1):
-        k = 0
+    while True:
+        if nstuck == 0:  # the common case ends here at once: one solve straight into qdd
+            if not _cholesky_solve(B, n, rhs, L, qdd):
+                return STATUS_NOT_PD
+            break
+        k = 0  # the sliding joints' block of B and rhs
         for j in range(n):
             if not stuck[j]:
                 idx[k] = j
                 k += 1
-        if not _cholesky_solve(B, idx, k, rhs, L, x):
+        for r in range(k):
+            for c in range(k):
+                A[r, c] = B[idx[r], idx[c]]
+            e[r] = rhs[idx[r]]
+        if not _cholesky_solve(A, k, e, L, x):
             return STATUS_NOT_PD
         for j in range(n):
             qdd[j] = 0.0
         for r in range(k):
             qdd[idx[r]] = x[r]
-        if nstuck == 0:
-            break
+        # the stuck joint whose holding torque exceeds its Coulomb level the most breaks away
         worst, worst_ratio, worst_sign = -1, 1.0, 0.0
         for j in range(n):
             if stuck[j]:
@@ -468,7 +477,7 @@ def _forward_dynamics(P, n, q, qd, tau, h, has_h, ws, qdd):
 # nothing in the common case. When has_h is False, H is a (1, 6) dummy.
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(inline="always", **_JIT)
 def _input_status(q, qd, x, h, has_h):
     if not all_finite(q):
         return STATUS_BAD_INPUT
@@ -481,12 +490,12 @@ def _input_status(q, qd, x, h, has_h):
     return STATUS_OK
 
 
-@njit(cache=True, error_model="numpy")
+@njit(**_JIT)
 def _chunks(N, nchunk):
     return (N + nchunk - 1) // nchunk
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(inline="always", **_JIT)
 def _fd_one(P, n, Q, QD, TAU, H, has_h, out, status, i, ws):
     h = H[i] if has_h else H[0]
     st = _input_status(Q[i], QD[i], TAU[i], h, has_h)
@@ -496,7 +505,7 @@ def _fd_one(P, n, Q, QD, TAU, H, has_h, out, status, i, ws):
     return 1 if st != STATUS_OK else 0
 
 
-@njit(cache=True, parallel=True, error_model="numpy")
+@njit(parallel=True, **_JIT)
 def forward_dynamics_batch(P, n, Q, QD, TAU, H, has_h, out, status):
     """out[i] = forward dynamics of state i for a (N, n) batch; status[i] as STATUS_*; returns
     the number of failed states."""
@@ -511,7 +520,7 @@ def forward_dynamics_batch(P, n, Q, QD, TAU, H, has_h, out, status):
     return bad
 
 
-@njit(cache=True, error_model="numpy")
+@njit(**_JIT)
 def forward_dynamics_serial(P, n, Q, QD, TAU, H, has_h, out, status):
     """Same as :func:`forward_dynamics_batch` on one thread (small batches)."""
     ws = _workspace(n)
@@ -521,7 +530,7 @@ def forward_dynamics_serial(P, n, Q, QD, TAU, H, has_h, out, status):
     return bad
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(inline="always", **_JIT)
 def _inverse_dynamics(P, n, q, qd, qdd, h, has_h, with_friction, gravity_scale, ws, tau):
     _kinematics(P, n, q, ws[0], ws[1], ws[2], ws[3], ws[4], ws[18], ws[19], ws[21])
     _body_inertias(P, n, ws[0], ws[1], ws[2], ws[8], ws[18])
@@ -535,7 +544,7 @@ def _inverse_dynamics(P, n, q, qd, qdd, h, has_h, with_friction, gravity_scale, 
         _contact(P, n, ws, h, tau)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(inline="always", **_JIT)
 def _id_one(P, n, Q, QD, QDD, H, has_h, with_friction, gravity_scale, out, status, i, ws):
     h = H[i] if has_h else H[0]
     st = _input_status(Q[i], QD[i], QDD[i], h, has_h)
@@ -547,7 +556,7 @@ def _id_one(P, n, Q, QD, QDD, H, has_h, with_friction, gravity_scale, out, statu
     return 1 if st != STATUS_OK else 0
 
 
-@njit(cache=True, parallel=True, error_model="numpy")
+@njit(parallel=True, **_JIT)
 def inverse_dynamics_batch(P, n, Q, QD, QDD, H, has_h, with_friction, gravity_scale, out, status):
     """Recursive Newton-Euler inverse dynamics for a (N, n) batch; returns the failure count."""
     N = Q.shape[0]
@@ -561,7 +570,7 @@ def inverse_dynamics_batch(P, n, Q, QD, QDD, H, has_h, with_friction, gravity_sc
     return bad
 
 
-@njit(cache=True, error_model="numpy")
+@njit(**_JIT)
 def inverse_dynamics_serial(P, n, Q, QD, QDD, H, has_h, with_friction, gravity_scale, out, status):
     """Same as :func:`inverse_dynamics_batch` on one thread."""
     ws = _workspace(n)
@@ -571,7 +580,7 @@ def inverse_dynamics_serial(P, n, Q, QD, QDD, H, has_h, with_friction, gravity_s
     return bad
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(inline="always", **_JIT)
 def _crba_one(P, n, Q, out, status, i, ws):
     if not all_finite(Q[i]):
         status[i] = STATUS_BAD_INPUT
@@ -583,7 +592,7 @@ def _crba_one(P, n, Q, out, status, i, ws):
     return 0
 
 
-@njit(cache=True, parallel=True, error_model="numpy")
+@njit(parallel=True, **_JIT)
 def inertia_matrix_batch(P, n, Q, out, status):
     """B(q) by CRBA for a (N, n) batch -> (N, n, n); returns the failure count."""
     N = Q.shape[0]
@@ -597,7 +606,7 @@ def inertia_matrix_batch(P, n, Q, out, status):
     return bad
 
 
-@njit(cache=True, error_model="numpy")
+@njit(**_JIT)
 def inertia_matrix_serial(P, n, Q, out, status):
     """Same as :func:`inertia_matrix_batch` on one thread."""
     ws = _workspace(n)
@@ -610,7 +619,7 @@ def inertia_matrix_serial(P, n, Q, out, status):
 CONTROL_TORQUE, CONTROL_POSITION, CONTROL_VELOCITY = 0, 1, 2
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(inline="always", **_JIT)
 def _actuate(n, q, qd, u, mode, ctrl, tau):
     """Joint torques from the command u: the torque itself, or a PD law at the simulation rate
     towards a position (mode 1) or velocity (mode 2) target, saturated at ctrl[2] = tau_max.
@@ -626,7 +635,7 @@ def _actuate(n, q, qd, u, mode, ctrl, tau):
             tau[j] = min(max(t, -ctrl[2, j]), ctrl[2, j])
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(inline="always", **_JIT)
 def _contact_wrench(P, n, q, qd, contact, ws, h):
     """Wrench h (6,) the tool exerts on a compliant plane (what enters as -J^T h).
 
@@ -660,7 +669,7 @@ def _contact_wrench(P, n, q, qd, contact, ws, h):
     h[2] = -(fn * n2 - mu * fn * t2 / speed)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(inline="always", **_JIT)
 def _acceleration(P, n, q, qd, u, mode, ctrl, h_ext, has_h, contact, ws, k, qdd):
     """qdd at (q, qd) under the command u, the external wrench and the contact plane."""
     tau, h = k[10], k[11, :6]
@@ -678,7 +687,7 @@ def _acceleration(P, n, q, qd, u, mode, ctrl, h_ext, has_h, contact, ws, k, qdd)
     return _forward_dynamics(P, n, q, qd, tau, h, use_h, ws, qdd)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(**_JIT)
 def _step_state(P, n, q, qd, u, h_ext, has_h, dt, substeps, method, mode, ctrl, contact, ws, k):
     """Advance one state by ``substeps`` steps of ``dt``; returns a status code.
 
@@ -739,7 +748,7 @@ def _step_state(P, n, q, qd, u, h_ext, has_h, dt, substeps, method, mode, ctrl, 
     return STATUS_OK
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(inline="always", **_JIT)
 def _any_reversal(P, n, qd, qd_before):
     for j in range(n):
         if P[G_SIZE + J_SIZE * j + J_FS] > 0.0 and qd[j] * qd_before[j] < 0.0:
@@ -747,7 +756,7 @@ def _any_reversal(P, n, qd, qd_before):
     return False
 
 
-@njit(cache=True, error_model="numpy")
+@njit(**_JIT)
 def _stop_reversals(P, n, q, qd, qd_before, ws):
     """Stop the Coulomb joints whose velocity reversed during the step, by the joint-space impulse
     that zeroes exactly their velocities: qd+ = qd - B^-1 E (E^T B^-1 E)^-1 E^T qd. It removes
@@ -761,18 +770,16 @@ def _stop_reversals(P, n, q, qd, qd_before, ws):
             k += 1
     if k == 0:
         return True
-    R, o, z, p, pe, Ib, B, L, idx = ws[0], ws[1], ws[2], ws[3], ws[4], ws[8], ws[9], ws[10], ws[13]
+    R, o, z, p, pe, Ib, B, L = ws[0], ws[1], ws[2], ws[3], ws[4], ws[8], ws[9], ws[10]
     X, A, e, y = ws[14], ws[15], ws[16], ws[12]
     _kinematics(P, n, q, R, o, z, p, pe, ws[18], ws[19], ws[21])
     _body_inertias(P, n, R, o, z, Ib, ws[18])
     _crba(P, n, ws, B)
-    for j in range(n):
-        idx[j] = j
     for c in range(k):
         for j in range(n):
             e[j] = 0.0
         e[idx2[c]] = 1.0
-        if not _cholesky_solve(B, idx, n, e, L, y):
+        if not _cholesky_solve(B, n, e, L, y):
             return False
         for j in range(n):
             X[j, c] = y[j]
@@ -780,9 +787,7 @@ def _stop_reversals(P, n, q, qd, qd_before, ws):
         for c in range(k):
             A[r, c] = X[idx2[r], c]
         e[r] = qd[idx2[r]]
-    for r in range(k):
-        idx[r] = r
-    if not _cholesky_solve(A, idx, k, e, L, y):
+    if not _cholesky_solve(A, k, e, L, y):
         return False
     for j in range(n):
         for c in range(k):
@@ -792,7 +797,7 @@ def _stop_reversals(P, n, q, qd, qd_before, ws):
     return True
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(inline="always", **_JIT)
 def _sim_one(P2, n, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status, i, ws, k):
     P = P2[i] if P2.shape[0] > 1 else P2[0]
     contact = C2[i] if C2.shape[0] > 1 else C2[0]
@@ -823,7 +828,7 @@ def _sim_one(P2, n, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Ho
     return 1 if st != STATUS_OK else 0
 
 
-@njit(cache=True, parallel=True, error_model="numpy")
+@njit(parallel=True, **_JIT)
 def simulate_batch(P2, n, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, contact, Hout, status):
     """Integrate a (N, n) batch in place (Q, QD) under commands U (N, n) for substeps * dt.
 
@@ -849,7 +854,7 @@ def simulate_batch(P2, n, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, 
     return bad
 
 
-@njit(cache=True, error_model="numpy")
+@njit(**_JIT)
 def simulate_serial(P2, n, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, contact, Hout, status):
     """Same as :func:`simulate_batch` on one thread."""
     ws = _workspace(n)
@@ -862,7 +867,7 @@ def simulate_serial(P2, n, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl,
     return bad
 
 
-@njit(cache=True, error_model="numpy")
+@njit(**_JIT)
 def tool_poses(P2, n, Q, out):
     """Tool poses (N, 4, 4) in the base frame for a (N, n) batch (P2 as in ``simulate_batch``)."""
     ws = _workspace(n)

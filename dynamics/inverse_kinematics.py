@@ -66,7 +66,8 @@ def ik_three_link_planar(model: RobotModel, p: ArrayLike, phi: ArrayLike) -> tup
     p = as_float_array(p, "p", (2,))
     phi = as_float_array(phi, "phi")
     pw = p - a3 * np.stack([np.cos(phi), np.sin(phi)], axis=-1)
-    c2 = (np.sum(pw**2, axis=-1) - a1**2 - a2**2) / (2 * a1 * a2)
+    with np.errstate(over="ignore", invalid="ignore"):  # far beyond reach: c2 = inf, not valid
+        c2 = (np.sum(pw**2, axis=-1) - a1**2 - a2**2) / (2 * a1 * a2)
     reach = np.abs(c2) <= 1.0 + 1e-12
     c2 = np.clip(c2, -1.0, 1.0)
     qs = []
@@ -84,10 +85,12 @@ def _anthropomorphic_position(a2: float, a3: float, p: Array) -> tuple[Array, Ma
     """Four (theta1, theta2, theta3) solutions (..., 4, 3) placing the tip of an anthropomorphic
     arm (eq. 2.97-2.104) at p (..., 3)."""
     px, py, pz = p[..., 0], p[..., 1], p[..., 2]
-    c3 = (px**2 + py**2 + pz**2 - a2**2 - a3**2) / (2 * a2 * a3)
-    reach = np.abs(c3) <= 1.0 + 1e-12
+    with np.errstate(over="ignore", invalid="ignore"):  # far beyond reach: c3 = inf, not valid
+        c3 = (px**2 + py**2 + pz**2 - a2**2 - a3**2) / (2 * a2 * a3)
+        r = np.sqrt(px**2 + py**2)
+    reach = (np.abs(c3) <= 1.0 + 1e-12) & np.isfinite(r)
     c3 = np.clip(c3, -1.0, 1.0)
-    r = np.sqrt(px**2 + py**2)
+    r = np.where(np.isfinite(r), r, 0.0)
     sols = []
     for shoulder in (1.0, -1.0):  # theta1 = atan2(py, px) or atan2(-py, -px)
         t1 = np.arctan2(shoulder * py, shoulder * px)
@@ -346,29 +349,8 @@ def clik(
         last_JTe = np.linalg.norm(np.einsum("bij,bj->bi", JT, e), axis=-1)
         s_min = np.linalg.svd(J, compute_uv=False)[:, -1]
         singular += s_min < 1e-9
-        u = v + e @ Kmat.T
-        if method == "inverse":
-            qd = np.einsum("bij,bj->bi", np.linalg.pinv(J, rcond=1e-12), u)
-        elif method == "pseudo_inverse":
-            Jp = np.linalg.pinv(J, rcond=1e-10)
-            qd = np.einsum("bij,bj->bi", Jp, u)
-            if null_space is not None:
-                N = np.eye(n) - Jp @ J
-                qd = qd + k0 * np.einsum(
-                    "bij,bj->bi", N, _objective_gradient(model, q, null_space, obstacle, rows)
-                )
-        elif method == "damped_least_squares":
-            lam2 = np.full(B, damping**2)
-            if adaptive_damping is not None:
-                eps = 0.1
-                lam2 = np.where(s_min < eps, adaptive_damping**2 * (1 - (s_min / eps) ** 2), 0.0)
-            A = J @ JT + lam2[:, None, None] * np.eye(m)
-            qd = np.einsum("bij,bj->bi", JT, np.linalg.solve(A, u[..., None])[..., 0])
-        elif method == "transpose":
-            qd = np.einsum("bij,bj->bi", JT, e @ Kmat.T)
-        else:
-            from armgym.dynamics.jacobians import jacobian_derivative
-
+        a = None
+        if method == "second_order":
             acc = xdd_d(t) if xdd_d is not None else None
             if acc is None:
                 a = np.zeros((B, m))
@@ -376,14 +358,28 @@ def clik(
                 a = np.concatenate([rows_of(acc[0], 3), rows_of(acc[1], 3)], -1)
             else:
                 a = rows_of(acc, 3)[:, rows]
-            Jd = jacobian_derivative(model, q, qd_state)[:, rows]
-            rhs = (
-                a
-                + (v - np.einsum("bij,bj->bi", J, qd_state)) @ KDmat.T
-                + e @ Kmat.T
-                - np.einsum("bij,bj->bi", Jd, qd_state)
-            )
-            qd = qd_state + dt * np.einsum("bij,bj->bi", np.linalg.pinv(J, rcond=1e-10), rhs)
+        null_velocity = None
+        if method == "pseudo_inverse" and null_space is not None:
+            null_velocity = k0 * _objective_gradient(model, q, null_space, obstacle, rows)
+        qd = clik_velocity(
+            model,
+            q,
+            J,
+            e,
+            v,
+            method,
+            Kmat,
+            K_D=KDmat,
+            rows=rows,
+            s_min=s_min,
+            damping=damping,
+            adaptive_damping=adaptive_damping,
+            null_velocity=null_velocity,
+            qd_prev=qd_state,
+            a=a,
+            dt=dt,
+        )
+        if method == "second_order":
             qd_state = qd
         T_hist.append(t)
         Q.append(q.copy())
@@ -414,6 +410,67 @@ def clik(
         singular_steps=int(singular.max()) if not batch else singular.reshape(batch),
         representation_singularity=rep_singular,
     )
+
+
+def clik_velocity(
+    model: RobotModel,
+    q: Array,
+    J: Array,
+    e: Array,
+    v: Array,
+    method: str,
+    K: Array,
+    K_D: Array | None = None,
+    rows: Array | None = None,
+    s_min: Array | None = None,
+    damping: float = 0.0,
+    adaptive_damping: float | None = None,
+    null_velocity: Array | None = None,
+    qd_prev: Array | None = None,
+    a: Array | None = None,
+    dt: float = 0.0,
+) -> Array:
+    """One step of a CLIK law (the methods of :func:`clik`): joint velocities qd (B, n).
+
+    q (B, n); J (B, m, n) the task rows of the Jacobian; e, v (B, m) the task error and the desired
+    task velocity; K, K_D (m, m) gains. ``s_min`` (B,): J's smallest singular value (adaptive
+    damping). ``null_velocity`` (B, n): k0 dw/dq projected into the null space (pseudo-inverse).
+    ``second_order`` integrates qdd over ``dt`` from ``qd_prev`` (B, n) with the task acceleration
+    ``a`` (B, m) (``rows`` selects J_dot's rows).
+    """
+    JT = np.swapaxes(J, -1, -2)
+    u = v + e @ K.T
+    if method == "inverse":
+        return np.einsum("bij,bj->bi", np.linalg.pinv(J, rcond=1e-12), u)
+    if method == "pseudo_inverse":
+        Jp = np.linalg.pinv(J, rcond=1e-10)
+        qd = np.einsum("bij,bj->bi", Jp, u)
+        if null_velocity is not None:
+            N = np.eye(model.n) - Jp @ J
+            qd = qd + np.einsum("bij,bj->bi", N, null_velocity)
+        return qd
+    if method == "damped_least_squares":
+        m = J.shape[-2]
+        lam2 = np.full(len(J), damping**2)
+        if adaptive_damping is not None:
+            eps = 0.1
+            lam2 = np.where(s_min < eps, adaptive_damping**2 * (1 - (s_min / eps) ** 2), 0.0)
+        A = J @ JT + lam2[:, None, None] * np.eye(m)
+        return np.einsum("bij,bj->bi", JT, np.linalg.solve(A, u[..., None])[..., 0])
+    if method == "transpose":
+        return np.einsum("bij,bj->bi", JT, e @ K.T)
+    if method == "second_order":
+        from armgym.dynamics.jacobians import jacobian_derivative
+
+        Jd = jacobian_derivative(model, q, qd_prev)[:, rows]
+        rhs = (
+            a
+            + (v - np.einsum("bij,bj->bi", J, qd_prev)) @ K_D.T
+            + e @ K.T
+            - np.einsum("bij,bj->bi", Jd, qd_prev)
+        )
+        return qd_prev + dt * np.einsum("bij,bj->bi", np.linalg.pinv(J, rcond=1e-10), rhs)
+    raise ValueError(f"method must be one of {CLIK_METHODS}, got {method!r}")
 
 
 def _objective_gradient(
@@ -470,6 +527,14 @@ def numerical_ik(
     is below ``tol`` (position [m] and angle [rad]). ``orientation`` (default: the robot has >= 6
     joints) decides whether the orientation is solved too."""
     T_d = as_float_array(T_d, "T_d", (4, 4))
+    if T_d.shape != (4, 4):
+        raise ValueError(
+            f"T_d must be one pose of shape (4, 4), got {T_d.shape} (numerical_ik is not batched)"
+        )
+    if q0 is not None:
+        q0 = as_float_array(q0, "q0", (model.n,))
+        if q0.shape != (model.n,):
+            raise ValueError(f"q0 must have shape ({model.n},), got {q0.shape}")
     if orientation is None:
         orientation = model.n >= 6
     rng = np.random.default_rng(seed)

@@ -34,9 +34,10 @@ PARAMETER_NAMES = ("m", "mcx", "mcy", "mcz", "Ixx", "Iyy", "Izz", "Ixy", "Ixz", 
 
 # flat layout read by armgym.dynamics.fast: global block then one block per joint
 G_BASE, G_TOOL, G_GRAV, G_SIZE = 0, 12, 24, 27
-J_PRE, J_POST, J_THETA, J_D, J_REV = 0, 12, 24, 25, 26
-J_M, J_H, J_I, J_IM, J_KR, J_FV, J_FS = 27, 28, 31, 40, 41, 42, 43
-J_SIZE = 44
+# per joint: DH a, cos/sin alpha, 1 for modified DH (Rot_x Trans_x before the joint, else after it)
+J_A, J_CA, J_SA, J_MOD, J_THETA, J_D, J_REV = 0, 1, 2, 3, 4, 5, 6
+J_M, J_H, J_I, J_IM, J_KR, J_FV, J_FS = 7, 8, 11, 20, 21, 22, 23
+J_SIZE = 24
 
 
 def _inertia_about_origin(m: float, com: Array, I_com: Array) -> Array:
@@ -83,8 +84,9 @@ def pack(model: RobotModel, params: Array | None = None, gravity: Array | None =
     P[G_GRAV : G_GRAV + 3] = model.gravity if gravity is None else gravity
     for i in range(n):
         o = G_SIZE + J_SIZE * i
-        P[o + J_PRE : o + J_PRE + 12] = model.pre[i][:3, :].reshape(-1)
-        P[o + J_POST : o + J_POST + 12] = model.post[i][:3, :].reshape(-1)
+        link = model.links[i]
+        P[o + J_A], P[o + J_CA], P[o + J_SA] = link.a, np.cos(link.alpha), np.sin(link.alpha)
+        P[o + J_MOD] = 1.0 if model.convention == "modified" else 0.0
         P[o + J_THETA] = model.theta0[i]
         P[o + J_D] = model.d0[i]
         P[o + J_REV] = 1.0 if model.revolute[i] else 0.0

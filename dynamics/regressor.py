@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from armgym.dynamics import fast
+from armgym.dynamics._validate import DynamicsError, as_float_array
 from armgym.dynamics.equations_of_motion import _batch, raise_for_status
 from armgym.dynamics.parameters import PARAMETERS_PER_JOINT, pack
 from armgym.dynamics.robot import RobotModel
@@ -67,11 +68,27 @@ def identify_parameters(
     """
     n = model.n
     Y = regressor(model, q, qd, qdd).reshape(-1, PARAMETERS_PER_JOINT * n)
-    t = np.asarray(tau, float).reshape(-1)
+    t = as_float_array(tau, "tau", (n,)).reshape(-1)
     if t.shape[0] != Y.shape[0]:
         raise ValueError(f"tau must have the shape of q, got {np.shape(tau)}")
-    U, s, Vt = np.linalg.svd(Y, full_matrices=False)
-    r = int(np.sum(s > rcond * s[0]))
-    pi = Vt[:r].T @ ((U[:, :r].T @ t) / s[:r])
-    resid = t - Y @ pi
-    return Identification(pi=pi, basis=Vt[:r].T, rank=r, residual_rms=float(np.sqrt(np.mean(resid**2))))
+    if not np.isfinite(t).all():
+        raise ValueError("tau contains NaN or inf")
+    if not np.abs(Y).max(initial=0.0) > 0.0:  # q = qd = qdd = 0 without gravity: nothing to fit
+        return Identification(
+            pi=np.zeros(Y.shape[1]),
+            basis=np.zeros((Y.shape[1], 0)),
+            rank=0,
+            residual_rms=float(np.sqrt(np.mean(t**2))),
+        )
+    with np.errstate(over="raise", invalid="raise"):
+        try:
+            U, s, Vt = np.linalg.svd(Y, full_matrices=False)
+            r = int(np.sum(s > rcond * s[0]))
+            pi = Vt[:r].T @ ((U[:, :r].T @ t) / s[:r])
+            resid = t - Y @ pi
+            rms = float(np.sqrt(np.mean(resid**2)))
+        except (FloatingPointError, np.linalg.LinAlgError) as err:
+            raise DynamicsError(
+                f"identification failed (samples too large to fit in float64): {err}"
+            ) from err
+    return Identification(pi=pi, basis=Vt[:r].T, rank=r, residual_rms=rms)

@@ -211,7 +211,10 @@ def rotation_log(R: ArrayLike) -> Array:
 def rotation_exp(rotvec: ArrayLike) -> Array:
     """R (..., 3, 3) of the rotation vector r * theta (..., 3); inverse of :func:`rotation_log`."""
     w = as_float_array(rotvec, "rotvec", (3,))
-    th = np.linalg.norm(w, axis=-1)
+    with np.errstate(over="ignore"):
+        th = np.linalg.norm(w, axis=-1)
+    if not np.isfinite(th).all():
+        raise ValueError("rotvec is too large: its norm (the angle) overflows float64")
     safe = np.where(th > 0, th, 1.0)
     axis = np.where((th > 0)[..., None], w / safe[..., None], np.array([1.0, 0.0, 0.0]))
     return axis_angle_to_matrix(axis, th)

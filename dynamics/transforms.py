@@ -50,6 +50,7 @@ def compose_transforms(*transforms: ArrayLike) -> Array:
 def transform_from_xyz_rpy(xyz: ArrayLike, rpy: ArrayLike) -> Array:
     """T (..., 4, 4) from a translation xyz (..., 3) [m] and roll-pitch-yaw (..., 3) [rad]
     (the URDF ``origin`` convention)."""
+    xyz = as_float_array(xyz, "xyz", (3,))
     return homogeneous(rpy_to_matrix(rpy), xyz)
 
 

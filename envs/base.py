@@ -55,7 +55,7 @@ class ArmTask:
             raise ValueError(f"max_episode_steps must be an integer >= 1, got {max_episode_steps!r}")
         if not (isinstance(success_tolerance, int | float) and success_tolerance > 0):
             raise ValueError(f"success_tolerance must be > 0, got {success_tolerance!r}")
-        weights = dict(self.reward_weights_default)
+        weights = {**self.reward_weights_default, "success": 0.0}
         for key, w in (reward_weights or {}).items():
             if key not in weights:
                 raise ValueError(f"unknown reward term {key!r}; terms: {sorted(weights)}")
@@ -159,6 +159,8 @@ class ArmTask:
             terms = {"sparse": success - 1.0}
         else:
             terms = self._reward_terms(tool, a)
+            if self.reward_weights["success"]:
+                terms["success"] = self.reward_weights["success"] * success
         values = list(terms.values())
         reward = values[0] + values[1] if len(values) == 2 else np.sum(values, axis=0)
         terminated = numerical | out_of_range
@@ -223,7 +225,9 @@ COMMON_ARGUMENTS = """\
     - ``max_episode_steps`` (200): time limit of the env itself (``gym.make``'s argument of the
       same name adds Gymnasium's TimeLimit wrapper instead).
     - ``reward_type`` (``"dense"``): or ``"sparse"``.
-    - ``reward_weights`` (None): overrides of the term weights listed under Reward.
+    - ``reward_weights`` (None): overrides of the term weights listed under Reward, and
+      ``"success"`` (0.0): a dense-reward bonus ``w_s`` while ``info["is_success"]`` (a shaping
+      term for training; the success criterion itself is unchanged).
     - ``success_tolerance`` (0.05): [m].
     - ``terminate_on_success`` (False): end the episode at the first success.
     - ``disturbance_std`` (0.0): std of a random tool wrench drawn every step, a number or

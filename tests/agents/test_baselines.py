@@ -7,7 +7,14 @@ import numpy as np
 import pytest
 
 import armgym.envs  # noqa: F401
-from armgym.agents.baselines import BASELINES, OperationalSpaceCT, decode, perturbed
+from armgym.agents.baselines import (
+    BASELINES,
+    ClikComputedTorque,
+    ClikPD,
+    OperationalSpaceCT,
+    decode,
+    perturbed,
+)
 
 
 def rollout(policy, venv, steps, seed=0, options=None):
@@ -45,6 +52,40 @@ def test_operational_space_ct_reaches_every_goal_with_the_exact_model():
     tol = venv.unwrapped.task.success_tolerance
     assert infos[-1]["is_success"].all()
     assert infos[-1]["distance"].max() < 0.1 * tol
+
+
+@pytest.mark.parametrize("cls", [ClikPD, ClikComputedTorque])
+@pytest.mark.parametrize("method", ["inverse", "pseudo_inverse", "damped_least_squares"])
+def test_clik_based_control_reaches_every_goal_with_the_exact_model(cls, method):
+    """64 seeded episodes, far goals and goals near the base (folded elbow) included."""
+    N = 64
+    venv = gym.make_vec("armgym/Reach-v0", num_envs=N, vectorization_mode="vector_entry_point")
+    infos = rollout(cls(venv, method=method), venv, 200, seed=11)
+    tol = venv.unwrapped.task.success_tolerance
+    assert infos[-1]["distance"].max() < tol, np.sort(infos[-1]["distance"])[-5:]
+
+
+@pytest.mark.parametrize("method", ["transpose", "second_order"])
+def test_slower_clik_methods_drive_the_arm_towards_the_goals(method):
+    N = 16
+    venv = gym.make_vec("armgym/Reach-v0", num_envs=N, vectorization_mode="vector_entry_point")
+    infos = rollout(ClikComputedTorque(venv, method=method), venv, 200, seed=3)
+    assert np.median(infos[-1]["distance"]) < 0.1 * np.median(infos[0]["distance"])
+
+
+def test_clik_reference_error_wraps_revolute_joints():
+    """The observation gives q modulo 2 pi; a reference that turned past pi must not make the
+    controller spin the joint the long way round (seen before the wrap: a 6.2 rad 'error')."""
+    venv = gym.make_vec("armgym/Reach-v0", num_envs=1, vectorization_mode="vector_entry_point")
+    policy = ClikPD(venv)
+    e = policy.joint_error(np.array([[np.pi - 0.05, 0.3]]), np.array([[-np.pi + 0.05, 0.1]]))
+    np.testing.assert_allclose(e, [[-0.1, 0.2]], atol=1e-12)
+
+
+def test_clik_baselines_refuse_an_unknown_method():
+    venv = gym.make_vec("armgym/Reach-v0", num_envs=1, vectorization_mode="vector_entry_point")
+    with pytest.raises(ValueError, match="method must be one of"):
+        ClikPD(venv, method="newton")
 
 
 def test_computed_torque_tracking_error_within_the_bound_of_gains_and_step():
