@@ -62,6 +62,18 @@ def load_hyperparameters(algo: str, env_id: str, path: str | None = None) -> dic
     return params
 
 
+def _schedule(key: str, value: Any) -> Any:
+    """The zoo's ``lin_<x>`` strings (a value decaying linearly from x to 0 over training) as
+    SB3 schedules; anything else unchanged. Parsed, never evaluated."""
+    if isinstance(value, str) and value.startswith("lin_"):
+        try:
+            start = float(value[4:])
+        except ValueError:
+            raise ValueError(f"{key}: {value!r} is not lin_<number>") from None
+        return lambda progress_remaining: progress_remaining * start
+    return value
+
+
 def _atomic_write(path: Path, write) -> None:
     """``write(tmp)`` into a temporary file beside ``path`` (same suffix), then rename it over."""
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix)
@@ -142,7 +154,7 @@ def train(args: TrainArgs) -> Path:
     eval_env = make_vec(
         args.env, min(args.eval_episodes, 16), env_kwargs, args.seed + 10_000, normalize, False, gamma
     )
-    algo_kwargs = {k: v for k, v in params.items() if k not in RUN_KEYS}
+    algo_kwargs = {k: _schedule(k, v) for k, v in params.items() if k not in RUN_KEYS}
     policy_kwargs = params.get("policy_kwargs") or {}
     cls = {"ppo": PPO, "sac": SAC, "td3": TD3}[args.algo]
     if args.algo == "td3" and params.get("action_noise_std"):

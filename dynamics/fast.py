@@ -165,6 +165,7 @@ def _kinematics(P, n, q, R, o, z, p, pe, S3, oc, S):
 @njit(inline="always", **_JIT)
 def _body_inertias(P, n, R, o, z, Ib, S3):
     """Spatial inertia about the base origin of every augmented body: m, h, IO (xx yy zz xy xz yz)."""
+    T, W = S3[0], S3[1]
     for j in range(n):
         b = G_SIZE + J_SIZE * j
         m = P[b + J_M]
@@ -172,7 +173,6 @@ def _body_inertias(P, n, R, o, z, Ib, S3):
         hp0 = R[j, 0, 0] * P[b + J_H] + R[j, 0, 1] * P[b + J_H + 1] + R[j, 0, 2] * P[b + J_H + 2]
         hp1 = R[j, 1, 0] * P[b + J_H] + R[j, 1, 1] * P[b + J_H + 1] + R[j, 1, 2] * P[b + J_H + 2]
         hp2 = R[j, 2, 0] * P[b + J_H] + R[j, 2, 1] * P[b + J_H + 1] + R[j, 2, 2] * P[b + J_H + 2]
-        T, W = S3[0], S3[1]
         for r in range(3):
             for c in range(3):
                 T[r, c] = (
@@ -498,9 +498,10 @@ def _chunks(N, nchunk):
 @njit(inline="always", **_JIT)
 def _fd_one(P, n, Q, QD, TAU, H, has_h, out, status, i, ws):
     h = H[i] if has_h else H[0]
-    st = _input_status(Q[i], QD[i], TAU[i], h, has_h)
+    q, qd, tau = Q[i], QD[i], TAU[i]
+    st = _input_status(q, qd, tau, h, has_h)
     if st == STATUS_OK:
-        st = _forward_dynamics(P, n, Q[i], QD[i], TAU[i], h, has_h, ws, out[i])
+        st = _forward_dynamics(P, n, q, qd, tau, h, has_h, ws, out[i])
     status[i] = st
     return 1 if st != STATUS_OK else 0
 

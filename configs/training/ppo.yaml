@@ -18,7 +18,8 @@ default:
 # Measured on this 2-core machine (runs of 4-5 min, 64 seeded evaluation episodes): 512 envs x 32
 # steps, 10 epochs at lr 1e-3 and an initial action std of e^-1 learn about 3x faster per sample than
 # the defaults; a success bonus of 2 per step (the success criterion itself unchanged) raised the
-# success rate at 4.7 M steps from 6 % to 19 % (median final error 0.15 m).
+# success rate at 4.7 M steps from 6 % to 19 % (median final error 0.15 m). A linearly decaying
+# learning rate (`lin_0.001`, the zoo's syntax, supported) did not help (8 % at 6 M steps).
 armgym/Reach-v0:
   n_envs: 512
   n_steps: 32

@@ -192,3 +192,45 @@ def test_benchmark_cli_writes_a_report_with_a_row_per_policy(tmp_path):
     rows = [line for line in text.splitlines() if line.startswith("| armgym/Reach-v0")]
     assert len(rows) == 4
     assert (out / "Reach-v0_error.png").exists() and (out / "Reach-v0_paths.png").exists()
+
+
+def test_zoo_linear_schedules_are_parsed_not_evaluated():
+    from armgym.agents.training import _schedule
+
+    f = _schedule("learning_rate", "lin_0.001")
+    assert f(1.0) == pytest.approx(0.001) and f(0.25) == pytest.approx(0.00025)
+    assert _schedule("gamma", 0.99) == 0.99
+    with pytest.raises(ValueError, match="learning_rate"):
+        _schedule("learning_rate", "lin___import__('os')")
+
+
+def test_zoo_env_kwargs_reach_the_training_env(tmp_path):
+    config = tmp_path / "ppo.yaml"
+    config.write_text(
+        yaml.safe_dump(
+            {
+                "default": {"n_steps": 16, "batch_size": 32, "normalize": False},
+                "armgym/Reach-v0": {
+                    "env_kwargs": {"reward_weights": {"success": 3.0}, "max_episode_steps": 20}
+                },
+            }
+        )
+    )
+    run = train(
+        TrainArgs(
+            algo="ppo",
+            timesteps=64,
+            n_envs=2,
+            out=str(tmp_path / "r"),
+            config=str(config),
+            progress_bar=False,
+            eval_freq=10_000,
+        )
+    )
+    resolved = yaml.safe_load((run / "config.yaml").read_text())
+    assert resolved["env_kwargs"] == {"reward_weights": {"success": 3.0}, "max_episode_steps": 20}
+    import csv
+
+    rows = list(csv.DictReader((run / "progress.csv").open()))
+    lengths = {float(r["rollout/ep_len_mean"]) for r in rows if r.get("rollout/ep_len_mean")}
+    assert lengths == {20.0}  # the training env had the config's 20-step episodes
