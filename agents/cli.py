@@ -180,7 +180,9 @@ def build_parser() -> argparse.ArgumentParser:
             p.add_argument("--no-gifs", action="store_true")
         p.set_defaults(func=_evaluate)
 
-    p = sub.add_parser("demo", help="the main job: cross-check, speed benchmarks and controller benchmark")
+    p = sub.add_parser(
+        "demo", help="the main job: cross-check, speed, PPO training, benchmark against the baselines"
+    )
     p.add_argument("--out", default="runs/demo", help="output folder")
     p.set_defaults(func=_demo)
     return parser
