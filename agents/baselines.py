@@ -86,6 +86,8 @@ class Baseline:
         self.kd = 2 * np.sqrt(self.kp) if kd is None else float(kd)
         self.dt = self.task.physics.dt
         self.rows = np.array([r for r in self.env_model.task_rows if r < 3])
+        mid = 0.5 * (self.task.physics.q_low + self.task.physics.q_high)
+        self.inertia_mid = inertia_matrix(self.model, mid)  # B at mid-range: scales the PD gains
 
     def torques(self, s: dict[str, Array], state: Any, episode_start: Array) -> tuple[Array, Any]:
         raise NotImplementedError
@@ -124,8 +126,7 @@ class PDGravity(Baseline):
 
     def __init__(self, env: Any, model_error: float = 0.0, kp: float = 50.0, kd: float = 10.0) -> None:
         super().__init__(env, model_error, kp, kd)
-        B = inertia_matrix(self.model, 0.5 * (self.task.physics.q_low + self.task.physics.q_high))
-        self.scale = float(np.trace(B)) / self.model.n
+        self.scale = float(np.trace(self.inertia_mid)) / self.model.n
 
     def torques(self, s, state, episode_start):
         J = geometric_jacobian(self.model, s["q"])[:, :3]
@@ -197,21 +198,9 @@ class ClikPD(_ClikReference):
     """CLIK joint references tracked by PD with gravity compensation at the env rate
     (kp, kd per unit of each joint's inertia at mid-range: natural frequency sqrt(kp))."""
 
-    def __init__(
-        self,
-        env: Any,
-        model_error: float = 0.0,
-        kp: float = 25.0,
-        kd: float | None = None,
-        method: str = "damped_least_squares",
-    ) -> None:
-        super().__init__(env, model_error, kp, kd, method)
-        B = inertia_matrix(self.model, 0.5 * (self.task.physics.q_low + self.task.physics.q_high))
-        self.scale = np.diag(B)
-
     def torques(self, s, state, episode_start):
         q_r, qd_r, next_state = self.reference(s, state, episode_start)
-        tau = self.scale * (
+        tau = np.diag(self.inertia_mid) * (
             self.kp * self.joint_error(q_r, s["q"]) + self.kd * (qd_r - s["qd"])
         ) + gravity_torque(self.model, s["q"])
         return tau, next_state

@@ -71,15 +71,6 @@ def identify_parameters(
     t = as_float_array(tau, "tau", (n,)).reshape(-1)
     if t.shape[0] != Y.shape[0]:
         raise ValueError(f"tau must have the shape of q, got {np.shape(tau)}")
-    if not np.isfinite(t).all():
-        raise ValueError("tau contains NaN or inf")
-    if not np.abs(Y).max(initial=0.0) > 0.0:  # q = qd = qdd = 0 without gravity: nothing to fit
-        return Identification(
-            pi=np.zeros(Y.shape[1]),
-            basis=np.zeros((Y.shape[1], 0)),
-            rank=0,
-            residual_rms=float(np.sqrt(np.mean(t**2))),
-        )
     with np.errstate(over="raise", invalid="raise"):
         try:
             U, s, Vt = np.linalg.svd(Y, full_matrices=False)
