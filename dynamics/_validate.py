@@ -46,3 +46,18 @@ def finite_result(x: NDArray[np.float64], what: str) -> NDArray[np.float64]:
     if not np.isfinite(x).all():
         raise DynamicsError(f"{what}: non-finite result (the inputs are too large to evaluate)")
     return x
+
+
+def finite_products(fn):
+    """Decorate a function that multiplies unconstrained inputs (products of matrices or
+    quaternions): numpy's overflow warnings are silenced and a non-finite result is reported as
+    :class:`DynamicsError` instead of returned."""
+    import functools
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        with np.errstate(over="ignore", invalid="ignore"):
+            out = fn(*args, **kwargs)
+        return finite_result(out, fn.__name__)
+
+    return wrapper

@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from armgym.dynamics._validate import as_float_array
+from armgym.dynamics._validate import as_float_array, finite_products
 
 Array = NDArray[np.float64]
 
@@ -81,6 +81,7 @@ def vee(S: ArrayLike) -> Array:
     )
 
 
+@finite_products
 def compose_rotations(*rotations: ArrayLike, frame: str = "current") -> Array:
     """Compose successive rotations (sec. 2.4).
 
@@ -282,6 +283,7 @@ def matrix_to_quaternion(R: ArrayLike) -> Array:
     return np.where(flip[..., None], -Q, Q)
 
 
+@finite_products
 def quaternion_multiply(Q1: ArrayLike, Q2: ArrayLike) -> Array:
     """Quaternion product Q1 * Q2 (eq. 2.37), (..., 4) x (..., 4) -> (..., 4), broadcasting."""
     Q1 = as_float_array(Q1, "Q1", (4,))

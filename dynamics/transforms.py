@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from armgym.dynamics._validate import as_float_array, broadcast_batch
+from armgym.dynamics._validate import as_float_array, broadcast_batch, finite_products
 from armgym.dynamics.rotations import rpy_to_matrix
 
 Array = NDArray[np.float64]
@@ -26,6 +26,7 @@ def homogeneous(R: ArrayLike, p: ArrayLike) -> Array:
     return T
 
 
+@finite_products
 def inverse_transform(T: ArrayLike) -> Array:
     """Inverse of a homogeneous transform, [[R^T, -R^T p], [0, 1]] (eq. 2.45); not a general inverse."""
     T = as_float_array(T, "T", (4, 4))
@@ -37,6 +38,7 @@ def inverse_transform(T: ArrayLike) -> Array:
     return out
 
 
+@finite_products
 def compose_transforms(*transforms: ArrayLike) -> Array:
     """T1 T2 ... Tk for transforms (..., 4, 4), each relative to the frame the previous produced."""
     if not transforms:
@@ -54,6 +56,7 @@ def transform_from_xyz_rpy(xyz: ArrayLike, rpy: ArrayLike) -> Array:
     return homogeneous(rpy_to_matrix(rpy), xyz)
 
 
+@finite_products
 def transform_point(T: ArrayLike, p: ArrayLike) -> Array:
     """Apply T (..., 4, 4) to points p (..., 3): R p + t."""
     T = as_float_array(T, "T", (4, 4))
