@@ -97,26 +97,24 @@ def _workspace(n):
         np.empty((n, n)),  # A: reduced matrix
         np.empty(n),  # scratch vector 2
         np.empty(n, dtype=np.int64),  # index list 2
-        np.empty((4, 3, 3)),  # 3x3 scratch matrices
-        np.empty(3),  # 3-vector scratch
         np.empty(n, dtype=np.bool_),  # stuck flags
         np.empty((n, 6)),  # S: joint motion subspaces (s_w, s_v) about the base origin
     )
 
 
 @njit(inline="always", **_JIT)
-def _kinematics(P, n, q, R, o, z, p, pe, S3, oc, S):
+def _kinematics(P, n, q, R, o, z, p, pe, S):
     """Link rotations/origins, joint axes/origins, joint motion subspaces and the tool point,
-    all in the base frame."""
-    Rc = S3[0]  # the frame before joint j (the base, then link j-1)
-    for r in range(3):
-        for c in range(3):
-            Rc[r, c] = P[G_BASE + 4 * r + c]
-        oc[r] = P[G_BASE + 4 * r + 3]
+    all in the base frame. The frame before joint j (the base, then link j-1) is carried in
+    scalars (r<row><col>, o<row>) and each result is stored once, never read back."""
+    r00, r01, r02, o0 = P[G_BASE], P[G_BASE + 1], P[G_BASE + 2], P[G_BASE + 3]
+    r10, r11, r12, o1 = P[G_BASE + 4], P[G_BASE + 5], P[G_BASE + 6], P[G_BASE + 7]
+    r20, r21, r22, o2 = P[G_BASE + 8], P[G_BASE + 9], P[G_BASE + 10], P[G_BASE + 11]
     for j in range(n):
         b = G_SIZE + J_SIZE * j
         a, ca, sa = P[b + J_A], P[b + J_CA], P[b + J_SA]
-        if P[b + J_REV] > 0.5:
+        revolute = P[b + J_REV] > 0.5
+        if revolute:
             th = P[b + J_THETA] + q[j]
             d = P[b + J_D]
         else:
@@ -125,74 +123,97 @@ def _kinematics(P, n, q, R, o, z, p, pe, S3, oc, S):
         ct, st = np.cos(th), np.sin(th)
         if P[b + J_MOD] > 0.5:
             # joint frame = C Rot_x(alpha) Trans_x(a); link frame = joint frame Rot_z(th) Trans_z(d)
-            for r in range(3):
-                c0, c1, c2 = Rc[r, 0], Rc[r, 1], Rc[r, 2]
-                j1 = ca * c1 + sa * c2
-                j2 = ca * c2 - sa * c1
-                p[j, r] = oc[r] + a * c0
-                z[j, r] = j2
-                R[j, r, 0] = ct * c0 + st * j1
-                R[j, r, 1] = ct * j1 - st * c0
-                R[j, r, 2] = j2
-                o[j, r] = p[j, r] + d * j2
+            p0, p1, p2 = o0 + a * r00, o1 + a * r10, o2 + a * r20
+            y0, y1, y2 = ca * r01 + sa * r02, ca * r11 + sa * r12, ca * r21 + sa * r22
+            z0, z1, z2 = ca * r02 - sa * r01, ca * r12 - sa * r11, ca * r22 - sa * r21
+            r00, r01, r02 = ct * r00 + st * y0, ct * y0 - st * r00, z0
+            r10, r11, r12 = ct * r10 + st * y1, ct * y1 - st * r10, z1
+            r20, r21, r22 = ct * r20 + st * y2, ct * y2 - st * r20, z2
+            o0, o1, o2 = p0 + d * z0, p1 + d * z1, p2 + d * z2
         else:
             # joint frame = C; link frame = C Rot_z(th) Trans_z(d) Trans_x(a) Rot_x(alpha)
-            for r in range(3):
-                c0, c1, c2 = Rc[r, 0], Rc[r, 1], Rc[r, 2]
-                m0 = ct * c0 + st * c1
-                m1 = ct * c1 - st * c0
-                p[j, r] = oc[r]
-                z[j, r] = c2
-                R[j, r, 0] = m0
-                R[j, r, 1] = ca * m1 + sa * c2
-                R[j, r, 2] = ca * c2 - sa * m1
-                o[j, r] = oc[r] + d * c2 + a * m0
-        for r in range(3):
-            Rc[r, 0], Rc[r, 1], Rc[r, 2] = R[j, r, 0], R[j, r, 1], R[j, r, 2]
-            oc[r] = o[j, r]
-    for r in range(3):
-        pe[r] = Rc[r, 0] * P[G_TOOL + 3] + Rc[r, 1] * P[G_TOOL + 7] + Rc[r, 2] * P[G_TOOL + 11] + oc[r]
-    for j in range(n):
-        if P[G_SIZE + J_SIZE * j + J_REV] > 0.5:
-            v0, v1, v2 = _cross(p[j, 0], p[j, 1], p[j, 2], z[j, 0], z[j, 1], z[j, 2])
-            S[j, 0], S[j, 1], S[j, 2] = z[j, 0], z[j, 1], z[j, 2]
-            S[j, 3], S[j, 4], S[j, 5] = v0, v1, v2
+            p0, p1, p2 = o0, o1, o2
+            z0, z1, z2 = r02, r12, r22
+            x0, x1, x2 = ct * r00 + st * r01, ct * r10 + st * r11, ct * r20 + st * r21
+            y0, y1, y2 = ct * r01 - st * r00, ct * r11 - st * r10, ct * r21 - st * r20
+            r00, r01, r02 = x0, ca * y0 + sa * z0, ca * z0 - sa * y0
+            r10, r11, r12 = x1, ca * y1 + sa * z1, ca * z1 - sa * y1
+            r20, r21, r22 = x2, ca * y2 + sa * z2, ca * z2 - sa * y2
+            o0, o1, o2 = o0 + d * z0 + a * x0, o1 + d * z1 + a * x1, o2 + d * z2 + a * x2
+        p[j, 0], p[j, 1], p[j, 2] = p0, p1, p2
+        z[j, 0], z[j, 1], z[j, 2] = z0, z1, z2
+        R[j, 0, 0], R[j, 0, 1], R[j, 0, 2] = r00, r01, r02
+        R[j, 1, 0], R[j, 1, 1], R[j, 1, 2] = r10, r11, r12
+        R[j, 2, 0], R[j, 2, 1], R[j, 2, 2] = r20, r21, r22
+        o[j, 0], o[j, 1], o[j, 2] = o0, o1, o2
+        if revolute:
+            v0, v1, v2 = _cross(p0, p1, p2, z0, z1, z2)
+            S[j, 0], S[j, 1], S[j, 2], S[j, 3], S[j, 4], S[j, 5] = z0, z1, z2, v0, v1, v2
         else:
-            S[j, 0], S[j, 1], S[j, 2] = 0.0, 0.0, 0.0
-            S[j, 3], S[j, 4], S[j, 5] = z[j, 0], z[j, 1], z[j, 2]
+            S[j, 0], S[j, 1], S[j, 2], S[j, 3], S[j, 4], S[j, 5] = 0.0, 0.0, 0.0, z0, z1, z2
+    tx, ty, tz = P[G_TOOL + 3], P[G_TOOL + 7], P[G_TOOL + 11]
+    pe[0] = r00 * tx + r01 * ty + r02 * tz + o0
+    pe[1] = r10 * tx + r11 * ty + r12 * tz + o1
+    pe[2] = r20 * tx + r21 * ty + r22 * tz + o2
 
 
 @njit(inline="always", **_JIT)
-def _body_inertias(P, n, R, o, z, Ib, S3):
+def _dot3(a0, a1, a2, b0, b1, b2):
+    return a0 * b0 + a1 * b1 + a2 * b2
+
+
+@njit(inline="always", **_JIT)
+def _body_inertias(P, n, R, o, z, Ib):
     """Spatial inertia about the base origin of every augmented body: m, h, IO (xx yy zz xy xz yz)."""
-    T, W = S3[0], S3[1]
     for j in range(n):
         b = G_SIZE + J_SIZE * j
         m = P[b + J_M]
-        # h' = R h_local (first moment about the link origin), Ibar_w = R Ibar R^T
-        hp0 = R[j, 0, 0] * P[b + J_H] + R[j, 0, 1] * P[b + J_H + 1] + R[j, 0, 2] * P[b + J_H + 2]
-        hp1 = R[j, 1, 0] * P[b + J_H] + R[j, 1, 1] * P[b + J_H + 1] + R[j, 1, 2] * P[b + J_H + 2]
-        hp2 = R[j, 2, 0] * P[b + J_H] + R[j, 2, 1] * P[b + J_H + 1] + R[j, 2, 2] * P[b + J_H + 2]
-        for r in range(3):
-            for c in range(3):
-                T[r, c] = (
-                    R[j, r, 0] * P[b + J_I + c]
-                    + R[j, r, 1] * P[b + J_I + 3 + c]
-                    + R[j, r, 2] * P[b + J_I + 6 + c]
-                )
-        for r in range(3):
-            for c in range(r, 3):
-                W[r, c] = T[r, 0] * R[j, c, 0] + T[r, 1] * R[j, c, 1] + T[r, 2] * R[j, c, 2]
+        a00, a01, a02 = R[j, 0, 0], R[j, 0, 1], R[j, 0, 2]
+        a10, a11, a12 = R[j, 1, 0], R[j, 1, 1], R[j, 1, 2]
+        a20, a21, a22 = R[j, 2, 0], R[j, 2, 1], R[j, 2, 2]
+        # h' = R h_local (first moment about the link origin)
+        hx, hy, hz = P[b + J_H], P[b + J_H + 1], P[b + J_H + 2]
+        hp0, hp1, hp2 = (
+            _dot3(a00, a01, a02, hx, hy, hz),
+            _dot3(a10, a11, a12, hx, hy, hz),
+            _dot3(a20, a21, a22, hx, hy, hz),
+        )
+        # W = R Ibar R^T, row by row: t = (row r of R) Ibar, W[r, c] = t . (row c of R)
+        i00, i01, i02 = P[b + J_I], P[b + J_I + 1], P[b + J_I + 2]
+        i10, i11, i12 = P[b + J_I + 3], P[b + J_I + 4], P[b + J_I + 5]
+        i20, i21, i22 = P[b + J_I + 6], P[b + J_I + 7], P[b + J_I + 8]
+        t0, t1, t2 = (
+            _dot3(a00, a01, a02, i00, i10, i20),
+            _dot3(a00, a01, a02, i01, i11, i21),
+            _dot3(a00, a01, a02, i02, i12, i22),
+        )
+        W00, W01, W02 = (
+            _dot3(t0, t1, t2, a00, a01, a02),
+            _dot3(t0, t1, t2, a10, a11, a12),
+            _dot3(t0, t1, t2, a20, a21, a22),
+        )
+        t0, t1, t2 = (
+            _dot3(a10, a11, a12, i00, i10, i20),
+            _dot3(a10, a11, a12, i01, i11, i21),
+            _dot3(a10, a11, a12, i02, i12, i22),
+        )
+        W11, W12 = _dot3(t0, t1, t2, a10, a11, a12), _dot3(t0, t1, t2, a20, a21, a22)
+        t0, t1, t2 = (
+            _dot3(a20, a21, a22, i00, i10, i20),
+            _dot3(a20, a21, a22, i01, i11, i21),
+            _dot3(a20, a21, a22, i02, i12, i22),
+        )
+        W22 = _dot3(t0, t1, t2, a20, a21, a22)
         o0, o1, o2 = o[j, 0], o[j, 1], o[j, 2]
         # IO = Ibar_w - (S(h')S(o) + S(o)S(h')) - m S(o)^2, with S(a)S(b) = b a^T - (a.b) I
         ho = hp0 * o0 + hp1 * o1 + hp2 * o2
         oo = o0 * o0 + o1 * o1 + o2 * o2
-        Ixx = W[0, 0] + 2 * ho - 2 * hp0 * o0 + m * (oo - o0 * o0)
-        Iyy = W[1, 1] + 2 * ho - 2 * hp1 * o1 + m * (oo - o1 * o1)
-        Izz = W[2, 2] + 2 * ho - 2 * hp2 * o2 + m * (oo - o2 * o2)
-        Ixy = W[0, 1] - (hp0 * o1 + o0 * hp1) - m * o0 * o1
-        Ixz = W[0, 2] - (hp0 * o2 + o0 * hp2) - m * o0 * o2
-        Iyz = W[1, 2] - (hp1 * o2 + o1 * hp2) - m * o1 * o2
+        Ixx = W00 + 2 * ho - 2 * hp0 * o0 + m * (oo - o0 * o0)
+        Iyy = W11 + 2 * ho - 2 * hp1 * o1 + m * (oo - o1 * o1)
+        Izz = W22 + 2 * ho - 2 * hp2 * o2 + m * (oo - o2 * o2)
+        Ixy = W01 - (hp0 * o1 + o0 * hp1) - m * o0 * o1
+        Ixz = W02 - (hp0 * o2 + o0 * hp2) - m * o0 * o2
+        Iyz = W12 - (hp1 * o2 + o1 * hp2) - m * o1 * o2
         if j + 1 < n:  # rotor j+1 rides on body j: axial inertia Im z z^T
             bn = G_SIZE + J_SIZE * (j + 1)
             Im = P[bn + J_IM]
@@ -218,12 +239,14 @@ def _motion_subspace(S, j):
 
 
 @njit(inline="always", **_JIT)
-def _rnea(P, n, q, qd, qdd, gravity_scale, ws, tau):
-    """tau = B qdd + C qd + g (gravity scaled by ``gravity_scale``), friction excluded.
+def _rnea(P, n, q, qd, qdd, gravity_scale, ws, tau, has_qdd=True):
+    """tau = B qdd + C qd + g (gravity scaled by ``gravity_scale``), friction excluded; with
+    ``has_qdd`` False, qdd = 0 and ``qdd`` is not read (the bias C qd + g, with fewer operations:
+    the flag is a constant where this is inlined).
 
     Expects ``_kinematics`` and ``_body_inertias`` to have filled the workspace for this q.
     """
-    z, vel, acc, frc, Ib, S = ws[2], ws[5], ws[6], ws[7], ws[8], ws[21]
+    z, vel, acc, frc, Ib, S = ws[2], ws[5], ws[6], ws[7], ws[8], ws[19]
     vw0 = vw1 = vw2 = vv0 = vv1 = vv2 = 0.0
     aw0 = aw1 = aw2 = 0.0
     av0 = -gravity_scale * P[G_GRAV]
@@ -231,7 +254,7 @@ def _rnea(P, n, q, qd, qdd, gravity_scale, ws, tau):
     av2 = -gravity_scale * P[G_GRAV + 2]
     for j in range(n):
         sw0, sw1, sw2, sv0, sv1, sv2 = _motion_subspace(S, j)
-        qdj, qddj = qd[j], qdd[j]
+        qdj, qddj = qd[j], qdd[j] if has_qdd else 0.0
         vw0 += sw0 * qdj
         vw1 += sw1 * qdj
         vw2 += sw2 * qdj
@@ -280,9 +303,10 @@ def _rnea(P, n, q, qd, qdd, gravity_scale, ws, tau):
             k = P[bn + J_IM] * P[bn + J_KR]
             zz0, zz1, zz2 = z[j + 1, 0], z[j + 1, 1], z[j + 1, 2]
             x0, x1, x2 = _cross(vw0, vw1, vw2, zz0, zz1, zz2)
-            fn0 += k * (qdd[j + 1] * zz0 + qd[j + 1] * x0)
-            fn1 += k * (qdd[j + 1] * zz1 + qd[j + 1] * x1)
-            fn2 += k * (qdd[j + 1] * zz2 + qd[j + 1] * x2)
+            qn, qddn = qd[j + 1], qdd[j + 1] if has_qdd else 0.0
+            fn0 += k * (qddn * zz0 + qn * x0)
+            fn1 += k * (qddn * zz1 + qn * x1)
+            fn2 += k * (qddn * zz2 + qn * x2)
         frc[j, 0], frc[j, 1], frc[j, 2] = fn0, fn1, fn2
         frc[j, 3], frc[j, 4], frc[j, 5] = ff0, ff1, ff2
     for j in range(n - 1, -1, -1):
@@ -301,7 +325,7 @@ def _rnea(P, n, q, qd, qdd, gravity_scale, ws, tau):
             zwd = 0.0
             if j > 0:
                 zwd = z[j, 0] * acc[j - 1, 0] + z[j, 1] * acc[j - 1, 1] + z[j, 2] * acc[j - 1, 2]
-            t += kr * Im * (zwd + kr * qdd[j])
+            t += kr * Im * (zwd + kr * qdd[j]) if has_qdd else kr * Im * zwd
         tau[j] = t
         if j > 0:
             for c in range(6):
@@ -311,7 +335,7 @@ def _rnea(P, n, q, qd, qdd, gravity_scale, ws, tau):
 @njit(inline="always", **_JIT)
 def _crba(P, n, ws, B):
     """Inertia matrix B(q) by composite rigid bodies, rotor terms included."""
-    z, Ib, S = ws[2], ws[8], ws[21]
+    z, Ib, S = ws[2], ws[8], ws[19]
     m = h0 = h1 = h2 = Ixx = Iyy = Izz = Ixy = Ixz = Iyz = 0.0
     for j in range(n - 1, -1, -1):
         m += Ib[j, 0]
@@ -362,79 +386,49 @@ def _contact(P, n, ws, h, out):
 
 @njit(inline="always", **_JIT)
 def _cholesky_solve(A, k, b, L, x):
-    """Solve A[:k, :k] x = b[:k] by Cholesky; returns False if A[:k, :k] is not positive definite.
+    """Solve A[:k, :k] x = b[:k] by the square-root-free Cholesky factorisation A = L D L^T;
+    returns False if A[:k, :k] is not positive definite.
 
-    L's diagonal holds the reciprocals of the factor's (multiplications instead of divisions).
+    ``L`` (k x k scratch) ends with the unit factor below its diagonal, 1 / D on it (no square
+    roots, and multiplications instead of divisions) and L D above it.
     """
     for r in range(k):
         for c in range(r):
             s = A[r, c]
             for t in range(c):
-                s -= L[r, t] * L[c, t]
+                s -= L[t, r] * L[c, t]
+            L[c, r] = s  # (L D)[r, c]
             L[r, c] = s * L[c, c]
         s = A[r, r]
         for t in range(r):
-            s -= L[r, t] * L[r, t]
+            s -= L[t, r] * L[r, t]
         if not s > 0.0:
             return False
-        L[r, r] = 1.0 / np.sqrt(s)
-    for r in range(k):
+        L[r, r] = 1.0 / s
+    for r in range(k):  # L y = b
         s = b[r]
         for t in range(r):
             s -= L[r, t] * x[t]
-        x[r] = s * L[r, r]
-    for r in range(k - 1, -1, -1):
-        s = x[r]
+        x[r] = s
+    for r in range(k - 1, -1, -1):  # L^T x = D^-1 y
+        s = x[r] * L[r, r]
         for t in range(r + 1, k):
             s -= L[t, r] * x[t]
-        x[r] = s * L[r, r]
+        x[r] = s
     return True
 
 
-@njit(inline="always", **_JIT)
-def _forward_dynamics(P, n, q, qd, tau, h, has_h, ws, qdd):
-    """qdd = B^-1 (tau - C qd - g - F_v qd - F_s sgn(qd) - J^T h), Coulomb stick-slip resolved.
+@njit(**_JIT)
+def _stick_slip(P, n, B, rhs, stuck, nstuck, ws, qdd):
+    """qdd with the ``stuck`` joints held (qdd_j = 0) while their holding torque stays within
+    F_s; the joint that needs the most beyond its level breaks away (friction F_s opposing its
+    tendency; ``rhs`` updated) and the rest are solved again. False if B is not positive definite.
 
-    Joints at rest (qd == 0) with Coulomb friction stick while the static friction needed to hold
-    them stays within F_s; the joint that needs the most beyond its level breaks away (friction
-    F_s opposing its tendency) and the rest are solved again. Returns a status code.
+    Out of line (not inlined): it runs only when a joint with Coulomb friction is exactly at rest,
+    and keeps the common path of :func:`_forward_dynamics` small.
     """
-    R, o, z, p, pe = ws[0], ws[1], ws[2], ws[3], ws[4]
-    Ib, B, L, rhs, x, idx = ws[8], ws[9], ws[10], ws[11], ws[12], ws[13]
-    A, e = ws[15], ws[16]
-    _kinematics(P, n, q, R, o, z, p, pe, ws[18], ws[19], ws[21])
-    _body_inertias(P, n, R, o, z, Ib, ws[18])
-    for j in range(n):
-        x[j] = 0.0
-    _rnea(P, n, q, qd, x, 1.0, ws, rhs)  # rhs = bias for now
-    for j in range(n):
-        b = G_SIZE + J_SIZE * j
-        rhs[j] = tau[j] - rhs[j] - P[b + J_FV] * qd[j]
-    if has_h:
-        for j in range(n):
-            x[j] = 0.0
-        _contact(P, n, ws, h, x)
-        for j in range(n):
-            rhs[j] -= x[j]
-    _crba(P, n, ws, B)
-    # Coulomb: sliding joints get -F_s sgn(qd); resting joints start stuck
-    stuck = ws[20]
-    nstuck = 0
-    for j in range(n):
-        fs = P[G_SIZE + J_SIZE * j + J_FS]
-        stuck[j] = False
-        if qd[j] > 0.0:
-            rhs[j] -= fs
-        elif qd[j] < 0.0:
-            rhs[j] += fs
-        elif fs > 0.0:
-            stuck[j] = True
-            nstuck += 1
-    while True:
-        if nstuck == 0:  # the common case ends here at once: one solve straight into qdd
-            if not _cholesky_solve(B, n, rhs, L, qdd):
-                return STATUS_NOT_PD
-            break
+    L, x, idx, A, e = ws[10], ws[12], ws[13], ws[15], ws[16]
+    while nstuck > 0:
         k = 0  # the sliding joints' block of B and rhs
         for j in range(n):
             if not stuck[j]:
@@ -445,7 +439,7 @@ def _forward_dynamics(P, n, q, qd, tau, h, has_h, ws, qdd):
                 A[r, c] = B[idx[r], idx[c]]
             e[r] = rhs[idx[r]]
         if not _cholesky_solve(A, k, e, L, x):
-            return STATUS_NOT_PD
+            return False
         for j in range(n):
             qdd[j] = 0.0
         for r in range(k):
@@ -461,10 +455,53 @@ def _forward_dynamics(P, n, q, qd, tau, h, has_h, ws, qdd):
                 if ratio > worst_ratio:
                     worst, worst_ratio, worst_sign = j, ratio, 1.0 if need > 0 else -1.0
         if worst < 0:
-            break
+            return True
         stuck[worst] = False
         nstuck -= 1
         rhs[worst] -= worst_sign * P[G_SIZE + J_SIZE * worst + J_FS]
+    return _cholesky_solve(B, n, rhs, L, qdd)  # every joint broke away
+
+
+@njit(inline="always", **_JIT)
+def _forward_dynamics(P, n, q, qd, tau, h, has_h, ws, qdd):
+    """qdd = B^-1 (tau - C qd - g - F_v qd - F_s sgn(qd) - J^T h), Coulomb stick-slip resolved.
+
+    Joints at rest (qd == 0) with Coulomb friction start stuck (:func:`_stick_slip`). Returns a
+    status code.
+    """
+    R, o, z, p, pe = ws[0], ws[1], ws[2], ws[3], ws[4]
+    Ib, B, L, rhs, x = ws[8], ws[9], ws[10], ws[11], ws[12]
+    _kinematics(P, n, q, R, o, z, p, pe, ws[19])
+    _body_inertias(P, n, R, o, z, Ib)
+    _rnea(P, n, q, qd, x, 1.0, ws, rhs, False)  # rhs = bias C qd + g for now
+    for j in range(n):
+        b = G_SIZE + J_SIZE * j
+        rhs[j] = tau[j] - rhs[j] - P[b + J_FV] * qd[j]
+    if has_h:
+        for j in range(n):
+            x[j] = 0.0
+        _contact(P, n, ws, h, x)
+        for j in range(n):
+            rhs[j] -= x[j]
+    _crba(P, n, ws, B)
+    # Coulomb: sliding joints get -F_s sgn(qd); resting joints start stuck
+    stuck = ws[18]
+    nstuck = 0
+    for j in range(n):
+        fs = P[G_SIZE + J_SIZE * j + J_FS]
+        stuck[j] = False
+        if qd[j] > 0.0:
+            rhs[j] -= fs
+        elif qd[j] < 0.0:
+            rhs[j] += fs
+        elif fs > 0.0:
+            stuck[j] = True
+            nstuck += 1
+    if nstuck == 0:  # the common case: one solve straight into qdd
+        if not _cholesky_solve(B, n, rhs, L, qdd):
+            return STATUS_NOT_PD
+    elif not _stick_slip(P, n, B, rhs, stuck, nstuck, ws, qdd):
+        return STATUS_NOT_PD
     for j in range(n):
         if not np.isfinite(qdd[j]):
             return STATUS_NONFINITE
@@ -533,8 +570,8 @@ def forward_dynamics_serial(P, n, Q, QD, TAU, H, has_h, out, status):
 
 @njit(inline="always", **_JIT)
 def _inverse_dynamics(P, n, q, qd, qdd, h, has_h, with_friction, gravity_scale, ws, tau):
-    _kinematics(P, n, q, ws[0], ws[1], ws[2], ws[3], ws[4], ws[18], ws[19], ws[21])
-    _body_inertias(P, n, ws[0], ws[1], ws[2], ws[8], ws[18])
+    _kinematics(P, n, q, ws[0], ws[1], ws[2], ws[3], ws[4], ws[19])
+    _body_inertias(P, n, ws[0], ws[1], ws[2], ws[8])
     _rnea(P, n, q, qd, qdd, gravity_scale, ws, tau)
     if with_friction:
         for j in range(n):
@@ -586,8 +623,8 @@ def _crba_one(P, n, Q, out, status, i, ws):
     if not all_finite(Q[i]):
         status[i] = STATUS_BAD_INPUT
         return 1
-    _kinematics(P, n, Q[i], ws[0], ws[1], ws[2], ws[3], ws[4], ws[18], ws[19], ws[21])
-    _body_inertias(P, n, ws[0], ws[1], ws[2], ws[8], ws[18])
+    _kinematics(P, n, Q[i], ws[0], ws[1], ws[2], ws[3], ws[4], ws[19])
+    _body_inertias(P, n, ws[0], ws[1], ws[2], ws[8])
     _crba(P, n, ws, out[i])
     status[i] = STATUS_OK
     return 0
@@ -645,8 +682,8 @@ def _contact_wrench(P, n, q, qd, contact, ws, h):
     tangential friction mu f_n against the sliding velocity (smoothed below 1 mm/s)."""
     for c in range(6):
         h[c] = 0.0
-    _kinematics(P, n, q, ws[0], ws[1], ws[2], ws[3], ws[4], ws[18], ws[19], ws[21])
-    pe, S = ws[4], ws[21]
+    _kinematics(P, n, q, ws[0], ws[1], ws[2], ws[3], ws[4], ws[19])
+    pe, S = ws[4], ws[19]
     n0, n1, n2 = contact[1], contact[2], contact[3]
     delta = (contact[4] - pe[0]) * n0 + (contact[5] - pe[1]) * n1 + (contact[6] - pe[2]) * n2
     if delta <= 0.0:
@@ -773,8 +810,8 @@ def _stop_reversals(P, n, q, qd, qd_before, ws):
         return True
     R, o, z, p, pe, Ib, B, L = ws[0], ws[1], ws[2], ws[3], ws[4], ws[8], ws[9], ws[10]
     X, A, e, y = ws[14], ws[15], ws[16], ws[12]
-    _kinematics(P, n, q, R, o, z, p, pe, ws[18], ws[19], ws[21])
-    _body_inertias(P, n, R, o, z, Ib, ws[18])
+    _kinematics(P, n, q, R, o, z, p, pe, ws[19])
+    _body_inertias(P, n, R, o, z, Ib)
     _crba(P, n, ws, B)
     for c in range(k):
         for j in range(n):
@@ -874,7 +911,7 @@ def tool_poses(P2, n, Q, out):
     ws = _workspace(n)
     for i in range(Q.shape[0]):
         P = P2[i] if P2.shape[0] > 1 else P2[0]
-        _kinematics(P, n, Q[i], ws[0], ws[1], ws[2], ws[3], ws[4], ws[18], ws[19], ws[21])
+        _kinematics(P, n, Q[i], ws[0], ws[1], ws[2], ws[3], ws[4], ws[19])
         R = ws[0]
         for r in range(3):
             for c in range(3):
