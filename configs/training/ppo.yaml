@@ -15,11 +15,18 @@ default:
   clip_range: 0.2
   normalize: true
   policy_kwargs: {net_arch: [128, 128]}
-# Measured on this 2-core machine (runs of 4-5 min, 64 seeded evaluation episodes): 512 envs x 32
-# steps, 10 epochs at lr 1e-3 and an initial action std of e^-1 learn about 3x faster per sample than
-# the defaults; a success bonus of 2 per step (the success criterion itself unchanged) raised the
-# success rate at 4.7 M steps from 6 % to 19 % (median final error 0.15 m). A linearly decaying
-# learning rate (`lin_0.001`, the zoo's syntax, supported) did not help (8 % at 6 M steps).
+# Measured on this 2-core machine (64 seeded evaluation episodes, tolerance 0.05 m):
+# - 512 envs x 32 steps, 10 epochs at lr 1e-3 learn about 3x faster per sample than the defaults;
+# - generalised state-dependent exploration (gSDE: `use_sde`, noise re-drawn every 8 steps,
+#   initial log std -2) is what made the arm precise: at 3 M steps 66 % success and a median final
+#   error of 0.033 m, against 12 % and 0.17 m with plain Gaussian action noise (log std -1; -2
+#   without gSDE: 2 %); at 6 M steps 86 % and 0.028 m. Torque noise drawn anew every step
+#   averages out on the 100+ kg m^2 effective inertia (our reading), so it says little about the
+#   final offset.
+#   Noise drawn once per rollout (sde_sample_freq -1): 75 % at 3 M, 73 % at 6 M; log std -3 or -1:
+#   62 % / 44 % at 3 M; a success bonus of 5 instead of 2: 56 % at 3 M.
+# - staggering the episode starts of the 512 envs (so that each rollout of 32 steps sees every
+#   phase of the 200-step episodes) did not help (14 % vs 12 % at 3 M without gSDE).
 armgym/Reach-v0:
   n_envs: 512
   n_steps: 32
@@ -27,8 +34,12 @@ armgym/Reach-v0:
   n_epochs: 10
   learning_rate: 0.001
   gamma: 0.99
-  policy_kwargs: {net_arch: [128, 128], log_std_init: -1.0}
+  use_sde: true
+  sde_sample_freq: 8
+  policy_kwargs: {net_arch: [128, 128], log_std_init: -2.0}
   env_kwargs: {reward_weights: {success: 2.0}}
+# Track with the same gSDE setting: 1.5 M steps give a median RMS tracking error of 0.063 m
+# (plain Gaussian noise: 0.92 m).
 armgym/Track-v0:
   n_envs: 512
   n_steps: 32
@@ -36,4 +47,6 @@ armgym/Track-v0:
   n_epochs: 10
   learning_rate: 0.001
   gamma: 0.99
-  policy_kwargs: {net_arch: [128, 128], log_std_init: -1.0}
+  use_sde: true
+  sde_sample_freq: 8
+  policy_kwargs: {net_arch: [128, 128], log_std_init: -2.0}

@@ -1,5 +1,5 @@
-"""The default agent learns the default Reach task within the demo's budget (``slow``: about
-4 minutes of training on 2 cores)."""
+"""The default agent learns the default Reach task to a high success rate within the demo's
+budget (``slow``: about 4 minutes of training on 2 cores)."""
 
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ class RandomPolicy:
 
 
 @pytest.mark.slow
-def test_default_agent_beats_a_random_policy_by_a_wide_margin(tmp_path):
+def test_default_agent_learns_reach_to_a_high_success_rate(tmp_path):
     env = "armgym/Reach-v0"
     run = train(
         TrainArgs(
@@ -35,5 +35,6 @@ def test_default_agent_beats_a_random_policy_by_a_wide_margin(tmp_path):
     policy, _ = load_run(run)
     trained = evaluate(lambda venv: policy, env, episodes=64, seed=123)
     random = evaluate(lambda venv: RandomPolicy(venv), env, episodes=64, seed=123)
-    assert trained["success"].mean() >= random["success"].mean() + 0.1
-    assert np.median(trained["final_error"]) < 0.25 * np.median(random["final_error"])
+    # before gSDE (plain Gaussian action noise) the same budget gave 25 % and 0.15 m
+    assert trained["success"].mean() >= max(0.7, random["success"].mean() + 0.5)
+    assert np.median(trained["final_error"]) < 0.05  # the success tolerance
