@@ -333,8 +333,9 @@ def _rnea(P, n, q, qd, qdd, gravity_scale, ws, tau, has_qdd=True):
 
 
 @njit(inline="always", **_JIT)
-def _crba(P, n, ws, B):
-    """Inertia matrix B(q) by composite rigid bodies, rotor terms included."""
+def _crba(P, n, ws, B, full=True):
+    """Inertia matrix B(q) by composite rigid bodies, rotor terms included; only its lower
+    triangle unless ``full`` (a constant where this is inlined)."""
     z, Ib, S = ws[2], ws[8], ws[19]
     m = h0 = h1 = h2 = Ixx = Iyy = Izz = Ixy = Ixz = Iyz = 0.0
     for j in range(n - 1, -1, -1):
@@ -355,21 +356,18 @@ def _crba(P, n, ws, B):
         Fn2 = Ixz * sw0 + Iyz * sw1 + Izz * sw2 + x2
         y0, y1, y2 = _cross(h0, h1, h2, sw0, sw1, sw2)
         Ff0, Ff1, Ff2 = m * sv0 - y0, m * sv1 - y1, m * sv2 - y2
-        for k in range(j + 1):
-            tw0, tw1, tw2, tv0, tv1, tv2 = _motion_subspace(S, k)
-            v = tw0 * Fn0 + tw1 * Fn1 + tw2 * Fn2 + tv0 * Ff0 + tv1 * Ff1 + tv2 * Ff2
-            B[j, k] = v
-            B[k, j] = v
-    for j in range(n):
+        # rotor j (on joint j's axis, carried by body j-1): Im kr^2 on the diagonal and
+        # Im kr z_j . s_w,k to the left of it
         b = G_SIZE + J_SIZE * j
-        Im, kr = P[b + J_IM], P[b + J_KR]
-        if Im != 0.0:
-            B[j, j] += Im * kr * kr
-            for k in range(j):
-                sw0, sw1, sw2, _, _, _ = _motion_subspace(S, k)
-                c = Im * kr * (z[j, 0] * sw0 + z[j, 1] * sw1 + z[j, 2] * sw2)
-                B[j, k] += c
-                B[k, j] += c
+        c = P[b + J_IM] * P[b + J_KR]
+        zc0, zc1, zc2 = c * z[j, 0], c * z[j, 1], c * z[j, 2]
+        for k in range(j):
+            tw0, tw1, tw2, tv0, tv1, tv2 = _motion_subspace(S, k)
+            v = tw0 * (Fn0 + zc0) + tw1 * (Fn1 + zc1) + tw2 * (Fn2 + zc2) + tv0 * Ff0 + tv1 * Ff1 + tv2 * Ff2
+            B[j, k] = v
+            if full:
+                B[k, j] = v
+        B[j, j] = sw0 * Fn0 + sw1 * Fn1 + sw2 * Fn2 + sv0 * Ff0 + sv1 * Ff1 + sv2 * Ff2 + c * P[b + J_KR]
 
 
 @njit(inline="always", **_JIT)
@@ -428,6 +426,9 @@ def _stick_slip(P, n, B, rhs, stuck, nstuck, ws, qdd):
     and keeps the common path of :func:`_forward_dynamics` small.
     """
     L, x, idx, A, e = ws[10], ws[12], ws[13], ws[15], ws[16]
+    for r in range(n):  # B arrives as its lower triangle
+        for c in range(r):
+            B[c, r] = B[r, c]
     while nstuck > 0:
         k = 0  # the sliding joints' block of B and rhs
         for j in range(n):
@@ -483,7 +484,7 @@ def _forward_dynamics(P, n, q, qd, tau, h, has_h, ws, qdd):
         _contact(P, n, ws, h, x)
         for j in range(n):
             rhs[j] -= x[j]
-    _crba(P, n, ws, B)
+    _crba(P, n, ws, B, False)  # the lower triangle is all the solve reads
     # Coulomb: sliding joints get -F_s sgn(qd); resting joints start stuck
     stuck = ws[18]
     nstuck = 0
