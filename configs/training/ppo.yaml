@@ -25,6 +25,10 @@ default:
 #   final offset.
 #   Noise drawn once per rollout (sde_sample_freq -1): 75 % at 3 M, 73 % at 6 M; log std -3 or -1:
 #   62 % / 44 % at 3 M; a success bonus of 5 instead of 2: 56 % at 3 M.
+# - with that alone the success rate peaked near 3 M steps and then fell as the updates grew large
+#   (55 % at 8 M); stopping each update's epochs once the KL divergence passes 0.02 (`target_kl`)
+#   keeps it improving: 91 % and a median final error of 0.020 m at 6 M steps (5 epochs instead:
+#   88 %, 0.031 m; a linearly decaying learning rate instead: 41 %).
 # - staggering the episode starts of the 512 envs (so that each rollout of 32 steps sees every
 #   phase of the 200-step episodes) did not help (14 % vs 12 % at 3 M without gSDE).
 armgym/Reach-v0:
@@ -36,10 +40,11 @@ armgym/Reach-v0:
   gamma: 0.99
   use_sde: true
   sde_sample_freq: 8
+  target_kl: 0.02
   policy_kwargs: {net_arch: [128, 128], log_std_init: -2.0}
   env_kwargs: {reward_weights: {success: 2.0}}
-# Track with the same gSDE setting: 1.5 M steps give a median RMS tracking error of 0.063 m
-# (plain Gaussian noise: 0.92 m).
+# Track with the same setting. Measured before target_kl, with gSDE noise drawn once per rollout:
+# 1.5 M steps gave a median RMS tracking error of 0.063 m (plain Gaussian noise: 0.92 m).
 armgym/Track-v0:
   n_envs: 512
   n_steps: 32
@@ -49,4 +54,5 @@ armgym/Track-v0:
   gamma: 0.99
   use_sde: true
   sde_sample_freq: 8
+  target_kl: 0.02
   policy_kwargs: {net_arch: [128, 128], log_std_init: -2.0}
