@@ -146,7 +146,7 @@ def test_sigint_during_training_leaves_a_loadable_checkpoint(tmp_path):
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
     )
-    deadline = time.time() + 120
+    deadline = time.time() + 600  # a fresh clone compiles every numba kernel first (minutes on 2 busy cores)
 
     def logged_rows() -> int:  # the first CSV row is written after the first PPO iteration: learning runs
         path = out / "progress.csv"
@@ -154,6 +154,10 @@ def test_sigint_during_training_leaves_a_loadable_checkpoint(tmp_path):
 
     while logged_rows() < 2 and time.time() < deadline and proc.poll() is None:
         time.sleep(0.2)
+    if logged_rows() < 2:  # never interrupt before learning runs: that would test nothing
+        proc.kill()
+        _, err = proc.communicate(timeout=60)
+        pytest.fail(f"training did not start in time (exit {proc.returncode}): {err.decode()[-2000:]}")
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err.decode()[-2000:]
