@@ -151,6 +151,9 @@ def test_sigint_during_training_leaves_a_loadable_checkpoint(tmp_path):
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         env={**os.environ, "PYTHONFAULTHANDLER": "1"},  # SIGABRT below dumps every thread's stack
+        # as a terminal's Ctrl-C finds it: a shell's background job (`make test &`, CI runners)
+        # starts with SIGINT ignored, a disposition children inherit and Python then keeps
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     deadline = time.time() + 600  # a fresh clone compiles every numba kernel first (minutes on 2 busy cores)
 
@@ -164,8 +167,7 @@ def test_sigint_during_training_leaves_a_loadable_checkpoint(tmp_path):
         proc.kill()
         _, err = proc.communicate(timeout=60)
         pytest.fail(f"training did not start in time (exit {proc.returncode}): {err.decode()[-2000:]}")
-    # Ctrl-C; a second one if the first is not acted on within a minute (two fresh-clone CI runs
-    # saw the first one ignored for 2 minutes, which no local run reproduced); then the stacks
+    # Ctrl-C; a second one if the first is not acted on within a minute; then the stacks
     for _ in range(2):
         proc.send_signal(signal.SIGINT)
         try:
