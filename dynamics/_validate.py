@@ -3,6 +3,8 @@ arrays and says clearly which argument is wrong and why."""
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -52,7 +54,6 @@ def finite_products(fn):
     """Decorate a function that multiplies unconstrained inputs (products of matrices or
     quaternions): numpy's overflow warnings are silenced and a non-finite result is reported as
     :class:`DynamicsError` instead of returned."""
-    import functools
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):

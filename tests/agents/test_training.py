@@ -128,8 +128,8 @@ def test_sigint_during_training_leaves_a_loadable_checkpoint(tmp_path):
     import time
 
     out = tmp_path / "interrupted"
-    config = tmp_path / "ppo.yaml"  # small, quick PPO iterations: what is tested is Ctrl-C, not learning
-    config.write_text("default: {n_steps: 32, batch_size: 64, n_epochs: 1, normalize: true}\n")
+    hyper = tmp_path / "ppo.yaml"  # small, quick PPO iterations: what is tested is Ctrl-C, not learning
+    hyper.write_text("default: {n_steps: 32, batch_size: 64, n_epochs: 1, normalize: true}\n")
     proc = subprocess.Popen(
         [
             sys.executable,
@@ -139,7 +139,7 @@ def test_sigint_during_training_leaves_a_loadable_checkpoint(tmp_path):
             "--algo",
             "ppo",
             "--config",
-            str(config),
+            str(hyper),
             "--timesteps",
             "10000000",
             "--n-envs",
@@ -167,15 +167,10 @@ def test_sigint_during_training_leaves_a_loadable_checkpoint(tmp_path):
         proc.kill()
         _, err = proc.communicate(timeout=60)
         pytest.fail(f"training did not start in time (exit {proc.returncode}): {err.decode()[-2000:]}")
-    # Ctrl-C; a second one if the first is not acted on within a minute; then the stacks
-    for _ in range(2):
-        proc.send_signal(signal.SIGINT)
-        try:
-            _, err = proc.communicate(timeout=60)
-            break
-        except subprocess.TimeoutExpired:
-            continue
-    else:
+    proc.send_signal(signal.SIGINT)  # one Ctrl-C must do
+    try:
+        _, err = proc.communicate(timeout=120)
+    except subprocess.TimeoutExpired:
         proc.send_signal(signal.SIGABRT)
         _, err = proc.communicate(timeout=60)
         pytest.fail(f"Ctrl-C was not acted on; stacks:\n{err.decode()[-6000:]}")
