@@ -102,6 +102,41 @@ def _evaluate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from armgym.agents.sweep import run_sweep
+
+    result = run_sweep(
+        args.config,
+        out=args.out,
+        address=args.address,
+        resume=args.resume,
+        max_concurrent=args.max_concurrent,
+        cpus_per_trial=args.cpus_per_trial,
+        force=args.force,
+    )
+    done = sum(r["status"] == "done" for r in result.rows)
+    print(f"{done} of {len(result.rows)} trials done; results: {result.folder / 'trials.csv'}")
+    for r in result.failed:
+        print(f"  {r['id']}: {r['status']} {r['error']}", file=sys.stderr)
+    if result.interrupted:
+        print(
+            f"interrupted: `armgym sweep {args.config} --out {result.folder} --resume` continues",
+            file=sys.stderr,
+        )
+        return 130
+    print(f"report: {result.folder / 'report.md'}")
+    return 1 if result.failed else 0
+
+
+def _sweep_report(args: argparse.Namespace) -> int:
+    from armgym.agents.sweep_report import write_sweep_report
+
+    path, _ = write_sweep_report(args.folder)
+    print(path.read_text())
+    print(f"report: {path}")
+    return 0
+
+
 def _demo(args: argparse.Namespace) -> int:
     from armgym.agents.demo import main as demo_main
 
@@ -179,6 +214,28 @@ def build_parser() -> argparse.ArgumentParser:
             p.add_argument("--out", default="runs/benchmark", help="folder for report.md, plots and GIFs")
             p.add_argument("--no-gifs", action="store_true")
         p.set_defaults(func=_evaluate)
+
+    p = sub.add_parser(
+        "sweep",
+        help="a grid of trainings and baselines (envs x robots x agents x seeds) as Ray Tune trials",
+        description="Run a sweep file (configs/sweeps/NAME.yaml or a path; keys in "
+        "armgym.agents.sweep_config) on this machine, or on a Ray cluster with --address. "
+        "Ctrl-C stops cleanly; --resume continues without rerunning finished trials.",
+    )
+    p.add_argument("config", help="sweep file: a name in configs/sweeps/ (e.g. benchmark) or a path")
+    p.add_argument("--address", default=None, help="Ray cluster: auto, HOST:PORT or ray://HOST:10001")
+    p.add_argument("--resume", action="store_true", help="continue the sweep in --out")
+    p.add_argument("--max-concurrent", type=int, default=None, help="trials at once (default: as CPUs allow)")
+    p.add_argument(
+        "--cpus-per-trial", type=float, default=None, help="CPUs per trial (numba and torch threads)"
+    )
+    p.add_argument("--out", default=None, help="sweep folder (default runs/sweeps/NAME)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing sweep folder")
+    p.set_defaults(func=_sweep)
+
+    p = sub.add_parser("sweep-report", help="IQM, confidence intervals and plots of a sweep folder (rliable)")
+    p.add_argument("folder", help="a sweep folder (holds trials.csv and sweep.yaml)")
+    p.set_defaults(func=_sweep_report)
 
     p = sub.add_parser(
         "demo", help="the main job: cross-check, speed, PPO training, benchmark against the baselines"

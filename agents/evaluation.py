@@ -20,6 +20,14 @@ import armgym.envs  # noqa: F401
 
 PolicyFactory = Callable[[Any], Any]  # venv -> object with predict(obs, state, episode_start, deterministic)
 METRICS = ("success", "final_error", "rms_error", "effort", "time_to_goal")
+#: whether a larger ("max") or a smaller ("min") value of each metric is better
+METRIC_GOALS = {
+    "success": "max",
+    "final_error": "min",
+    "rms_error": "min",
+    "effort": "min",
+    "time_to_goal": "min",
+}
 
 
 def evaluate(
@@ -65,6 +73,25 @@ def evaluate(
     out["time_to_goal"] = np.where(first_success > 0, first_success * dt, np.nan)
     venv.close()
     return out
+
+
+def evaluate_blocks(
+    factory: PolicyFactory,
+    env_id: str,
+    env_kwargs: dict[str, Any] | None,
+    episodes: int,
+    seeds: Sequence[int],
+) -> dict[str, float]:
+    """Mean of each metric over ``len(seeds)`` blocks of ``episodes`` seeded episodes (block s:
+    seeds s .. s+episodes-1); ``time_to_goal`` over the episodes that reach the goal (NaN if
+    none), ``never`` the fraction that never does."""
+    per = [evaluate(factory, env_id, env_kwargs, episodes, s) for s in seeds]
+    out = {k: np.concatenate([r[k] for r in per]) for k in METRICS}
+    reached = np.isfinite(out["time_to_goal"])
+    summary = {k: float(np.mean(v)) for k, v in out.items() if k != "time_to_goal"}
+    summary["time_to_goal"] = float(np.mean(out["time_to_goal"][reached])) if reached.any() else float("nan")
+    summary["never"] = float(np.mean(~reached))
+    return summary
 
 
 @dataclass(frozen=True)

@@ -12,8 +12,10 @@ SB3 model files are pickles: load only runs you made or trust.
 from __future__ import annotations
 
 import os
+import pickle
 import shutil
 import tempfile
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -39,10 +41,12 @@ class TrainArgs:
     seed: int = 0
     out: str | None = None  # run folder; default runs/<algo>_<env>_<seed>
     force: bool = False
-    eval_freq: int = 5_000  # env steps between evaluations
+    eval_freq: int = 5_000  # env steps between evaluations (0: none)
     eval_episodes: int = 16
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     progress_bar: bool = True
+    hyperparameters: dict[str, Any] = field(default_factory=dict)  # override the YAML's values
+    resume: str | None = None  # a folder with model.zip (+ vecnormalize.pkl): continue that training
 
 
 def load_hyperparameters(algo: str, env_id: str, path: str | None = None) -> dict[str, Any]:
@@ -86,10 +90,6 @@ def _atomic_write(path: Path, write) -> None:
             os.unlink(tmp)
 
 
-def _save_model(model, path: Path) -> None:
-    _atomic_write(path, model.save)  # the temporary name ends in .zip, so SB3 writes it as given
-
-
 def make_vec(
     env_id: str,
     n_envs: int,
@@ -116,14 +116,17 @@ def make_vec(
     return vec
 
 
-def train(args: TrainArgs) -> Path:
-    """Train and save a run; returns the run folder."""
-    from stable_baselines3 import PPO, SAC, TD3
+def train(args: TrainArgs, callbacks: Sequence[Any] = ()) -> Path:
+    """Train and save a run; returns the run folder.
+
+    ``callbacks``: more SB3 callbacks (a sweep's reporting, for one). With ``args.resume`` the
+    model and normalisation statistics of that folder continue to ``args.timesteps`` in all."""
     from stable_baselines3.common.callbacks import EvalCallback
     from stable_baselines3.common.logger import configure
     from stable_baselines3.common.noise import NormalActionNoise
 
     params = load_hyperparameters(args.algo, args.env, args.config)
+    params.update(args.hyperparameters)
     env_kwargs = {**(params.get("env_kwargs") or {}), **args.env_kwargs}
     if args.robot:
         env_kwargs["robot"] = args.robot
@@ -151,48 +154,74 @@ def train(args: TrainArgs) -> Path:
 
     gamma = float(params.get("gamma", 0.99))
     env = make_vec(args.env, n_envs, env_kwargs, args.seed, normalize, training=True, gamma=gamma)
-    eval_env = make_vec(
-        args.env, min(args.eval_episodes, 16), env_kwargs, args.seed + 10_000, normalize, False, gamma
-    )
-    algo_kwargs = {k: _schedule(k, v) for k, v in params.items() if k not in RUN_KEYS}
-    policy_kwargs = params.get("policy_kwargs") or {}
-    cls = {"ppo": PPO, "sac": SAC, "td3": TD3}[args.algo]
-    if args.algo == "td3" and params.get("action_noise_std"):
-        n = env.action_space.shape[0]
-        algo_kwargs["action_noise"] = NormalActionNoise(np.zeros(n), params["action_noise_std"] * np.ones(n))
-    model = cls(
-        params.get("policy", "MlpPolicy"),
-        env,
-        seed=args.seed,
-        verbose=0,
-        policy_kwargs=policy_kwargs,
-        **algo_kwargs,
-    )
-    model.set_logger(configure(str(run), ["csv", "tensorboard"]))
-    if normalize:
-        eval_env.obs_rms = env.obs_rms  # evaluate with the statistics being learned
-    callback = EvalCallback(
-        eval_env,
-        n_eval_episodes=args.eval_episodes,
-        eval_freq=max(args.eval_freq // n_envs, 1),
-        log_path=str(run / "eval"),
-        best_model_save_path=None,
-        deterministic=True,
-        verbose=0,
-    )
-    try:
-        model.learn(total_timesteps=args.timesteps, callback=callback, progress_bar=args.progress_bar)
-    except (KeyboardInterrupt, Exception):  # keep what was learned, then let the caller know
-        _save_model(model, run / "checkpoint.zip")
+    cls = algorithm_class(args.algo)
+    if args.resume:
+        model = cls.load(Path(args.resume) / "model.zip", env=env, device="cpu")
         if normalize:
-            _atomic_write(run / "vecnormalize.pkl", env.save)
+            with open(Path(args.resume) / "vecnormalize.pkl", "rb") as fh:  # our own checkpoint
+                saved = pickle.load(fh)
+            env.obs_rms, env.ret_rms = saved.obs_rms, saved.ret_rms
+    else:
+        algo_kwargs = {k: _schedule(k, v) for k, v in params.items() if k not in RUN_KEYS}
+        if args.algo == "td3" and params.get("action_noise_std"):
+            n = env.action_space.shape[0]
+            noise = params["action_noise_std"] * np.ones(n)
+            algo_kwargs["action_noise"] = NormalActionNoise(np.zeros(n), noise)
+        model = cls(
+            params.get("policy", "MlpPolicy"),
+            env,
+            seed=args.seed,
+            verbose=0,
+            policy_kwargs=params.get("policy_kwargs") or {},
+            **algo_kwargs,
+        )
+    model.set_logger(configure(str(run), ["csv", "tensorboard"]))
+    callback = list(callbacks)
+    if args.eval_freq > 0:
+        eval_env = make_vec(
+            args.env, min(args.eval_episodes, 16), env_kwargs, args.seed + 10_000, normalize, False, gamma
+        )
+        if normalize:
+            eval_env.obs_rms = env.obs_rms  # evaluate with the statistics being learned
+        callback.append(
+            EvalCallback(
+                eval_env,
+                n_eval_episodes=args.eval_episodes,
+                eval_freq=max(args.eval_freq // n_envs, 1),
+                log_path=str(run / "eval"),
+                best_model_save_path=None,
+                deterministic=True,
+                verbose=0,
+            )
+        )
+    try:
+        model.learn(
+            total_timesteps=args.timesteps - model.num_timesteps,
+            callback=callback,
+            progress_bar=args.progress_bar,
+            reset_num_timesteps=not args.resume,
+        )
+    except (KeyboardInterrupt, Exception):  # keep what was learned, then let the caller know
+        save_run(model, env if normalize else None, run, "checkpoint.zip")
         raise
-    _save_model(model, run / "model.zip")
-    if normalize:
-        _atomic_write(run / "vecnormalize.pkl", env.save)
-    env.close()
-    eval_env.close()
+    save_run(model, env if normalize else None, run, "model.zip")
+    for vec in [env] + [c.eval_env for c in callback if isinstance(c, EvalCallback)]:
+        vec.close()
     return run
+
+
+def save_run(model, normalizer, folder: Path, name: str = "model.zip") -> None:
+    """``folder/name`` and, when normalising, ``folder/vecnormalize.pkl``, each written atomically."""
+    _atomic_write(folder / name, model.save)  # the temporary name ends in .zip: SB3 writes it as given
+    if normalizer is not None:
+        _atomic_write(folder / "vecnormalize.pkl", normalizer.save)
+
+
+def algorithm_class(algo: str) -> Any:
+    """The SB3 class of a name in :data:`ALGOS` (SB3 imported only when asked)."""
+    from stable_baselines3 import PPO, SAC, TD3
+
+    return {"ppo": PPO, "sac": SAC, "td3": TD3}[algo]
 
 
 @dataclass
@@ -210,17 +239,12 @@ class TrainedPolicy:
 
 def load_run(run: str | Path) -> tuple[TrainedPolicy, dict[str, Any]]:
     """The policy and resolved config of a run folder (``model.zip``, else ``checkpoint.zip``)."""
-    import pickle
-
-    from stable_baselines3 import PPO, SAC, TD3
-
     run = Path(run)
     config = yaml.safe_load((run / "config.yaml").read_text())
     path = run / "model.zip" if (run / "model.zip").exists() else run / "checkpoint.zip"
     if not path.exists():
         raise FileNotFoundError(f"{run} has neither model.zip nor checkpoint.zip")
-    cls = {"ppo": PPO, "sac": SAC, "td3": TD3}[config["algo"]]
-    model = cls.load(path, device="cpu")
+    model = algorithm_class(config["algo"]).load(path, device="cpu")
     normalizer = None
     if (run / "vecnormalize.pkl").exists():
         with open(run / "vecnormalize.pkl", "rb") as fh:  # a pickle: trusted runs only

@@ -3,6 +3,7 @@
 Pure functions of a frozen :class:`RobotModel` and batched arrays (leading dims are batch dims).
 """
 
+from armgym.dynamics import _numba_cache  # first: where numba caches kernels (before numba)
 from armgym.dynamics.equations_of_motion import (
     DynamicsError,
     coriolis_torque,

@@ -1,0 +1,21 @@
+# The README's benchmark as a sweep: the default agent (PPO, configs/training/ppo.yaml) trained
+# with 5 seeds on Reach and Track (the demo's budgets), beside the analytic baselines with the
+# exact and a 30 % wrong model, all on the same 64 held-out episodes per env.
+# `armgym sweep benchmark` (local, 2 cores: about 30 minutes); keys: armgym.agents.sweep_config.
+name: benchmark
+envs:
+  armgym/Reach-v0: {}
+  armgym/Track-v0: {}
+robots: [two_link_planar]
+agents: [ppo, osc_ct, clik_ct, pd_gravity]
+model_errors: [0.0, 0.3]
+seeds: [0, 1, 2, 3, 4]
+budget:
+  timesteps: {armgym/Reach-v0: 6000000, armgym/Track-v0: 1500000}
+  eval_every: 500000
+evaluation:
+  seeds: [1000000, 1001000, 1002000, 1003000]
+  episodes: 16
+resources: {cpus_per_trial: 2, max_concurrent: 1}
+retries: {max_failures: 2}
+report: {reps: 10000, seed: 0}

@@ -1,0 +1,288 @@
+"""`armgym sweep` on a local Ray: tiny trials complete with one CSV row each and the metrics an
+in-process evaluation gives; failures are retried, then recorded while the others go on; Ctrl-C
+and --resume rerun nothing finished; the report's intervals are rliable's; bad files name the key.
+
+Every test keeps Ray on 127.0.0.1 (RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0 before Ray starts)."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"
+ray = pytest.importorskip("ray")
+
+from armgym.agents.evaluation import evaluate_blocks  # noqa: E402
+from armgym.agents.sweep import init_ray, read_trials_csv, run_sweep  # noqa: E402
+from armgym.agents.sweep_config import SweepError, load_sweep, parse_sweep  # noqa: E402
+from armgym.agents.training import load_run  # noqa: E402
+
+HERE = Path(__file__).parent
+#: PPO small enough for a trial of seconds: what is tested is the engine, not learning
+TINY_PPO = {"n_envs": 8, "n_steps": 16, "batch_size": 64, "n_epochs": 1}
+ENV = {"armgym/Reach-v0": {"max_episode_steps": 20}}
+
+
+def tiny(**overrides) -> dict:
+    spec = {
+        "name": "tiny",
+        "envs": ENV,
+        "agents": [{"name": "ppo", "algo": "ppo", "hyperparameters": TINY_PPO}, "pd_gravity"],
+        "model_errors": [0.0, 0.3],
+        "seeds": [0, 1],
+        "budget": {"timesteps": 512, "eval_every": 256},
+        "evaluation": {"seeds": [1_000_000], "episodes": 4},
+        "resources": {"cpus_per_trial": 1},
+        "retries": {"max_failures": 1},
+        "report": {"reps": 500},
+    }
+    spec.update(overrides)
+    return spec
+
+
+@pytest.fixture(scope="module")
+def local_ray():
+    # workers import the fault-injecting baselines of this folder by module name
+    os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [str(HERE), os.environ.get("PYTHONPATH")]))
+    init_ray(num_cpus=2)
+    yield
+    ray.shutdown()
+
+
+def test_local_sweep_has_a_row_per_trial_with_the_metrics_of_an_in_process_evaluation(local_ray, tmp_path):
+    assert {n["NodeManagerAddress"] for n in ray.nodes()} == {"127.0.0.1"}
+    sweep = parse_sweep(tiny())
+    result = run_sweep(sweep, tmp_path / "s", verbose=0)
+    rows = read_trials_csv(result.folder / "trials.csv")
+    assert len(rows) == 4 == len(sweep.trials())
+    assert [r["status"] for r in rows] == ["done"] * 4, rows
+    assert {(r["agent"], r["seed"], r["model_error"] if r["baseline"] else None) for r in rows} == {
+        ("ppo", 0, None),
+        ("ppo", 1, None),
+        ("pd_gravity", None, 0.0),
+        ("pd_gravity", None, 0.3),
+    }
+    kwargs = ENV["armgym/Reach-v0"]
+    for r in rows:
+        run = result.folder / "runs" / r["id"]
+        data = json.loads((run / "metrics.json").read_text())
+        if r["baseline"]:
+            from armgym.agents.baselines import PDGravity
+
+            factory = lambda venv, e=r["model_error"]: PDGravity(venv, model_error=e)  # noqa: E731
+        else:
+            assert (run / "model.zip").exists() and (run / "config.yaml").exists()
+            assert (run / "progress.csv").exists()  # the ordinary run folder of `armgym train`
+            assert [c["timesteps"] for c in data["curve"]] == [256, 512]  # held-out learning curve
+            policy, config = load_run(run)
+            assert config["seed"] == r["seed"] and config["hyperparameters"]["n_steps"] == 16
+            factory = lambda venv, p=policy: p  # noqa: E731
+        expected = evaluate_blocks(factory, "armgym/Reach-v0", kwargs, 4, [1_000_000])
+        for k in ("success", "final_error", "rms_error", "effort"):
+            assert r[k] == pytest.approx(expected[k], rel=1e-12), (r["id"], k)
+    assert (result.folder / "report.md").exists()
+    # the two seeds trained different agents (the seed reached the training)
+    ppo = [r for r in rows if r["agent"] == "ppo"]
+    assert ppo[0]["final_error"] != ppo[1]["final_error"]
+
+
+def test_a_failing_trial_is_retried_and_one_that_always_fails_is_reported(local_ray, tmp_path):
+    marker = tmp_path / "marker"
+    spec = tiny(
+        agents=[
+            {"name": "flaky", "baseline": "sweep_faults:FailOnce", "kwargs": {"marker": str(marker)}},
+            {"name": "broken", "baseline": "sweep_faults:AlwaysFails"},
+            "pd_gravity",
+        ],
+        model_errors=[0.0],
+    )
+    result = run_sweep(parse_sweep(spec), tmp_path / "s", verbose=0)
+    status = {r["agent"]: r for r in result.rows}
+    assert marker.exists()  # the first attempt of `flaky` did raise
+    assert status["flaky"]["status"] == "done" and status["pd_gravity"]["status"] == "done"
+    assert status["broken"]["status"] == "failed"
+    assert "injected failure (every attempt)" in status["broken"]["error"]
+    assert [r["agent"] for r in result.failed] == ["broken"]
+    assert np.isfinite(status["flaky"]["success"])
+
+
+def test_sigint_then_resume_reruns_no_finished_trial(tmp_path):
+    spec = tiny(
+        agents=["pd_gravity", "osc_ct", "clik_pd"],
+        model_errors=[0.0, 0.1, 0.3],
+        evaluation={"seeds": [1_000_000], "episodes": 16},
+        resources={"cpus_per_trial": 1, "max_concurrent": 1},
+    )
+    path = tmp_path / "sweep.yaml"
+    path.write_text(yaml.safe_dump(spec))
+    out = tmp_path / "s"
+    cmd = [sys.executable, "-m", "armgym.agents.cli", "sweep", str(path), "--out", str(out)]
+    env = {**os.environ, "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER": "0", "PYTHONFAULTHANDLER": "1"}
+    proc = subprocess.Popen(
+        cmd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        env=env,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),  # as a terminal's Ctrl-C finds it
+    )
+    deadline = time.time() + 300
+    while len(list(out.glob("runs/*/metrics.json"))) < 2 and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.1)
+    if len(list(out.glob("runs/*/metrics.json"))) < 2:
+        proc.kill()
+        pytest.fail(f"no trial finished in time: {proc.communicate()[1].decode()[-3000:]}")
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err.decode()[-3000:]
+    rows = read_trials_csv(out / "trials.csv")
+    finished = {r["id"] for r in rows if r["status"] == "done"}
+    assert 2 <= len(finished) < 9, "Ctrl-C came after the last trial: nothing left to resume"
+    before = {p.parent.name: (p.stat().st_mtime_ns, p.read_text()) for p in out.glob("runs/*/metrics.json")}
+
+    done = subprocess.run(cmd + ["--resume"], capture_output=True, env=env, timeout=600)
+    assert done.returncode == 0, done.stderr.decode()[-3000:]
+    rows = read_trials_csv(out / "trials.csv")
+    assert len(rows) == 9 and all(r["status"] == "done" for r in rows)
+    after = {p.parent.name: (p.stat().st_mtime_ns, p.read_text()) for p in out.glob("runs/*/metrics.json")}
+    for name, value in before.items():
+        assert after[name] == value, f"{name} was rerun"
+    # and an existing sweep folder is never overwritten without --force
+    again = subprocess.run(cmd, capture_output=True, env=env, timeout=300)
+    assert again.returncode != 0 and b"--force" in again.stderr
+
+
+def test_search_samples_hyperparameters_in_their_ranges(local_ray, tmp_path):
+    spec = tiny(
+        agents=[{"name": "ppo", "algo": "ppo", "hyperparameters": TINY_PPO}],
+        seeds=[0],
+        search={
+            "agent": "ppo",
+            "num_samples": 3,
+            "space": {"learning_rate": {"loguniform": [1e-4, 1e-3]}, "n_epochs": {"choice": [1, 2]}},
+            "asha": {"grace_period": 256, "reduction_factor": 2},
+        },
+    )
+    result = run_sweep(parse_sweep(spec), tmp_path / "s", verbose=0, report=False)
+    assert len(result.rows) == 3
+    assert {r["status"] for r in result.rows} <= {"done", "stopped"}  # ASHA may stop some at 256 steps
+    assert any(r["status"] == "done" for r in result.rows)
+    sampled = [json.loads(r["hyperparameters"]) for r in result.rows]
+    for h in sampled:
+        assert 1e-4 <= h["learning_rate"] <= 1e-3 and h["n_epochs"] in (1, 2)
+        assert h["n_steps"] == 16  # the agent's own hyperparameters stay
+    assert len({h["learning_rate"] for h in sampled}) == 3
+    for r, h in zip(result.rows, sampled, strict=True):  # what was sampled is what was trained
+        config = yaml.safe_load((result.folder / "runs" / r["id"] / "config.yaml").read_text())
+        assert config["hyperparameters"]["learning_rate"] == h["learning_rate"]
+        assert np.isfinite(r["success"])
+
+
+def test_report_intervals_are_rliables_and_the_estimates_are_right(tmp_path):
+    from rliable import library as rly
+    from rliable import metrics
+    from scipy import stats
+
+    from armgym.agents.sweep import write_trials_csv
+    from armgym.agents.sweep_report import policy_label, sweep_statistics, write_sweep_report
+
+    spec = tiny()
+    sweep = parse_sweep(spec)
+    rng = np.random.default_rng(3)
+    rows = []
+    for t in sweep.trials():
+        rows.append(
+            {
+                **{
+                    k: t[k]
+                    for k in ("id", "env", "robot", "agent", "algo", "baseline", "seed", "model_error")
+                },
+                "status": "done",
+                "timesteps": t["timesteps"],
+                "success": rng.uniform(0, 1),
+                "final_error": rng.uniform(0, 0.1),
+                "rms_error": rng.uniform(0, 1),
+                "effort": rng.uniform(0, 1),
+                "time_to_goal": rng.uniform(0, 2),
+                "never": 0.0,
+                "error": "",
+            }
+        )
+    extra = [dict(rows[0], id=f"extra{s}", seed=s, success=rng.uniform(0, 1)) for s in range(2, 7)]
+    rows = rows[:2] + extra + rows[2:]  # 7 seeds of ppo
+    folder = tmp_path / "s"
+    folder.mkdir()
+    (folder / "sweep.yaml").write_text(yaml.safe_dump({"sweep": spec, "name": "tiny", "trials": []}))
+    write_trials_csv(folder / "trials.csv", rows)
+    st = sweep_statistics(folder)
+    ppo = st.group("armgym/Reach-v0", "default", "ppo")
+    success = np.array([r["success"] for r in rows if r["agent"] == "ppo"])
+    assert ppo.n == 7
+    np.random.seed(0)  # rliable resamples with numpy's global generator
+    point, interval = rly.get_interval_estimates(
+        {"x": success.reshape(-1, 1)},
+        lambda s: np.array([metrics.aggregate_iqm(s), metrics.aggregate_mean(s)]),
+        reps=500,
+        random_state=np.random.RandomState(0),
+    )
+    assert (ppo.iqm["success"].low, ppo.iqm["success"].high) == tuple(interval["x"][:, 0])
+    assert (ppo.mean["success"].low, ppo.mean["success"].high) == tuple(interval["x"][:, 1])
+    # independent of rliable: the IQM is the 25 %-trimmed mean, the mean is the mean
+    assert ppo.iqm["success"].value == pytest.approx(stats.trim_mean(success, 0.25))
+    assert ppo.mean["success"].value == pytest.approx(success.mean())
+    assert ppo.iqm["success"].low <= ppo.iqm["success"].value <= ppo.iqm["success"].high
+    # P(ppo > baseline): the fraction of (run, run) pairs it wins, by counting
+    for imp in st.improvements:
+        base = [r["success"] for r in st.rows if r["baseline"] and policy_label(r) == imp.baseline]
+        wins = np.mean([(x > y) + 0.5 * (x == y) for x in success for y in base])
+        assert imp.probability.value == pytest.approx(wins)
+    assert {i.baseline for i in st.improvements} == {"pd_gravity", "pd_gravity (model +30%)"}
+    path, _ = write_sweep_report(folder)
+    assert (folder / "profile_Reach-v0.png").exists()
+    assert str(ppo.iqm["success"]) in path.read_text()
+
+
+@pytest.mark.parametrize(
+    ("change", "key"),
+    [
+        ({"budgte": {}}, "budgte"),
+        ({"budget": {"timestep": 5}}, "budget.timestep"),
+        ({"budget": {"timesteps": -5}}, "budget.timesteps"),
+        ({"agents": ["ppo", "no_such_controller"]}, "agents[1].baseline"),
+        (
+            {"agents": [{"algo": "ppo", "hyperparameters": {"learning_rat": 1e-3}}]},
+            "agents[0].hyperparameters",
+        ),
+        ({"seeds": ["zero"]}, "seeds[0]"),
+        ({"seeds": [0, 0]}, "seeds"),
+        ({"evaluation": {"episodes": 0}}, "evaluation.episodes"),
+        ({"evaluation": {"seeds": [5]}}, "evaluation.seeds"),
+        ({"evaluation": {"metric": "happiness"}}, "evaluation.metric"),
+        ({"envs": {"CartPole-v1": {}}}, "envs.CartPole-v1"),
+        ({"resources": {"cpus_per_trial": 0}}, "resources.cpus_per_trial"),
+        ({"search": {"agent": "ppo", "space": {"lr": {"uniform": [0, 1]}}}}, "search.space.lr"),
+        ({"search": {"agent": "ppo", "space": {"gamma": {"uniform": [1, 0]}}}}, "search.space.gamma.uniform"),
+    ],
+)
+def test_a_bad_sweep_file_names_the_key(change, key, tmp_path):
+    spec = tiny(**change)
+    with pytest.raises(SweepError, match=rf"bad\.yaml: {__import__('re').escape(key)}"):
+        path = tmp_path / "bad.yaml"
+        path.write_text(yaml.safe_dump(spec))
+        load_sweep(str(path))
+
+
+def test_shipped_sweeps_are_valid_and_benchmark_has_five_seeds():
+    sweep = load_sweep("benchmark")
+    assert len(sweep.seeds) >= 5
+    assert {a.name for a in sweep.agents} >= {"ppo", "osc_ct", "clik_ct", "pd_gravity"}
+    assert len({t["id"] for t in sweep.trials()}) == len(sweep.trials())
+    load_sweep("smoke")
