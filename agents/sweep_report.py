@@ -60,8 +60,8 @@ def bootstrap(scores: dict[str, Any], func, reps: int, seed: int):
 
     from rliable import library as rly
 
-    saved = np.random.get_state()
-    np.random.seed(seed)
+    saved = np.random.get_state()  # noqa: NPY002 - rliable draws from the global generator
+    np.random.seed(seed)  # noqa: NPY002
     try:
         with warnings.catch_warnings():  # arch deprecates the RandomState that rliable passes on
             warnings.filterwarnings("ignore", category=FutureWarning, module="arch")
@@ -69,7 +69,7 @@ def bootstrap(scores: dict[str, Any], func, reps: int, seed: int):
                 scores, func, reps=reps, random_state=np.random.RandomState(seed)
             )
     finally:
-        np.random.set_state(saved)
+        np.random.set_state(saved)  # noqa: NPY002
 
 
 def iqm_and_mean(scores: np.ndarray, reps: int, seed: int) -> tuple[Estimate, Estimate]:

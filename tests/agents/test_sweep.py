@@ -226,7 +226,7 @@ def test_report_intervals_are_rliables_and_the_estimates_are_right(tmp_path):
     ppo = st.group("armgym/Reach-v0", "default", "ppo")
     success = np.array([r["success"] for r in rows if r["agent"] == "ppo"])
     assert ppo.n == 7
-    np.random.seed(0)  # rliable resamples with numpy's global generator
+    np.random.seed(0)  # noqa: NPY002 - rliable resamples with numpy's global generator
     point, interval = rly.get_interval_estimates(
         {"x": success.reshape(-1, 1)},
         lambda s: np.array([metrics.aggregate_iqm(s), metrics.aggregate_mean(s)]),
