@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.armgym-installed
 
-.PHONY: setup test demo lint clean
+.PHONY: setup test fuzz demo lint clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -22,6 +22,10 @@ setup: $(STAMP)
 test: setup
 	$(BIN)/python -m ruff check .
 	$(BIN)/python -m pytest -q
+
+# exploratory fuzzing: random seeds and 1000 examples per property (make test runs a fixed sequence)
+fuzz: setup
+	HYPOTHESIS_PROFILE=fuzz $(BIN)/python -m pytest -q tests/reliability tests/envs/test_env_inputs.py
 
 demo: setup
 	$(BIN)/armgym demo

@@ -76,7 +76,6 @@ def init_ray(address: str | None = None, num_cpus: int | None = None) -> None:
     """Start Ray on this machine (``address=None``: 127.0.0.1 only, no dashboard) or join the
     cluster at ``address``. A Ray already initialised in this process is used as it is."""
     os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")  # loopback on Linux too
-    os.environ.setdefault("RAY_AIR_NEW_OUTPUT", "0")
     import ray
 
     if ray.is_initialized():

@@ -21,6 +21,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from numpy.typing import NDArray
 
 from armgym.dynamics import fast
+from armgym.envs import checks
 from armgym.envs.physics import ArmPhysics
 
 Array = NDArray[np.float64]
@@ -32,6 +33,7 @@ class ArmTask:
     ``_reward_terms`` and ``_success``; kwargs not consumed by the task go to :class:`ArmPhysics`."""
 
     default_robot: ClassVar[str] = "two_link_planar"
+    env_id: ClassVar[str] = ""  # the registered id, for error messages
     reward_weights_default: ClassVar[dict[str, float]] = {}
 
     def __init__(
@@ -45,23 +47,17 @@ class ArmTask:
         terminate_on_success: bool = False,
         **physics_kwargs: Any,
     ) -> None:
-        if reward_type not in REWARD_TYPES:
-            raise ValueError(f"reward_type must be one of {REWARD_TYPES}, got {reward_type!r}")
-        if (
-            isinstance(max_episode_steps, bool)
-            or not isinstance(max_episode_steps, int)
-            or max_episode_steps < 1
-        ):
-            raise ValueError(f"max_episode_steps must be an integer >= 1, got {max_episode_steps!r}")
-        if not (isinstance(success_tolerance, int | float) and success_tolerance > 0):
-            raise ValueError(f"success_tolerance must be > 0, got {success_tolerance!r}")
+        checks.choice("reward_type", reward_type, REWARD_TYPES)
+        max_episode_steps = checks.integer("max_episode_steps", max_episode_steps, 1)
+        success_tolerance = checks.positive("success_tolerance", success_tolerance, high=100.0)
+        terminate_on_success = checks.flag("terminate_on_success", terminate_on_success)
         weights = {**self.reward_weights_default, "success": 0.0}
-        for key, w in (reward_weights or {}).items():
+        for key, w in checks.mapping("reward_weights", reward_weights).items():
             if key not in weights:
-                raise ValueError(f"unknown reward term {key!r}; terms: {sorted(weights)}")
-            weights[key] = float(w)
+                raise ValueError(f"reward_weights: unknown reward term {key!r}; terms: {sorted(weights)}")
+            weights[key] = checks.number(f"reward_weights[{key!r}]", w, -1e6, 1e6)
         self.reward_weights = weights
-        self.robot = robot or self.default_robot
+        self.robot = self.default_robot if robot is None else robot
         self.physics = ArmPhysics(self.robot, num_envs=num_envs, **physics_kwargs)
         self.model = self.physics.model
         self.num_envs, self.n = num_envs, self.model.n
@@ -105,39 +101,82 @@ class ArmTask:
         """What the renderer draws beside the arm for env i: ("point", p), ("path", P), ..."""
         return []
 
-    def reset_envs(self, idx: Sequence[int], options: Mapping[str, Any] | None = None) -> Array:
-        """Reset the envs in ``idx`` (their generators in ``self.rngs``); returns all observations."""
-        options = dict(options or {})
-        unknown = set(options) - set(self.option_keys())
+    @classmethod
+    def arguments(cls) -> list[str]:
+        """Every keyword argument the env accepts (the task's, the shared ones, the physics')."""
+        return checks.accepted_arguments(cls.__init__, ArmTask.__init__, ArmPhysics.__init__)
+
+    @classmethod
+    def check_arguments(cls, kwargs: Mapping[str, Any]) -> None:
+        """``TypeError`` naming the env id and listing the arguments for an unknown keyword."""
+        known = [*cls.arguments(), "render_mode"]
+        unknown = [k for k in kwargs if k not in known]
         if unknown:
-            raise ValueError(
-                f"unknown reset options {sorted(unknown)}; allowed: {sorted(self.option_keys())}"
+            raise TypeError(
+                f"{cls.env_id}: unknown argument {unknown[0]!r}; its arguments: {', '.join(known)}"
             )
+
+    def option_rows(self, idx: Sequence[int], options: Mapping[str, Any] | None) -> list[dict[str, Array]]:
+        """The reset options of each env in ``idx``, checked (:meth:`check_options`) before any env
+        is touched: a value (shared) or one row per env. ``ValueError`` names the option."""
+        options = dict(options or {})
+        shapes = self.option_shapes()
+        unknown = set(options) - set(shapes)
+        if unknown:
+            raise ValueError(f"unknown reset options {sorted(unknown)}; allowed: {sorted(shapes)}")
+        arrays = {key: _option_array(v, key) for key, v in options.items()}
+        return [
+            self.check_options({key: _row(v, k, len(idx), key, shapes[key]) for key, v in arrays.items()})
+            for k in range(len(idx))
+        ]
+
+    def check_options(self, options: Mapping[str, Array]) -> dict[str, Array]:
+        """One env's reset options, checked: ``q0`` inside the position limits and ``qd0`` inside
+        the velocity limits, joint by joint. Tasks check their own keys after ``super()``."""
+        m = self.model
+        out = dict(options)
+        if "q0" in options:
+            q0 = out["q0"] = _checked(options["q0"], (self.n,), "q0")
+            for j in range(self.n):
+                lo, hi = m.position_limits[j]
+                if not lo <= q0[j] <= hi:
+                    raise ValueError(
+                        f"option 'q0': joint {j + 1} = {q0[j]:g} lies outside its position limits"
+                        f" [{lo:g}, {hi:g}]"
+                    )
+        if "qd0" in options:
+            qd0 = out["qd0"] = _checked(options["qd0"], (self.n,), "qd0")
+            for j in range(self.n):
+                if abs(qd0[j]) > m.velocity_limits[j]:
+                    raise ValueError(
+                        f"option 'qd0': joint {j + 1} = {qd0[j]:g} exceeds its velocity limit"
+                        f" {m.velocity_limits[j]:g}"
+                    )
+        return out
+
+    def reset_envs(self, idx: Sequence[int], options: Mapping[str, Any] | None = None) -> Array:
+        """Reset the envs in ``idx`` (their generators in ``self.rngs``); returns all observations.
+        Every option is checked first: a bad one raises with no env changed."""
+        rows = self.option_rows(idx, options)
         self.physics.randomize_models(idx, [self.rngs[i] for i in idx])
         for k, i in enumerate(idx):
-            one = {key: _row(np.asarray(v, float), k, len(idx), key) for key, v in options.items()}
-            self._reset_one(i, self.rngs[i], one)
+            self._reset_one(i, self.rngs[i], rows[k])
             self.t[i] = 0
         obs = self._observe(self.physics.tool_poses())
         self.last_obs[list(idx)] = obs[list(idx)]
         return obs
 
-    def option_keys(self) -> tuple[str, ...]:
-        return ("q0", "qd0")
+    def option_shapes(self) -> dict[str, tuple[int, ...]]:
+        """The reset options and the shape of one env's value (a vector env takes that shape,
+        shared, or one row per env)."""
+        return {"q0": (self.n,), "qd0": (self.n,)}
 
     def _set_start(self, i: int, rng: np.random.Generator, options: Mapping[str, Array]) -> None:
+        """Start state of env i: the checked ``q0``/``qd0`` options, else q drawn inside the
+        limits and qd = 0."""
         ph = self.physics
-        q0 = options.get("q0")
-        if q0 is not None:
-            q0 = _checked(q0, (self.n,), "q0")
-            if np.any(q0 < ph.q_bound_low) or np.any(q0 > ph.q_bound_high):
-                raise ValueError(f"option 'q0' must lie in [{ph.q_bound_low}, {ph.q_bound_high}]")
+        q0, qd0 = options.get("q0"), options.get("qd0")
         ph.q[i] = ph.sample_q(rng) if q0 is None else q0
-        qd0 = options.get("qd0")
-        if qd0 is not None:
-            qd0 = _checked(qd0, (self.n,), "qd0")
-            if np.any(np.abs(qd0) > ph.ctrl[3]):
-                raise ValueError(f"option 'qd0' must satisfy |qd0| <= {ph.ctrl[3]} (the blow-up bound)")
         ph.qd[i] = 0.0 if qd0 is None else qd0
 
     def step(
@@ -185,13 +224,22 @@ class ArmTask:
         return {}
 
 
-def _row(v: Array, k: int, count: int, key: str) -> Array:
-    """Row k of a batched option value (count, ...) or the value itself if not batched."""
-    if v.ndim >= 2 and v.shape[0] == count:
+def _row(v: Array, k: int, count: int, key: str, shape: tuple[int, ...]) -> Array:
+    """Env k's value of an option: ``v`` itself when it has one env's ``shape``, row k when it
+    has one row per env (count, *shape)."""
+    if v.shape == (count, *shape) and v.shape != shape:
         return v[k]
-    if v.ndim >= 2:
-        raise ValueError(f"option {key!r} has {v.shape[0]} rows for {count} envs")
+    if v.shape != shape:
+        rows = f" or ({count}, {', '.join(map(str, shape))}) for {count} envs" if count > 1 else ""
+        raise ValueError(f"option {key!r} must have shape {shape}{rows}, got {v.shape}")
     return v
+
+
+def _option_array(v: Any, key: str) -> Array:
+    try:
+        return np.asarray(v, dtype=np.float64)
+    except (TypeError, ValueError) as err:
+        raise ValueError(f"option {key!r} must be numeric: {err}") from err
 
 
 def _checked(v: Array, shape: tuple[int, ...], name: str) -> Array:
@@ -256,6 +304,7 @@ class ArmEnv(gym.Env):
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None")
         self.render_mode = render_mode
         self._kwargs = dict(kwargs)
+        self.task_class.check_arguments(kwargs)
         self.task = self.task_class(num_envs=1, **kwargs)
         n = self.task.n
         self.action_space = spaces.Box(-1.0, 1.0, (n,), dtype=np.float32)
@@ -269,6 +318,7 @@ class ArmEnv(gym.Env):
         return self.task.model
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        self.task.option_rows([0], options)  # a bad option changes nothing
         super().reset(seed=seed)
         self.task.rngs[0] = self.np_random
         obs = self.task.reset_envs([0], options)
@@ -315,6 +365,9 @@ class ArmVectorEnv(VectorEnv):
     }
 
     def __init__(self, num_envs: int = 1, render_mode: str | None = None, **kwargs: Any) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None")
+        self.task_class.check_arguments(kwargs)
         self.num_envs = num_envs
         self.render_mode = render_mode
         self._kwargs = dict(kwargs)
@@ -337,6 +390,7 @@ class ArmVectorEnv(VectorEnv):
             seeds = list(seed)
             if len(seeds) != self.num_envs:
                 raise ValueError(f"seed must be an int or {self.num_envs} ints, got {len(seeds)}")
+        self.task.option_rows(range(self.num_envs), options)  # a bad option changes nothing
         if seed is not None or not hasattr(self, "_seeded"):
             self.task.rngs = [seeding.np_random(s)[0] for s in seeds]
             self._seeded = True

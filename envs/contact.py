@@ -9,7 +9,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from armgym.dynamics import forward_kinematics
-from armgym.envs.base import ArmEnv, ArmTask, ArmVectorEnv
+from armgym.envs import checks
+from armgym.envs.base import ArmEnv, ArmTask, ArmVectorEnv, _checked
 from armgym.envs.trajectories import Paths, evaluate_with_preview, random_plane
 
 Array = NDArray[np.float64]
@@ -19,6 +20,7 @@ class ContactTask(ArmTask):
     """Batched logic of the Contact task (documented on :class:`ContactEnv`)."""
 
     default_robot = "two_link_planar"
+    env_id = "armgym/Contact-v0"
     reward_weights_default: ClassVar[dict[str, float]] = {"tracking": 1.0, "force": 0.5, "control": 0.01}
 
     def __init__(
@@ -33,22 +35,14 @@ class ContactTask(ArmTask):
         preview_steps: tuple[int, ...] = (5, 10),
         **kwargs: Any,
     ) -> None:
-        for name, v in (
-            ("desired_force", desired_force),
-            ("stiffness", stiffness),
-            ("path_size", path_size),
-            ("path_period", path_period),
-        ):
-            if not (isinstance(v, int | float) and np.isfinite(v) and v > 0):
-                raise ValueError(f"{name} must be a positive finite number, got {v!r}")
-        for name, v in (("damping", damping), ("friction", friction)):
-            if not (isinstance(v, int | float) and np.isfinite(v) and v >= 0):
-                raise ValueError(f"{name} must be a non-negative finite number, got {v!r}")
-        self.desired_force, self.stiffness, self.damping, self.friction = map(
-            float, (desired_force, stiffness, damping, friction)
-        )
-        self.path_size, self.path_period = float(path_size), float(path_period)
-        self.preview_steps = np.array(preview_steps, dtype=float)
+        self.desired_force = checks.positive("desired_force", desired_force, 1e6)
+        self.stiffness = checks.positive("stiffness", stiffness, 1e9)
+        self.damping = checks.number("damping", damping, 0.0, 1e9)
+        self.friction = checks.number("friction", friction, 0.0, 10.0)
+        # path_size: a fraction of the robot's reach
+        self.path_size = checks.number("path_size", path_size, 0.0, 1.0, low_open=True, high_open=True)
+        self.path_period = checks.positive("path_period", path_period, high=1e4)
+        self.preview_steps = checks.steps("preview_steps", preview_steps)
         super().__init__(num_envs, **kwargs)
         self.planar = self.model.planar
         self.paths = Paths.empty(num_envs)
@@ -61,8 +55,23 @@ class ContactTask(ArmTask):
         joint = self.physics.joint_feature_size
         return joint + 3 + 3 + 3 * len(self.preview_steps) + 1 + 6 + 1
 
-    def option_keys(self) -> tuple[str, ...]:
-        return ("q0", "qd0", "surface")
+    def option_shapes(self) -> dict[str, tuple[int, ...]]:
+        return {**super().option_shapes(), "surface": (6,)}
+
+    def check_options(self, options: Mapping[str, Array]) -> dict[str, Array]:
+        """``surface``: [normal (3, non-zero), point (3) [m]], the point within the reach."""
+        out = super().check_options(options)
+        if "surface" in options:
+            surface = out["surface"] = _checked(options["surface"], (6,), "surface")
+            if np.linalg.norm(surface[:3]) < 1e-9:
+                raise ValueError("option 'surface' must be [normal (3, non-zero), point (3)]")
+            r = self.physics.reach()
+            if np.linalg.norm(surface[3:]) > r:
+                raise ValueError(
+                    f"option 'surface' point {surface[3:].tolist()} lies beyond the robot's reach"
+                    f" of {r:.3g} m"
+                )
+        return out
 
     def observation_bounds(self) -> tuple[Array, Array]:
         jl, jh = self.physics.joint_feature_bounds()
@@ -104,15 +113,8 @@ class ContactTask(ArmTask):
             u = u - (u @ normal) * normal
             u /= np.linalg.norm(u)
         surface = options.get("surface")
-        if surface is not None:  # [normal (3), point (3)]
-            surface = np.asarray(surface, float)
-            if surface.shape != (6,) or np.linalg.norm(surface[:3]) < 1e-9:
-                raise ValueError("option 'surface' must be [normal (3, non-zero), point (3)]")
+        if surface is not None:  # [normal (3), point (3)], checked
             normal, point = surface[:3] / np.linalg.norm(surface[:3]), surface[3:]
-            if np.linalg.norm(point) > self.physics.reach():
-                raise ValueError(
-                    f"option 'surface' point must lie within {self.physics.reach():.3g} m of the base"
-                )
             u = np.cross(normal, [0.0, 0.0, 1.0]) if self.planar else np.cross(normal, [1.0, 0.0, 0.0])
             if np.linalg.norm(u) < 1e-9:
                 u = np.cross(normal, [0.0, 1.0, 0.0])

@@ -18,6 +18,7 @@ critically damped response at 10 rad/s (position) or a 20 rad/s velocity loop.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
@@ -25,6 +26,8 @@ from numpy.typing import NDArray
 from armgym.dynamics import RobotModel, fast, inertia_matrix, load_robot
 from armgym.dynamics.integrators import METHODS
 from armgym.dynamics.parameters import pack
+from armgym.envs import checks
+from armgym.envs.checks import choice
 
 Array = NDArray[np.float64]
 CONTROLS = {
@@ -35,12 +38,6 @@ CONTROLS = {
 RANDOMIZABLE = ("mass", "friction")
 #: |qd| beyond this many times the joint's velocity limit counts as a numerical blow-up.
 EXPLOSION_FACTOR = 1e3
-
-
-def _positive(name: str, value: float) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not np.isfinite(value) or value <= 0:
-        raise ValueError(f"{name} must be a positive finite number, got {value!r}")
-    return float(value)
 
 
 class ArmPhysics:
@@ -73,38 +70,26 @@ class ArmPhysics:
         kp: Sequence[float] | None = None,
         kd: Sequence[float] | None = None,
     ) -> None:
-        if control not in CONTROLS:
-            raise ValueError(f"control must be one of {sorted(CONTROLS)}, got {control!r}")
-        if integrator not in METHODS:
-            raise ValueError(f"integrator must be one of {sorted(METHODS)}, got {integrator!r}")
-        if isinstance(frame_skip, bool) or not isinstance(frame_skip, int | np.integer) or frame_skip < 1:
-            raise ValueError(f"frame_skip must be an integer >= 1, got {frame_skip!r}")
-        if isinstance(num_envs, bool) or not isinstance(num_envs, int | np.integer) or num_envs < 1:
-            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        choice("control", control, CONTROLS)
+        choice("integrator", integrator, METHODS)
+        frame_skip = checks.integer("frame_skip", frame_skip, 1, 10_000)
+        num_envs = checks.integer("num_envs", num_envs, 1)
+        if not isinstance(robot, str | Path):
+            raise TypeError(f"robot must be a library name or a path to a robot file, got {robot!r}")
         self.model: RobotModel = load_robot(robot)
         m = self.model
         self.n, self.num_envs = m.n, int(num_envs)
         self.control, self.mode = control, CONTROLS[control]
-        self.sim_dt, self.frame_skip = _positive("sim_dt", sim_dt), int(frame_skip)
+        self.sim_dt, self.frame_skip = checks.positive("sim_dt", sim_dt, high=1.0), frame_skip
         self.integrator, self.method = integrator, METHODS[integrator]
         self.dt = self.sim_dt * self.frame_skip
-        std = (
-            np.broadcast_to(np.asarray(disturbance_std, float), (2,))
-            if np.ndim(disturbance_std) == 0
-            else np.asarray(disturbance_std, float)
-        )
-        if std.shape != (2,) or not np.all(np.isfinite(std)) or np.any(std < 0):
-            raise ValueError(
-                f"disturbance_std must be >= 0, a number or (force, moment), got {disturbance_std!r}"
-            )
+        std = checks.vector("disturbance_std", disturbance_std, 2, low=0.0)
         self.disturbance_std = std
         self._disturbed = bool(np.any(std > 0))
-        self.randomize = dict(randomize or {})
-        for key, spread in self.randomize.items():
-            if key not in RANDOMIZABLE:
-                raise ValueError(f"randomize keys must be in {RANDOMIZABLE}, got {key!r}")
-            if not (isinstance(spread, int | float) and 0 <= spread < 1):
-                raise ValueError(f"randomize[{key!r}] must be in [0, 1), got {spread!r}")
+        self.randomize = {}
+        for key, spread in checks.mapping("randomize", randomize).items():
+            choice("randomize keys", key, RANDOMIZABLE)
+            self.randomize[key] = checks.number(f"randomize[{key!r}]", spread, 0.0, 1.0, high_open=True)
         lo, hi = m.position_limits[:, 0], m.position_limits[:, 1]
         self.q_low = np.where(m.revolute, np.maximum(lo, -np.pi), lo)
         self.q_high = np.where(m.revolute, np.minimum(hi, np.pi), hi)
@@ -114,18 +99,12 @@ class ArmPhysics:
         self._all_revolute = bool(m.revolute.all())
         B_mid = np.diag(inertia_matrix(m, 0.5 * (self.q_low + self.q_high)))
         self.ctrl = np.zeros((6, self.n))
-        self.ctrl[0] = B_mid * 10.0**2 if kp is None else np.asarray(kp, float)
+        self.ctrl[0] = B_mid * 10.0**2 if kp is None else checks.vector("kp", kp, self.n, low=0.0)
         if kd is not None:
-            self.ctrl[1] = np.asarray(kd, float)
+            self.ctrl[1] = checks.vector("kd", kd, self.n, low=0.0)
         else:
             self.ctrl[1] = B_mid * (2 * 10.0 if control == "position" else 20.0)
         self.ctrl[2] = self.tau_max
-        if (
-            self.ctrl.shape != (6, self.n)
-            or not np.all(np.isfinite(self.ctrl[:3]))
-            or np.any(self.ctrl[:3] < 0)
-        ):
-            raise ValueError(f"kp and kd must be {self.n} finite non-negative gains")
         base = pack(self.model)
         self.P = np.array(base[None] if not self.randomize else np.repeat(base[None], self.num_envs, 0))
         self.contact = np.zeros((1, 10))  # no surface; the Contact task sets (N, 10) planes

@@ -8,7 +8,8 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from armgym.dynamics import matrix_to_quaternion, rotation_log
+from armgym.dynamics import forward_kinematics, matrix_to_quaternion, rotation_log
+from armgym.envs import checks
 from armgym.envs.base import ArmEnv, ArmTask, ArmVectorEnv, _checked
 
 Array = NDArray[np.float64]
@@ -19,6 +20,7 @@ class ReachTask(ArmTask):
     """Batched logic of the Reach task (documented on :class:`ReachEnv`)."""
 
     default_robot = "two_link_planar"
+    env_id = "armgym/Reach-v0"
     reward_weights_default: ClassVar[dict[str, float]] = {
         "distance": 1.0,
         "orientation": 0.3,
@@ -29,10 +31,8 @@ class ReachTask(ArmTask):
     def __init__(
         self, num_envs: int, goal: str = "position", orientation_tolerance: float = 0.1, **kwargs: Any
     ) -> None:
-        if goal not in GOALS:
-            raise ValueError(f"goal must be one of {GOALS}, got {goal!r}")
-        self.goal_kind = goal
-        self.orientation_tolerance = float(orientation_tolerance)
+        self.goal_kind = checks.choice("goal", goal, GOALS)
+        self.orientation_tolerance = checks.positive("orientation_tolerance", orientation_tolerance, np.pi)
         super().__init__(num_envs, **kwargs)
         self.goal_pos = np.zeros((num_envs, 3))
         self.goal_rot = np.tile(np.eye(3), (num_envs, 1, 1))
@@ -42,8 +42,8 @@ class ReachTask(ArmTask):
         joint = self.physics.joint_feature_size
         return joint + 3 + 3 + (4 + 4 + 3 if self.goal_kind == "pose" else 0)
 
-    def option_keys(self) -> tuple[str, ...]:
-        return ("q0", "qd0", "goal")
+    def option_shapes(self) -> dict[str, tuple[int, ...]]:
+        return {**super().option_shapes(), "goal": (3,) if self.goal_kind == "position" else (4, 4)}
 
     def observation_bounds(self) -> tuple[Array, Array]:
         jl, jh = self.physics.joint_feature_bounds()
@@ -62,15 +62,49 @@ class ReachTask(ArmTask):
         self._set_start(i, rng, options)
         goal = options.get("goal")
         if goal is None:  # a pose the arm reaches: forward kinematics of random joint positions
-            from armgym.dynamics import forward_kinematics
-
             T = forward_kinematics(self.model, self.physics.sample_q(rng))
             self.goal_pos[i], self.goal_rot[i] = T[:3, 3], T[:3, :3]
         elif self.goal_kind == "position":
-            self.goal_pos[i] = _checked(goal, (3,), "goal")
+            self.goal_pos[i] = goal
         else:
-            T = _checked(goal, (4, 4), "goal")
-            self.goal_pos[i], self.goal_rot[i] = T[:3, 3], T[:3, :3]
+            self.goal_pos[i], self.goal_rot[i] = goal[:3, 3], goal[:3, :3]
+
+    def check_options(self, options: Mapping[str, Array]) -> dict[str, Array]:
+        """``goal``: a position (3,) [m] (``goal="position"``) or a pose (4, 4) with a rotation
+        matrix (``goal="pose"``), within the robot's reach of the origin and, for a planar arm,
+        in its plane."""
+        out = super().check_options(options)
+        if "goal" not in options:
+            return out
+        if self.goal_kind == "position":
+            goal = _checked(options["goal"], (3,), "goal")
+            p = goal
+        else:
+            goal = _checked(options["goal"], (4, 4), "goal")
+            R, p = goal[:3, :3], goal[:3, 3]
+            rigid = np.allclose(R.T @ R, np.eye(3), atol=1e-6) and np.linalg.det(R) > 0
+            if not rigid or not np.array_equal(goal[3], [0.0, 0.0, 0.0, 1.0]):
+                raise ValueError("option 'goal' must be a homogeneous transform with a rotation matrix")
+        r = self.physics.reach()
+        if np.linalg.norm(p) > r:
+            raise ValueError(
+                f"option 'goal' {p.tolist()} lies {np.linalg.norm(p):.3g} m from the origin, beyond"
+                f" the robot's reach of {r:.3g} m"
+            )
+        if self.model.planar:
+            normal, offset = self._plane()
+            if abs(normal @ p - offset) > 1e-6:
+                raise ValueError(
+                    f"option 'goal' {p.tolist()} lies off the plane of the planar arm {self.robot!r}"
+                    f" (normal {normal.tolist()}, offset {offset:.3g} m)"
+                )
+        out["goal"] = goal
+        return out
+
+    def _plane(self) -> tuple[Array, float]:
+        """Unit normal and offset of the plane a planar arm's tool moves in, world frame."""
+        normal = self.model.base[:3, 2]
+        return normal, float(normal @ forward_kinematics(self.model, np.zeros(self.n))[:3, 3])
 
     def _orientation_error(self, tool: Array) -> Array:
         return rotation_log(self.goal_rot @ np.swapaxes(tool[:, :3, :3], -1, -2))

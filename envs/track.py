@@ -8,7 +8,8 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from armgym.envs.base import ArmEnv, ArmTask, ArmVectorEnv
+from armgym.envs import checks
+from armgym.envs.base import ArmEnv, ArmTask, ArmVectorEnv, _checked
 from armgym.envs.trajectories import KINDS, Paths, evaluate_with_preview, random_plane
 
 Array = NDArray[np.float64]
@@ -18,6 +19,7 @@ class TrackTask(ArmTask):
     """Batched logic of the Track task (documented on :class:`TrackEnv`)."""
 
     default_robot = "two_link_planar"
+    env_id = "armgym/Track-v0"
     reward_weights_default: ClassVar[dict[str, float]] = {"tracking": 1.0, "control": 0.01}
 
     def __init__(
@@ -29,20 +31,13 @@ class TrackTask(ArmTask):
         preview_steps: tuple[int, ...] = (5, 10, 20),
         **kwargs: Any,
     ) -> None:
-        bad = [p for p in paths if p not in KINDS]
-        if not paths or bad:
-            raise ValueError(f"paths must be a non-empty subset of {KINDS}, got {paths!r}")
-        if not (0 < path_size < 1):
-            raise ValueError(
-                f"path_size (fraction of the robot's reach) must be in (0, 1), got {path_size!r}"
-            )
-        if not path_period > 0:
-            raise ValueError(f"path_period must be > 0 s, got {path_period!r}")
-        if not preview_steps or any(int(k) < 1 for k in preview_steps):
-            raise ValueError(f"preview_steps must be positive step counts, got {preview_steps!r}")
-        self.path_kinds = tuple(paths)
-        self.path_size, self.path_period = float(path_size), float(path_period)
-        self.preview_steps = np.array(preview_steps, dtype=float)
+        if isinstance(paths, str) or not isinstance(paths, tuple | list) or not paths:
+            raise ValueError(f"paths must be a non-empty sequence of {KINDS}, got {paths!r}")
+        self.path_kinds = tuple(checks.choice(f"paths[{i}]", k, KINDS) for i, k in enumerate(paths))
+        # path_size: a fraction of the robot's reach
+        self.path_size = checks.number("path_size", path_size, 0.0, 1.0, low_open=True, high_open=True)
+        self.path_period = checks.positive("path_period", path_period, high=1e4)
+        self.preview_steps = checks.steps("preview_steps", preview_steps)
         kwargs.setdefault("success_tolerance", 0.05)
         super().__init__(num_envs, **kwargs)
         self.paths = Paths.empty(num_envs)
@@ -55,8 +50,8 @@ class TrackTask(ArmTask):
         joint = self.physics.joint_feature_size
         return joint + 3 + 3 + 3 + 3 * len(self.preview_steps)
 
-    def option_keys(self) -> tuple[str, ...]:
-        return ("q0", "qd0", "path")
+    def option_shapes(self) -> dict[str, tuple[int, ...]]:
+        return {**super().option_shapes(), "path": (4,)}
 
     def observation_bounds(self) -> tuple[Array, Array]:
         jl, jh = self.physics.joint_feature_bounds()
@@ -78,17 +73,26 @@ class TrackTask(ArmTask):
         period = self.path_period * rng.uniform(0.75, 1.25)
         phase = rng.uniform(-np.pi, np.pi)
         path = options.get("path")
-        if path is not None:  # [kind index, size, period, phase]
-            if np.shape(path) != (4,) or int(path[0]) not in range(len(KINDS)):
-                raise ValueError(f"option 'path' must be [kind index 0-2, size, period, phase], got {path!r}")
+        if path is not None:  # [kind index, size, period, phase], checked
             kind, size, period, phase = KINDS[int(path[0])], float(path[1]), float(path[2]), float(path[3])
-            if not (0 < size <= self.physics.reach() and period >= 0.5 * self.path_period):
-                raise ValueError(
-                    f"option 'path' needs 0 < size <= {self.physics.reach():.3g} m and "
-                    f"period >= {0.5 * self.path_period:.3g} s, got {size}, {period}"
-                )
         self.paths.set(i, kind, start, u, v, size, period, phase)
         self.sq_error_sum[i] = 0.0
+
+    def check_options(self, options: Mapping[str, Array]) -> dict[str, Array]:
+        """``path``: [kind index (0: circle, 1: figure eight, 2: line; see ``KINDS``), size [m],
+        period [s], phase [rad]] with 0 < size <= the reach and period >= half ``path_period``."""
+        out = super().check_options(options)
+        if "path" in options:
+            path = out["path"] = _checked(options["path"], (4,), "path")
+            if path[0] not in range(len(KINDS)):
+                raise ValueError(f"option 'path': kind index must be 0 to {len(KINDS) - 1}, got {path[0]:g}")
+            r = self.physics.reach()
+            if not (0 < path[1] <= r and path[2] >= 0.5 * self.path_period):
+                raise ValueError(
+                    f"option 'path' needs 0 < size <= {r:.3g} m and period >= {0.5 * self.path_period:.3g} s,"
+                    f" got size {path[1]:g}, period {path[2]:g}"
+                )
+        return out
 
     def _reference(self) -> tuple[Array, Array]:
         return evaluate_with_preview(self.paths, self.t, self.physics.dt, self.preview_steps)

@@ -12,10 +12,11 @@ from armgym.dynamics import RobotModel, library_robots, load_robot
 
 ROBOTS = library_robots()
 
-# CI runs the fuzz tests on a fixed example sequence (reproducible); locally they explore anew
+# `make test` and CI run the fuzz tests on a fixed example sequence (reproducible);
+# `make fuzz` (HYPOTHESIS_PROFILE=fuzz) explores with random seeds and more examples
 settings.register_profile("ci", derandomize=True, print_blob=True)
-if os.environ.get("CI"):
-    settings.load_profile("ci")
+settings.register_profile("fuzz", derandomize=False, max_examples=1000, print_blob=True)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 
 def random_q(model: RobotModel, rng: np.random.Generator, batch: tuple[int, ...] = ()) -> np.ndarray:

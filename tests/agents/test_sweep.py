@@ -60,6 +60,7 @@ def local_ray():
 
 def test_local_sweep_has_a_row_per_trial_with_the_metrics_of_an_in_process_evaluation(local_ray, tmp_path):
     assert {n["NodeManagerAddress"] for n in ray.nodes()} == {"127.0.0.1"}
+    _assert_nothing_listens_beyond_loopback()
     sweep = parse_sweep(tiny())
     result = run_sweep(sweep, tmp_path / "s", verbose=0)
     rows = read_trials_csv(result.folder / "trials.csv")
@@ -93,6 +94,24 @@ def test_local_sweep_has_a_row_per_trial_with_the_metrics_of_an_in_process_evalu
     # the two seeds trained different agents (the seed reached the training)
     ppo = [r for r in rows if r["agent"] == "ppo"]
     assert ppo[0]["final_error"] != ppo[1]["final_error"]
+
+
+def _assert_nothing_listens_beyond_loopback() -> None:
+    """No socket of this process or of Ray's processes (its children) listens beyond 127.0.0.1."""
+    import ipaddress
+
+    import psutil
+
+    me = psutil.Process()
+    pids = {me.pid} | {c.pid for c in me.children(recursive=True)}
+    listening = [
+        c for c in psutil.net_connections(kind="inet") if c.status == psutil.CONN_LISTEN and c.pid in pids
+    ]
+    assert listening, "Ray listens somewhere; none found means the check looked in the wrong place"
+    for c in listening:
+        ip = ipaddress.ip_address(c.laddr.ip)
+        ip = getattr(ip, "ipv4_mapped", None) or ip
+        assert ip.is_loopback, f"{psutil.Process(c.pid).name()} listens on {c.laddr}"
 
 
 def test_a_failing_trial_is_retried_and_one_that_always_fails_is_reported(local_ray, tmp_path):

@@ -58,10 +58,10 @@ def test_vector_env_keeps_other_envs_running_after_a_numerical_failure():
     N = 3
     venv = ReachVectorEnv(num_envs=N, robot="puma560")
     ref = ReachVectorEnv(num_envs=N, robot="puma560")
-    qd0 = np.zeros((N, 6))
-    qd0[1] = 0.999 * venv.task.physics.ctrl[3]
-    venv.reset(seed=0, options={"qd0": qd0})
-    with pytest.raises(ValueError, match="blow-up bound"):
+    venv.reset(seed=0)
+    # past anything a reset option accepts (the velocity limits): a fault injected into the state
+    venv.task.physics.qd[1] = 0.999 * venv.task.physics.ctrl[3]
+    with pytest.raises(ValueError, match="velocity limit"):
         ReachVectorEnv(num_envs=N, robot="puma560").reset(options={"qd0": 1e200 * np.ones((N, 6))})
     ref.reset(seed=0)
     a = np.random.default_rng(0).uniform(-1, 1, (N, 6))
