@@ -3,6 +3,7 @@ whose worker node is removed mid-sweep: every trial still completes, from its ch
 
 from __future__ import annotations
 
+import csv
 import json
 import os
 import threading
@@ -40,8 +41,9 @@ def test_a_lost_worker_node_loses_no_trial(tmp_path):
 
     def remove_worker_when_a_checkpoint_exists():
         deadline = time.time() + 600
-        while time.time() < deadline and not list(out.glob("tune/*/checkpoint_*")):
-            time.sleep(0.2)
+        # both running trials (one per node) have a checkpoint: the one on the worker resumes from it
+        while time.time() < deadline and len({p.parent for p in out.glob("tune/*/checkpoint_*")}) < 2:
+            time.sleep(0.1)
         cluster.remove_node(worker)  # the trial running there dies with it
         removed.set()
 
@@ -64,6 +66,10 @@ def test_a_lost_worker_node_loses_no_trial(tmp_path):
     assert len(keys) == 1  # every trial reports the same metrics
     lost = [p for p in out.glob("tune/*/error.txt") if "died" in p.read_text()]
     assert lost, "no trial ran on the removed node: the test tested nothing"
-    for r in rows:  # the rerun trials continued their held-out learning curves from the checkpoint
+    for r in rows:
         curve = json.loads((out / "runs" / r["id"] / "metrics.json").read_text())["curve"]
         assert [c["timesteps"] for c in curve] == [512, 1024, 1536, 2048, 2560, 3072]
+    for error in lost:  # the rerun continued from its checkpoint: its first PPO iteration ends past 128 steps
+        with open(out / "runs" / error.parent.name / "progress.csv") as fh:
+            first = next(csv.DictReader(fh))
+        assert int(first["time/total_timesteps"]) > 8 * 16, first
