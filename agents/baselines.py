@@ -73,6 +73,9 @@ def decode(task: Any, obs: Array) -> dict[str, Array]:
 class Baseline:
     """Common machinery: model, gains, torque -> action. Subclasses implement ``torques``."""
 
+    #: the law works on the position rows of the robot's task space (raises where there are none)
+    needs_position_rows = True
+
     def __init__(
         self, env: Any, model_error: float = 0.0, kp: float = 100.0, kd: float | None = None
     ) -> None:
@@ -85,7 +88,13 @@ class Baseline:
         self.kp = float(kp)
         self.kd = 2 * np.sqrt(self.kp) if kd is None else float(kd)
         self.dt = self.task.physics.dt
-        self.rows = np.array([r for r in self.env_model.task_rows if r < 3])
+        self.rows = np.array([r for r in self.env_model.task_rows if r < 3], dtype=np.int64)
+        if self.needs_position_rows and len(self.rows) == 0:
+            m = self.env_model
+            raise ValueError(
+                f"{type(self).__name__} steers the tool position, but {m.name}'s task space"
+                f" ({', '.join(m.task_space)}) holds no position coordinate: it cannot hold a position goal"
+            )
         mid = 0.5 * (self.task.physics.q_low + self.task.physics.q_high)
         self.inertia_mid = inertia_matrix(self.model, mid)  # B at mid-range: scales the PD gains
 
@@ -123,6 +132,8 @@ class PDGravity(Baseline):
     """Operational-space PD with gravity compensation: tau = J_P^T K_P (p_d - p) - K_D qd + g(q).
 
     kp [N/m] is scaled by the mass of the robot so the default works across the library."""
+
+    needs_position_rows = False  # it pulls the tool point along J_P^T whatever the task space
 
     def __init__(self, env: Any, model_error: float = 0.0, kp: float = 50.0, kd: float = 10.0) -> None:
         super().__init__(env, model_error, kp, kd)

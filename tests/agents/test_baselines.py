@@ -140,3 +140,21 @@ def test_baselines_refuse_non_torque_control():
     )
     with pytest.raises(ValueError, match="control='torque'"):
         OperationalSpaceCT(venv)
+
+
+@pytest.mark.parametrize("name", ["clik_pd", "clik_ct", "osc_ct"])
+def test_a_law_that_cannot_hold_the_goal_says_why_instead_of_crashing(name):
+    """The spherical wrist's task space is orientation only: the position laws refuse it by name
+    (they raised an IndexError inside numpy before); PD + gravity, which needs no task space, runs."""
+    import gymnasium as gym
+
+    from armgym.agents.baselines import BASELINES
+
+    venv = gym.make_vec(
+        "armgym/Reach-v0", num_envs=2, vectorization_mode="vector_entry_point", robot="spherical_wrist"
+    )
+    with pytest.raises(ValueError, match=r"spherical_wrist's task space \(rx, ry, rz\) holds no position"):
+        BASELINES[name](venv)
+    obs, _ = venv.reset(seed=0)
+    action, _ = BASELINES["pd_gravity"](venv).predict(obs)
+    assert action.shape == (2, 3) and np.isfinite(action).all()
