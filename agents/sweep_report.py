@@ -285,7 +285,8 @@ def _profile_plot(plt, groups, env_id: str, headline: str, sweep, folder: Path) 
 
 
 def _curve_plot(plt, folder: Path, done, env_id: str, robot: str, headline: str, sweep) -> Path | None:
-    """IQM of the held-out headline metric against env steps, per learned agent, with bands."""
+    """IQM of the held-out headline metric against env steps, per learned agent, with bands;
+    the baselines as dashed level lines."""
     from rliable import metrics, plot_utils
 
     curves: dict[str, list[list[dict]]] = defaultdict(list)
@@ -311,13 +312,24 @@ def _curve_plot(plt, folder: Path, done, env_id: str, robot: str, headline: str,
             sweep.report_seed,
         )
         points[policy], bands[policy], frames[policy] = point[policy], interval[policy], steps
+    import seaborn as sns
+
+    baselines: dict[str, list[float]] = defaultdict(list)
+    for r in done:
+        if r["env"] == env_id and (r["robot"] or "default") == robot and r["baseline"]:
+            baselines[policy_label(r)].append(r[headline])
+    palette = sns.color_palette("colorblind", len(points) + len(baselines))
+    colors = dict(zip([*points, *baselines], palette, strict=True))
     fig, ax = plt.subplots(figsize=(7, 4.5))
+    for label, values in baselines.items():  # the controllers learn nothing: a level line each
+        ax.axhline(float(np.mean(values)), color=colors[label], linestyle="--", linewidth=1.2, label=label)
     for policy in points:  # each agent on its own evaluation steps
         plot_utils.plot_sample_efficiency_curve(
             frames[policy] / 1e6,
             {policy: points[policy]},
             {policy: bands[policy]},
             algorithms=[policy],
+            colors=colors,
             xlabel="env steps (millions)",
             ylabel=f"{headline} (IQM over seeds)",
             ax=ax,
