@@ -265,3 +265,19 @@ BASELINES = {
     "clik_ct": ClikComputedTorque,
     "osc_ct": OperationalSpaceCT,
 }
+
+
+def baseline_class(name: str) -> type[Baseline]:
+    """The controller class of a :data:`BASELINES` name or of ``module:attribute`` (your own
+    controller, built as ``cls(venv, model_error=..., **kwargs)``); ``ValueError`` names it."""
+    if ":" not in name:
+        if name not in BASELINES:
+            raise ValueError(f"unknown baseline {name!r}; baselines: {sorted(BASELINES)} or module:attribute")
+        return BASELINES[name]
+    import importlib
+
+    module, _, attr = name.partition(":")
+    try:
+        return getattr(importlib.import_module(module), attr)
+    except (ImportError, AttributeError) as err:
+        raise ValueError(f"baseline {name!r} is not an importable module:attribute ({err})") from err

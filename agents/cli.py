@@ -60,16 +60,18 @@ def _train(args: argparse.Namespace) -> int:
 
 
 def _policies(args: argparse.Namespace) -> dict:
-    from armgym.agents.baselines import BASELINES
+    from armgym.agents.baselines import baseline_class
     from armgym.agents.training import load_run
 
     policies = {}
     for name in args.baselines or []:
-        if name not in BASELINES:
-            raise SystemExit(f"unknown baseline {name!r}; baselines: {sorted(BASELINES)}")
+        try:
+            cls = baseline_class(name)
+        except ValueError as err:
+            raise SystemExit(str(err)) from None
         for err in args.model_error:
             label = name if err == 0 else f"{name} (model error {err:+.0%})"
-            policies[label] = lambda venv, cls=BASELINES[name], err=err: cls(venv, model_error=err)
+            policies[label] = lambda venv, cls=cls, err=err: cls(venv, model_error=err)
     for run in args.runs or []:
         policy, config = load_run(run)
         policies[f"{config['algo']} ({run})"] = lambda venv, policy=policy: policy
@@ -205,7 +207,12 @@ def build_parser() -> argparse.ArgumentParser:
         p = sub.add_parser(cmd, help=helptext)
         p.add_argument("--env", default="armgym/Reach-v0")
         p.add_argument("--robot", default=None)
-        p.add_argument("--baselines", nargs="*", default=None, help="pd_gravity clik_pd clik_ct osc_ct")
+        p.add_argument(
+            "--baselines",
+            nargs="*",
+            default=None,
+            help="pd_gravity clik_pd clik_ct osc_ct or module:attribute",
+        )
         p.add_argument("--model-error", nargs="*", type=float, default=[0.0], help="relative model errors")
         p.add_argument("--runs", nargs="*", default=None, help="run folders of `armgym train`")
         p.add_argument("--seeds", nargs="*", type=int, default=[0, 1, 2])

@@ -151,16 +151,9 @@ def run_trial(config: dict[str, Any]) -> None:
 
 def baseline_factory(trial: dict[str, Any]):
     """``venv -> policy`` for a baseline trial: a BASELINES name or ``module:attribute``."""
-    import importlib
+    from armgym.agents.baselines import baseline_class
 
-    from armgym.agents.baselines import BASELINES
-
-    name = trial["baseline"]
-    if ":" in name:
-        module, _, attr = name.partition(":")
-        cls = getattr(importlib.import_module(module), attr)
-    else:
-        cls = BASELINES[name]
+    cls = baseline_class(trial["baseline"])
     return lambda venv: cls(venv, model_error=trial["model_error"], **trial["kwargs"])
 
 

@@ -36,7 +36,6 @@ Unknown keys and values of the wrong type are errors that name the file and the 
 from __future__ import annotations
 
 import hashlib
-import importlib
 import json
 import re
 from dataclasses import dataclass, field
@@ -282,7 +281,7 @@ def parse_sweep(data: Any, label: str = "sweep", default_name: str = "sweep") ->
 
 
 def _agent(c: _Checker, a: Any, key: str) -> Agent:
-    from armgym.agents.baselines import BASELINES
+    from armgym.agents.baselines import baseline_class
 
     if isinstance(a, str):
         a = {"algo": a} if a in ALGOS else {"baseline": a}
@@ -302,18 +301,10 @@ def _agent(c: _Checker, a: Any, key: str) -> Agent:
         return Agent(a.get("name", a["algo"]), algo=a["algo"], hyperparameters=hyper, config=a.get("config"))
     b = a["baseline"]
     c.check(isinstance(b, str), f"{key}.baseline", "a string")
-    if ":" in b:
-        module, _, attr = b.partition(":")
-        try:
-            getattr(importlib.import_module(module), attr)
-        except (ImportError, AttributeError) as exc:
-            c.fail(f"{key}.baseline", f"an importable module:attribute ({exc})")
-    else:
-        c.check(
-            b in BASELINES,
-            f"{key}.baseline",
-            f"one of {sorted(BASELINES)}, one of {ALGOS} or module:attribute",
-        )
+    try:
+        baseline_class(b)
+    except ValueError as err:
+        c.fail(f"{key}.baseline", f"a baseline of {ALGOS}, a controller name or module:attribute ({err})")
     for k in ("hyperparameters", "config"):
         c.check(k not in a, f"{key}.{k}", "training agents only")
     kwargs = c.mapping(a.get("kwargs", {}), f"{key}.kwargs")
