@@ -275,13 +275,9 @@ def _profile_plot(plt, groups, env_id: str, headline: str, sweep, folder: Path) 
         labelsize="medium",
         ticklabelsize="small",
     )
-    ax.legend(fontsize="small")
-    ax.set_title(f"{env_id}: performance profile")
-    path = folder / f"profile_{env_id.split('/')[-1]}.png"
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(
+        plt, fig, ax, f"{env_id}: performance profile", folder / f"profile_{env_id.split('/')[-1]}.png"
+    )
 
 
 def _curve_plot(plt, folder: Path, done, env_id: str, robot: str, headline: str, sweep) -> Path | None:
@@ -336,9 +332,13 @@ def _curve_plot(plt, folder: Path, done, env_id: str, robot: str, headline: str,
             labelsize="medium",
             ticklabelsize="small",
         )
+    title = f"{env_id}, {robot}: held-out {headline}"
+    return _save(plt, fig, ax, title, folder / f"curve_{env_id.split('/')[-1]}_{Path(robot).stem}.png")
+
+
+def _save(plt, fig, ax, title: str, path: Path) -> Path:
     ax.legend(fontsize="small")
-    ax.set_title(f"{env_id}, {robot}: held-out {headline}")
-    path = folder / f"curve_{env_id.split('/')[-1]}_{Path(robot).stem}.png"
+    ax.set_title(title)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
