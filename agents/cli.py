@@ -106,16 +106,21 @@ def _evaluate(args: argparse.Namespace) -> int:
 
 def _sweep(args: argparse.Namespace) -> int:
     from armgym.agents.sweep import run_sweep
+    from armgym.agents.sweep_config import SweepError
 
-    result = run_sweep(
-        args.config,
-        out=args.out,
-        address=args.address,
-        resume=args.resume,
-        max_concurrent=args.max_concurrent,
-        cpus_per_trial=args.cpus_per_trial,
-        force=args.force,
-    )
+    try:
+        result = run_sweep(
+            args.config,
+            out=args.out,
+            address=args.address,
+            resume=args.resume,
+            max_concurrent=args.max_concurrent,
+            cpus_per_trial=args.cpus_per_trial,
+            force=args.force,
+        )
+    except (SweepError, FileExistsError, FileNotFoundError) as err:  # the user's to fix: no traceback
+        print(f"armgym sweep: {err}", file=sys.stderr)
+        return 2
     done = sum(r["status"] == "done" for r in result.rows)
     print(f"{done} of {len(result.rows)} trials done; results: {result.folder / 'trials.csv'}")
     for r in result.failed:

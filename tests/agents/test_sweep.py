@@ -299,6 +299,18 @@ def test_a_bad_sweep_file_names_the_key(change, key, tmp_path):
         load_sweep(str(path))
 
 
+def test_the_cli_reports_a_bad_sweep_file_by_key_without_a_traceback(tmp_path, capsys):
+    from armgym.agents.cli import main
+
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(tiny(budget={"timestep": 5})))
+    assert main(["sweep", str(path), "--out", str(tmp_path / "s")]) == 2
+    err = capsys.readouterr().err
+    assert "bad.yaml: budget.timestep: unknown key" in err and "Traceback" not in err
+    assert main(["sweep", "no_such_sweep"]) == 2
+    assert "unknown sweep 'no_such_sweep'; library sweeps: benchmark, smoke" in capsys.readouterr().err
+
+
 def test_shipped_sweeps_are_valid_and_benchmark_has_five_seeds():
     sweep = load_sweep("benchmark")
     assert len(sweep.seeds) >= 5
