@@ -77,6 +77,9 @@ def iqm_and_mean(scores: np.ndarray, reps: int, seed: int) -> tuple[Estimate, Es
     from rliable import metrics
 
     x = np.asarray(scores, float).reshape(-1, 1)
+    if len(x) == 1:  # every resample of one run is that run: the interval is the point
+        point = Estimate(float(x[0, 0]), float(x[0, 0]), float(x[0, 0]))
+        return point, point
 
     def func(s):
         return np.array([metrics.aggregate_iqm(s), metrics.aggregate_mean(s)])
