@@ -101,6 +101,12 @@ def run_trial(config: dict[str, Any]) -> None:
     from armgym.agents.evaluation import evaluate_blocks
 
     run = Path(config["runs"]) / Path(tune.get_context().get_trial_dir()).name
+    finished = run / "metrics.json"
+    if finished.exists() and json.loads(finished.read_text())["trial"] == trial:
+        # ended before an interruption that Tune had not recorded yet: report it, do not rerun it
+        final = json.loads(finished.read_text())["final"]
+        tune.report({**final, "timesteps": trial["timesteps"], "done": True})
+        return
     env_kwargs = dict(trial["env_kwargs"])
     if trial["robot"]:
         env_kwargs["robot"] = trial["robot"]
@@ -271,6 +277,10 @@ def run_sweep(
 
 
 def _tuner(sweep: Sweep, trials: list[dict], folder: Path, trainable, verbose: int):
+    """The Tuner of a grid (or of a search). Actors are reused: a worker process that ended a
+    trial runs the next one with its imports and compiled kernels loaded (8.3 -> 3.5 s of engine
+    overhead per trial here, see benchmarks/sweep_overhead.py); each trial sets its threads and
+    seeds afresh."""
     from ray import tune
 
     run_config = tune.RunConfig(
@@ -289,6 +299,7 @@ def _tuner(sweep: Sweep, trials: list[dict], folder: Path, trainable, verbose: i
             tune_config=tune.TuneConfig(
                 max_concurrent_trials=sweep.max_concurrent,
                 trial_dirname_creator=lambda t: by_id[t.config["trial"]["id"]]["id"],
+                reuse_actors=True,
             ),
             run_config=run_config,
         )
@@ -323,6 +334,7 @@ def _tuner(sweep: Sweep, trials: list[dict], folder: Path, trainable, verbose: i
             num_samples=s.num_samples,
             max_concurrent_trials=sweep.max_concurrent,
             trial_dirname_creator=lambda t: f"{trial['id']}__{t.trial_id}",
+            reuse_actors=True,
         ),
         run_config=run_config,
     )

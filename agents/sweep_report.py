@@ -256,7 +256,7 @@ def _profile_plot(plt, groups, env_id: str, headline: str, sweep, folder: Path) 
     if not scores:
         return None
     top = max(max(v) for v in scores.values() if v) or 1.0
-    taus = np.linspace(0.0, max(top, 1.0) if headline == "success" else top, 41)
+    taus = np.linspace(0.0, max(top, 1.0) if headline == "success" else 1.05 * top, 43)
     better = (lambda s, t: s > t) if METRIC_GOALS[headline] == "max" else (lambda s, t: s < t)
     profiles, bands = {}, {}
     for policy, v in scores.items():
@@ -335,6 +335,8 @@ def _curve_plot(plt, folder: Path, done, env_id: str, robot: str, headline: str,
             labelsize="medium",
             ticklabelsize="small",
         )
+    if METRIC_GOALS[headline] == "min":  # errors fall by orders of magnitude while learning
+        ax.set_yscale("log")
     title = f"{env_id}, {robot}: held-out {headline}"
     return _save(plt, fig, ax, title, folder / f"curve_{env_id.split('/')[-1]}_{Path(robot).stem}.png")
 
