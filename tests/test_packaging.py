@@ -54,6 +54,8 @@ def test_wheel_imports_and_reads_yaml_outside_repo(installed, tmp_path):
         "from importlib import resources\n"
         "txt = (resources.files('armgym.configs') / 'robots' / 'panda.yaml').read_text()\n"
         "assert 'name: panda' in txt\n"
+        "from armgym.agents.sweep_config import load_sweep\n"
+        "assert len(load_sweep('benchmark').seeds) >= 5  # sweep files ship as package data\n"
         "print(m.n, sorted(d.library_robots()))\n"
     )
     res = _run_isolated(installed, code, tmp_path)
