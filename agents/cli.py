@@ -124,7 +124,7 @@ def _sweep(args: argparse.Namespace) -> int:
     done = sum(r["status"] == "done" for r in result.rows)
     print(f"{done} of {len(result.rows)} trials done; results: {result.folder / 'trials.csv'}")
     for r in result.failed:
-        print(f"  {r['id']}: {r['status']} {r['error']}", file=sys.stderr)
+        print(f"  {r['id']}: failed: {r['error']}", file=sys.stderr)
     if result.interrupted:
         print(
             f"interrupted: `armgym sweep {args.config} --out {result.folder} --resume` continues",
@@ -136,9 +136,14 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _sweep_report(args: argparse.Namespace) -> int:
+    from armgym.agents.sweep_config import SweepError
     from armgym.agents.sweep_report import write_sweep_report
 
-    path, _ = write_sweep_report(args.folder)
+    try:
+        path, _ = write_sweep_report(args.folder)
+    except (SweepError, FileNotFoundError) as err:
+        print(f"armgym sweep-report: {err}", file=sys.stderr)
+        return 2
     print(path.read_text())
     print(f"report: {path}")
     return 0

@@ -37,7 +37,7 @@ from typing import Any
 
 import yaml
 
-from armgym.agents.sweep_config import Sweep, load_sweep, parse_sweep
+from armgym.agents.sweep_config import Sweep, SweepError, load_sweep, parse_sweep
 
 #: columns of trials.csv before the metrics
 TRIAL_COLUMNS = (
@@ -66,7 +66,8 @@ class SweepResult:
 
     @property
     def failed(self) -> list[dict[str, Any]]:
-        return [r for r in self.rows if r["status"] != "done"]
+        """Trials that raised past their retries (not those a search's ASHA stopped early)."""
+        return [r for r in self.rows if r["status"] == "failed"]
 
 
 # -- Ray ------------------------------------------------------------------------------------------
@@ -165,7 +166,8 @@ def baseline_factory(trial: dict[str, Any]):
 
 def _reporter(held_out, policy_class, every: int, history: list[dict], total: int):
     """The SB3 callback that evaluates on the held-out episodes every ``every`` env steps and
-    reports to Tune with a checkpoint (model, normalisation statistics, curve so far)."""
+    reports to Tune with a checkpoint (model, normalisation statistics, the replay buffer of an
+    off-policy algorithm, the curve so far)."""
     from ray import tune
     from stable_baselines3.common.callbacks import BaseCallback
 
@@ -190,6 +192,8 @@ def _reporter(held_out, policy_class, every: int, history: list[dict], total: in
                 self.history.append(metrics)
                 with tempfile.TemporaryDirectory(prefix="armgym-ckpt-") as tmp:
                     save_run(self.model, normalizer, Path(tmp))
+                    if getattr(self.model, "replay_buffer", None) is not None:  # SAC, TD3
+                        self.model.save_replay_buffer(Path(tmp) / "replay_buffer.pkl")
                     (Path(tmp) / "history.json").write_text(json.dumps(self.history))
                     tune.report(metrics, checkpoint=tune.Checkpoint.from_directory(tmp))
             return True
@@ -237,6 +241,10 @@ def run_sweep(
 
     if not isinstance(sweep, Sweep):
         sweep = load_sweep(sweep)
+    if resume and (cpus_per_trial is not None or max_concurrent is not None):
+        raise SweepError(
+            "--resume continues with the sweep's own resources; drop --max-concurrent/--cpus-per-trial"
+        )
     if cpus_per_trial is not None or max_concurrent is not None:
         resources = {
             **sweep.source.get("resources", {}),
@@ -346,8 +354,8 @@ def _check_resumable(folder: Path, sweep: Sweep, trials: list[dict]) -> None:
         raise FileNotFoundError(f"--resume: {folder} holds no sweep to continue (no tune/ or sweep.yaml)")
     record = yaml.safe_load(record_path.read_text())
     if [t["id"] for t in record["trials"]] != [t["id"] for t in trials]:
-        raise ValueError(
-            f"--resume: the sweep file's trials differ from those of {folder}; start a new sweep folder"
+        raise SweepError(
+            f"--resume: the sweep file's trials differ from those of {folder}; start a new folder"
         )
 
 

@@ -28,7 +28,11 @@ A sweep file has these keys (only ``envs`` and ``agents`` are required)::
       agent: ppo
       num_samples: 8
       space: {learning_rate: {loguniform: [0.0001, 0.003]}, n_epochs: {choice: [5, 10]}}
-      asha: {grace_period: 500000, reduction_factor: 2}   # env steps
+      asha: {grace_period: 500000, reduction_factor: 2}   # env steps; needs budget.eval_every > 0
+
+The training YAML's ``env_kwargs`` (reward shaping, e.g. a success bonus) apply to training
+only; every policy is evaluated on the sweep's ``envs`` kwargs, so sweep agents cannot set
+``env_kwargs`` among their hyperparameters.
 
 Unknown keys and values of the wrong type are errors that name the file and the key.
 """
@@ -255,7 +259,8 @@ def parse_sweep(data: Any, label: str = "sweep", default_name: str = "sweep") ->
 
     search = None
     if data.get("search") is not None:
-        search = _search(c, data["search"], agents, envs, robots)
+        budget_of = (eval_every, max(timesteps.values()))
+        search = _search(c, data["search"], agents, envs, robots, seeds, budget_of)
     name = data.get("name", default_name)
     c.check(isinstance(name, str) and name != "", "name", "a non-empty string")
     return Sweep(
@@ -291,6 +296,11 @@ def _agent(c: _Checker, a: Any, key: str) -> Agent:
         c.check(a["algo"] in ALGOS, f"{key}.algo", f"one of {ALGOS}")
         c.check("kwargs" not in a, f"{key}.kwargs", "baselines only (training agents take 'hyperparameters')")
         hyper = c.mapping(a.get("hyperparameters", {}), f"{key}.hyperparameters")
+        c.check(
+            "env_kwargs" not in hyper,
+            f"{key}.hyperparameters.env_kwargs",
+            "no env kwargs here: the sweep's envs section sets them, the same for every policy",
+        )
         known = _hyperparameter_keys(a["algo"], a.get("config"))
         unknown = set(hyper) - known
         c.check(
@@ -304,7 +314,7 @@ def _agent(c: _Checker, a: Any, key: str) -> Agent:
     try:
         baseline_class(b)
     except ValueError as err:
-        c.fail(f"{key}.baseline", f"a baseline of {ALGOS}, a controller name or module:attribute ({err})")
+        c.fail(f"{key}.baseline", f"a training algorithm of {ALGOS} or a baseline ({err})")
     for k in ("hyperparameters", "config"):
         c.check(k not in a, f"{key}.{k}", "training agents only")
     kwargs = c.mapping(a.get("kwargs", {}), f"{key}.kwargs")
@@ -313,7 +323,7 @@ def _agent(c: _Checker, a: Any, key: str) -> Agent:
 
 
 def _hyperparameter_keys(algo: str, config: str | None) -> set[str]:
-    """The keys a training config may set: what the algorithm's YAML sets anywhere, plus the
+    """The keys a training config may set: what the algorithm's YAML sets in ``default``, plus the
     constructor arguments of the SB3 class (gSDE, target_kl, ... need not appear in the file)."""
     import inspect
 
@@ -324,7 +334,9 @@ def _hyperparameter_keys(algo: str, config: str | None) -> set[str]:
     return keys
 
 
-def _search(c: _Checker, s: Any, agents: tuple[Agent, ...], envs: dict, robots: tuple) -> Search:
+def _search(
+    c: _Checker, s: Any, agents: tuple[Agent, ...], envs: dict, robots: tuple, seeds: tuple, budget: tuple
+) -> Search:
     s = c.mapping(s, "search", {"agent", "num_samples", "space", "asha"}, required=("agent", "space"))
     by_name = {a.name: a for a in agents}
     c.check(
@@ -332,7 +344,11 @@ def _search(c: _Checker, s: Any, agents: tuple[Agent, ...], envs: dict, robots: 
         "search.agent",
         f"a training agent of 'agents' ({sorted(by_name)})",
     )
-    c.check(len(envs) == 1 and len(robots) == 1, "search", "a grid of one env and one robot")
+    c.check(
+        len(envs) == 1 and len(robots) == 1 and len(agents) == 1 and len(seeds) == 1,
+        "search",
+        "a grid of one env, one robot, one agent (the searched one) and one seed",
+    )
     agent = by_name[s["agent"]]
     known = _hyperparameter_keys(agent.algo, agent.config)
     space = {}
@@ -354,11 +370,19 @@ def _search(c: _Checker, s: Any, agents: tuple[Agent, ...], envs: dict, robots: 
         space[k] = {kind: list(values)}
     c.check(len(space) > 0, "search.space", "at least one key")
     asha = c.mapping(s.get("asha", {}), "search.asha", {"grace_period", "reduction_factor"})
+    eval_every, timesteps = budget
+    c.check(eval_every > 0, "budget.eval_every", "> 0 with a search (ASHA compares the held-out reports)")
+    grace = c.integer(asha.get("grace_period", eval_every), "search.asha.grace_period", 1)
+    c.check(
+        eval_every <= grace <= timesteps,
+        "search.asha.grace_period",
+        f"between budget.eval_every ({eval_every}) and the timesteps ({timesteps})",
+    )
     return Search(
         agent=s["agent"],
         num_samples=c.integer(s.get("num_samples", 8), "search.num_samples", 1),
         space=space,
-        grace_period=c.integer(asha.get("grace_period", 1), "search.asha.grace_period", 1),
+        grace_period=grace,
         reduction_factor=c.integer(asha.get("reduction_factor", 2), "search.asha.reduction_factor", 2),
     )
 

@@ -144,11 +144,14 @@ class SweepStatistics:
         return g
 
 
-def _grouped(rows: list[dict[str, Any]]) -> dict[tuple[str, str, str], list[dict]]:
+def _grouped(rows: list[dict[str, Any]], search: bool = False) -> dict[tuple[str, str, str], list[dict]]:
+    """Done trials by (env, robot, policy); in a search each sample is its own policy (its
+    hyperparameters in the label), never pooled with the others as if they were seeds."""
     groups: dict[tuple[str, str, str], list[dict]] = defaultdict(list)
     for r in rows:
         if r["status"] == "done":
-            groups[(r["env"], r["robot"] or "default", policy_label(r))].append(r)
+            label = policy_label(r) + (f" {r['hyperparameters']}" if search else "")
+            groups[(r["env"], r["robot"] or "default", label)].append(r)
     return groups
 
 
@@ -158,7 +161,7 @@ def sweep_statistics(folder: str | Path) -> SweepStatistics:
     record = yaml.safe_load((folder / "sweep.yaml").read_text())
     sweep = parse_sweep(record["sweep"], str(folder / "sweep.yaml"), record["name"])
     rows = read_trials_csv(folder / "trials.csv")
-    groups = _grouped(rows)
+    groups = _grouped(rows, sweep.search is not None)
     stats = []
     for (env, robot, policy), members in groups.items():
         iqm, mean = {}, {}
@@ -194,7 +197,7 @@ def write_sweep_report(folder: str | Path) -> tuple[Path, SweepStatistics]:
     st = sweep_statistics(folder)
     sweep, rows = st.sweep, st.rows
     done = [r for r in rows if r["status"] == "done"]
-    groups = _grouped(rows)
+    groups = _grouped(rows, sweep.search is not None)
     lines = [f"# Sweep `{sweep.name}`", ""]
     not_done = [f"{r['id']} ({r['status']})" for r in rows if r["status"] != "done"]
     lines.append(

@@ -46,7 +46,7 @@ class TrainArgs:
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     progress_bar: bool = True
     hyperparameters: dict[str, Any] = field(default_factory=dict)  # override the YAML's values
-    resume: str | None = None  # a folder with model.zip (+ vecnormalize.pkl): continue that training
+    resume: str | None = None  # a folder with model.zip (+ vecnormalize.pkl, replay_buffer.pkl): go on
 
 
 def load_hyperparameters(algo: str, env_id: str, path: str | None = None) -> dict[str, Any]:
@@ -157,6 +157,8 @@ def train(args: TrainArgs, callbacks: Sequence[Any] = ()) -> Path:
     cls = algorithm_class(args.algo)
     if args.resume:
         model = cls.load(Path(args.resume) / "model.zip", env=env, device="cpu")
+        if (Path(args.resume) / "replay_buffer.pkl").exists():  # an off-policy algorithm's memory
+            model.load_replay_buffer(Path(args.resume) / "replay_buffer.pkl")
         if normalize:
             with open(Path(args.resume) / "vecnormalize.pkl", "rb") as fh:  # our own checkpoint
                 saved = pickle.load(fh)

@@ -6,6 +6,8 @@ nodes of a cluster that share a home directory never write the same cache files,
 process on one node (a sweep's concurrent trials included) shares its compilations. Numba
 writes cache files under temporary names and renames them, so concurrent writers on one node
 are safe. A cache directory that cannot be created falls back to the temporary directory.
+Setting it here moves the cache of any other numba code in the same process too (set
+``NUMBA_CACHE_DIR`` yourself to choose).
 """
 
 from __future__ import annotations
@@ -21,8 +23,12 @@ def node_cache_dir() -> Path:
     if os.environ.get("NUMBA_CACHE_DIR"):
         return Path(os.environ["NUMBA_CACHE_DIR"])
     host = socket.gethostname() or "localhost"
-    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
-    for root in (base, Path(tempfile.gettempdir()) / f"armgym-{os.getuid()}"):
+    roots = [Path(tempfile.gettempdir()) / f"armgym-{os.getuid()}"]
+    try:
+        roots.insert(0, Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"))
+    except RuntimeError:  # no HOME and no passwd entry: the temporary directory only
+        pass
+    for root in roots:
         path = root / "armgym" / "numba" / host
         try:
             path.mkdir(parents=True, exist_ok=True)

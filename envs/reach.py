@@ -189,7 +189,9 @@ class ReachEnv(ArmEnv):
 
     q uniform inside the joint limits (revolute ranges capped at [-pi, pi]), qd = 0.
     ``reset(options={"q0": ..., "qd0": ..., "goal": ...})`` sets them exactly (``goal``: a
-    position (3,) or, for pose goals, a 4x4 pose).
+    position (3,) or, for pose goals, a 4x4 pose), each checked first: ``q0`` inside the joint
+    position limits, ``qd0`` inside the velocity limits, ``goal`` within the reach (and in the
+    plane of a planar arm); a bad one raises ``ValueError`` naming it.
 
     ## Episode end
 

@@ -30,6 +30,8 @@ HERE = Path(__file__).parent
 #: PPO small enough for a trial of seconds: what is tested is the engine, not learning
 TINY_PPO = {"n_envs": 8, "n_steps": 16, "batch_size": 64, "n_epochs": 1}
 ENV = {"armgym/Reach-v0": {"max_episode_steps": 20}}
+#: the grid a search needs: one agent, one seed
+ONE = {"agents": [{"name": "ppo", "algo": "ppo", "hyperparameters": TINY_PPO}], "seeds": [0]}
 
 
 def tiny(**overrides) -> dict:
@@ -287,8 +289,35 @@ def test_report_intervals_are_rliables_and_the_estimates_are_right(tmp_path):
         ({"evaluation": {"metric": "happiness"}}, "evaluation.metric"),
         ({"envs": {"CartPole-v1": {}}}, "envs.CartPole-v1"),
         ({"resources": {"cpus_per_trial": 0}}, "resources.cpus_per_trial"),
-        ({"search": {"agent": "ppo", "space": {"lr": {"uniform": [0, 1]}}}}, "search.space.lr"),
-        ({"search": {"agent": "ppo", "space": {"gamma": {"uniform": [1, 0]}}}}, "search.space.gamma.uniform"),
+        ({**ONE, "search": {"agent": "ppo", "space": {"lr": {"uniform": [0, 1]}}}}, "search.space.lr"),
+        (
+            {**ONE, "search": {"agent": "ppo", "space": {"gamma": {"uniform": [1, 0]}}}},
+            "search.space.gamma.uniform",
+        ),
+        ({"search": {"agent": "ppo", "space": {"gamma": {"uniform": [0.9, 1]}}}}, "search"),  # 2 agents
+        (
+            {
+                **ONE,
+                "budget": {"timesteps": 512},
+                "search": {"agent": "ppo", "space": {"gamma": {"uniform": [0.9, 1]}}},
+            },
+            "budget.eval_every",
+        ),
+        (
+            {
+                **ONE,
+                "search": {
+                    "agent": "ppo",
+                    "space": {"gamma": {"uniform": [0.9, 1]}},
+                    "asha": {"grace_period": 10**6},
+                },
+            },
+            "search.asha.grace_period",
+        ),
+        (
+            {"agents": [{"algo": "ppo", "hyperparameters": {"env_kwargs": {}}}]},
+            "agents[0].hyperparameters.env_kwargs",
+        ),
     ],
 )
 def test_a_bad_sweep_file_names_the_key(change, key, tmp_path):
@@ -317,3 +346,15 @@ def test_shipped_sweeps_are_valid_and_benchmark_has_five_seeds():
     assert {a.name for a in sweep.agents} >= {"ppo", "osc_ct", "clik_ct", "pd_gravity"}
     assert len({t["id"] for t in sweep.trials()}) == len(sweep.trials())
     load_sweep("smoke")
+
+
+def test_resume_refuses_another_sweep_file_and_resource_overrides(tmp_path):
+    folder = tmp_path / "s"
+    (folder / "tune").mkdir(parents=True)
+    (folder / "sweep.yaml").write_text(yaml.safe_dump({"sweep": tiny(), "name": "tiny", "trials": []}))
+    with pytest.raises(SweepError, match="trials differ"):
+        run_sweep(parse_sweep(tiny()), folder, resume=True)
+    with pytest.raises(SweepError, match="--resume continues with the sweep's own resources"):
+        run_sweep(parse_sweep(tiny()), folder, resume=True, max_concurrent=2)
+    with pytest.raises(FileNotFoundError, match="holds no sweep"):
+        run_sweep(parse_sweep(tiny()), tmp_path / "nothing", resume=True)

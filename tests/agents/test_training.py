@@ -252,3 +252,41 @@ def test_zoo_env_kwargs_reach_the_training_env(tmp_path):
     rows = list(csv.DictReader((run / "progress.csv").open()))
     lengths = {float(r["rollout/ep_len_mean"]) for r in rows if r.get("rollout/ep_len_mean")}
     assert lengths == {20.0}  # the training env had the config's 20-step episodes
+
+
+def test_training_resumes_from_a_checkpoint_folder_with_its_replay_buffer(tmp_path):
+    """What a sweep's retry does: a checkpoint (model, statistics, replay buffer) taken mid-way,
+    then train(resume=...) continues from its step count and memory to the same total."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    from armgym.agents.training import save_run
+
+    ckpt = tmp_path / "ckpt"
+    ckpt.mkdir()
+
+    class Snapshot(BaseCallback):
+        def _on_step(self) -> bool:
+            if self.num_timesteps == 200:
+                save_run(self.model, self.model.get_vec_normalize_env(), ckpt)
+                self.model.save_replay_buffer(ckpt / "replay_buffer.pkl")
+            return True
+
+    class Seen(BaseCallback):
+        def _on_training_start(self) -> None:
+            self.start_steps = self.model.num_timesteps
+            self.start_buffer = self.model.replay_buffer.size() * self.model.n_envs
+
+        def _on_step(self) -> bool:
+            return True
+
+    config = str(_small_config(tmp_path, "sac"))
+    args = dict(algo="sac", n_envs=2, config=config, progress_bar=False, eval_freq=0)
+    train(TrainArgs(timesteps=300, out=str(tmp_path / "first"), **args), callbacks=[Snapshot()])
+    seen = Seen()
+    run = train(
+        TrainArgs(timesteps=400, out=str(tmp_path / "resumed"), resume=str(ckpt), **args), callbacks=[seen]
+    )
+    # SB3 calls back before it stores the step's transitions: 200 steps, 198 of them in memory
+    assert seen.start_steps == 200 and seen.start_buffer == 200 - 2
+    policy, _ = load_run(run)
+    assert policy.model.num_timesteps == 400
