@@ -68,8 +68,10 @@ def mapping(name: str, value: Any) -> Mapping[str, Any]:
     return value
 
 
-def vector(name: str, value: Any, size: int, low: float = -np.inf) -> NDArray[np.float64]:
-    """A finite real array of shape (size,) with entries >= low (a number broadcasts)."""
+def vector(
+    name: str, value: Any, size: int, low: float = -np.inf, high: float = np.inf
+) -> NDArray[np.float64]:
+    """A finite real array of shape (size,) with entries in [low, high] (a number broadcasts)."""
     try:
         arr = np.asarray(value)
     except ValueError:  # ragged nesting
@@ -82,8 +84,8 @@ def vector(name: str, value: Any, size: int, low: float = -np.inf) -> NDArray[np
     if arr.shape != (size,):
         raise ValueError(f"{name} must be a number or {size} numbers, got shape {arr.shape}")
     arr = arr.astype(np.float64)
-    if not np.all(np.isfinite(arr)) or np.any(arr < low):
-        raise ValueError(f"{name} must be finite and >= {low:g}, got {value!r}")
+    if not np.all(np.isfinite(arr)) or np.any(arr < low) or np.any(arr > high):
+        raise ValueError(f"{name} must be finite and in [{low:g}, {high:g}], got {value!r}")
     return arr
 
 

@@ -83,7 +83,7 @@ class ArmPhysics:
         self.sim_dt, self.frame_skip = checks.positive("sim_dt", sim_dt, high=1.0), frame_skip
         self.integrator, self.method = integrator, METHODS[integrator]
         self.dt = self.sim_dt * self.frame_skip
-        std = checks.vector("disturbance_std", disturbance_std, 2, low=0.0)
+        std = checks.vector("disturbance_std", disturbance_std, 2, low=0.0, high=1e6)
         self.disturbance_std = std
         self._disturbed = bool(np.any(std > 0))
         self.randomize = {}
@@ -99,9 +99,9 @@ class ArmPhysics:
         self._all_revolute = bool(m.revolute.all())
         B_mid = np.diag(inertia_matrix(m, 0.5 * (self.q_low + self.q_high)))
         self.ctrl = np.zeros((6, self.n))
-        self.ctrl[0] = B_mid * 10.0**2 if kp is None else checks.vector("kp", kp, self.n, low=0.0)
+        self.ctrl[0] = B_mid * 10.0**2 if kp is None else checks.vector("kp", kp, self.n, low=0.0, high=1e12)
         if kd is not None:
-            self.ctrl[1] = checks.vector("kd", kd, self.n, low=0.0)
+            self.ctrl[1] = checks.vector("kd", kd, self.n, low=0.0, high=1e12)
         else:
             self.ctrl[1] = B_mid * (2 * 10.0 if control == "position" else 20.0)
         self.ctrl[2] = self.tau_max

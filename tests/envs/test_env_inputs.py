@@ -53,6 +53,39 @@ def test_every_documented_argument_is_accepted_and_every_accepted_one_documented
         assert set(task.arguments()) | {"render_mode"} == documented, env_id
 
 
+#: every numeric argument of the three envs (each env checks those it takes)
+NUMERIC = (
+    "sim_dt",
+    "frame_skip",
+    "max_episode_steps",
+    "success_tolerance",
+    "disturbance_std",
+    "kp",
+    "kd",
+    "orientation_tolerance",
+    "path_size",
+    "path_period",
+    "preview_steps",
+    "desired_force",
+    "stiffness",
+    "damping",
+    "friction",
+)
+
+
+@pytest.mark.parametrize(
+    "value", [math.nan, -1.0, 1e15, "1.0", True], ids=["nan", "negative", "absurd", "str", "bool"]
+)
+@pytest.mark.parametrize("name", NUMERIC)
+def test_every_numeric_argument_rejects_nan_negative_absurd_and_wrong_types_by_name(name, value):
+    for env_id, task in TASKS.items():
+        if name not in task.arguments():
+            continue
+        v = [value] if name == "preview_steps" else value
+        with pytest.raises((ValueError, TypeError), match=re.escape(name)):
+            ENVS[env_id](**{name: v})
+
+
 BAD_VALUES = st.sampled_from(
     [
         math.nan,
