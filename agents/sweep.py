@@ -102,11 +102,10 @@ def run_trial(config: dict[str, Any]) -> None:
     from armgym.agents.evaluation import evaluate_blocks
 
     run = Path(config["runs"]) / Path(tune.get_context().get_trial_dir()).name
-    finished = run / "metrics.json"
-    if finished.exists() and json.loads(finished.read_text())["trial"] == trial:
+    finished = json.loads((run / "metrics.json").read_text()) if (run / "metrics.json").exists() else None
+    if finished is not None and finished["trial"] == trial:
         # ended before an interruption that Tune had not recorded yet: report it, do not rerun it
-        final = json.loads(finished.read_text())["final"]
-        tune.report({**final, "timesteps": trial["timesteps"], "done": True})
+        tune.report({**finished["final"], "timesteps": trial["timesteps"], "done": True})
         return
     env_kwargs = dict(trial["env_kwargs"])
     if trial["robot"]:
