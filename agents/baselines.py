@@ -1,19 +1,49 @@
 """Analytic baselines as batched policies with Stable-Baselines3's ``predict`` signature, so one
 evaluation loop serves them and trained agents alike.
 
-Each controller reads the robot state and the goal or reference from the observation (decoded by
-:func:`decode`), computes joint torques from a robot model and returns the env's torque action
-tau / tau_max. The model is the env's own (``model_error=0``) or a perturbed copy (link masses,
-inertias and friction scaled by 1 + model_error), for honest comparisons under model mismatch.
+Each controller reads the robot state and the target from the observation (decoded by
+:func:`decode` through the task's :meth:`~armgym.envs.base.ArmTask.observation_layout`), the
+target's acceleration from the task's plan (:meth:`~armgym.envs.base.ArmTask.reference`), computes
+joint torques from a robot model and returns the env's torque action tau / tau_max. The model is
+the env's own (``model_error=0``) or a perturbed copy (link masses, inertias and friction scaled
+by 1 + model_error), for honest comparisons under model mismatch: a wrong model compensates the
+wrong gravity and the wrong friction, as a real controller would.
 
-==============================  =============================================================================
+==============================  ==========================================================================
 policy                          torque law (textbook)
-==============================  =============================================================================
-:class:`PDGravity`              tau = J_P^T K_P (p_d - p) - K_D qd + g(q)                 (sec. 8.6.1)
-:class:`ClikPD`                 CLIK joint reference q_r (sec. 3.7), then K_P (q_r - q) - K_D qd + g(q)
-:class:`ClikComputedTorque`     CLIK references, then B (qdd_r + K_D (qd_r - qd) + K_P (q_r - q)) + n
-:class:`OperationalSpaceCT`     tau = B J^+ (xdd_d + K_D e_dot + K_P e - J_dot qd) + n(q, qd)   (sec. 8.6.2)
-==============================  =============================================================================
+==============================  ==========================================================================
+:class:`PDGravity`              J_P^T Lambda K_P (p_d - p) - K_D B qd + g(q) + F^(v)          (sec. 8.6.1)
+:class:`ClikPD`                 CLIK joint reference q_r (sec. 3.7), then
+                                B_d (K_P (q_r - q) + K_D (qd_r - qd)) + g + F^
+:class:`ClikComputedTorque`     CLIK references, then
+                                B (qdd_r + K_D (qd_r - qd) + K_P (q_r - q)) + n               (sec. 8.5.2)
+:class:`OperationalSpaceCT`     B [J^# (pdd_d + K_D e_dot + K_P e - J_dot qd) + (I - J^# J) a_0] + n
+                                                                                              (sec. 8.6.2)
+:class:`ForcePositionCT`        OperationalSpaceCT along the surface, force feed-forward and PI force
+                                feedback on the measured wrench across it (Contact)           (sec. 9.4)
+==============================  ==========================================================================
+
+n = C(q, qd) qd + g(q) + F^(v) with the model's friction F^ (below).
+
+**Gains from a stated bandwidth.** Every law is tuned by one closed-loop bandwidth omega [rad/s]
+(``bandwidth``; default :func:`control_bandwidth`) and damping ratio zeta (``damping_ratio``, 1:
+critical): K_P = omega^2 and K_D = 2 zeta omega per unit of inertia (acceleration gains of the
+computed-torque laws; the PD laws scale them by the model's inertia, :class:`PDGravity` by the
+operational-space inertia). The default omega is the largest that (a) a zero-order hold of one
+env step allows, omega dt <= 0.3, and (b) the torque limits allow: a joint error of
+``SATURATION_ERROR`` (0.05 rad or m) times B_jj,max omega^2 fits in the torque each joint has
+left after the largest gravity torque and its Coulomb friction.
+
+**Friction compensation.** F^(v) = F_v v + F_s tanh(v / v_s), the model's viscous and Coulomb
+friction, smoothed at zero velocity over v_s = ``SMOOTHING`` x the joint's velocity limit. It is
+evaluated at the velocity the law commands for the middle of the next env step, v = qd + (dt/2) a
+(a the commanded joint acceleration), not at the measured qd: a joint at rest is held by stiction
+(the simulator's Coulomb friction sticks at qd = 0), and compensation at the measured qd = 0
+would leave the feedback to break it loose alone.
+
+**Redundancy.** Where the task rows leave a null space (position goals on 6- and 7-DoF arms),
+:class:`OperationalSpaceCT` and the CLIK references steer it towards the middle of the joint
+ranges (the joint-limit objective of eq. 3.57) and damp the self-motion through I - J^+ J.
 
 Baselines need torque control (``control="torque"``), the env's default.
 """
@@ -28,17 +58,36 @@ from numpy.typing import NDArray
 from armgym.dynamics import (
     CLIK_METHODS,
     RobotModel,
-    coriolis_torque,
     forward_kinematics,
-    friction_torque,
     geometric_jacobian,
     gravity_torque,
     inertia_matrix,
+    inverse_dynamics,
     jacobian_derivative,
 )
 from armgym.dynamics.inverse_kinematics import clik_velocity
+from armgym.envs import checks
 
 Array = NDArray[np.float64]
+
+#: omega * env dt allowed by a zero-order hold of the torque over one env step
+HOLD_BANDWIDTH = 0.3
+#: joint error [rad or m] whose feedback torque B_jj omega^2 e may use all of a joint's headroom
+SATURATION_ERROR = 0.05
+#: Coulomb compensation smoothing velocity, a fraction of each joint's velocity limit
+SMOOTHING = 0.01
+#: singular values of J_P below this fraction of the robot's reach are damped
+#: (:func:`damped_inverse`) ...
+SINGULAR = 0.05
+#: ... with lambda up to this fraction of the reach [m]
+TASK_DAMPING = 0.05
+#: fraction of the joint velocity limits a law may command
+SPEED = 0.8
+#: bandwidth of the null-space posture loop, a fraction of the task bandwidth
+POSTURE = 0.2
+#: horizon [s] over which a joint's acceleration bound must stop it short of its limits, and
+#: the fraction of its range it keeps clear of them (``OperationalSpaceCT(joint_limits=True)``)
+LIMIT_HORIZON, LIMIT_MARGIN = 0.1, 0.02
 
 
 def perturbed(model: RobotModel, model_error: float) -> RobotModel:
@@ -49,57 +98,155 @@ def perturbed(model: RobotModel, model_error: float) -> RobotModel:
 
 
 def decode(task: Any, obs: Array) -> dict[str, Array]:
-    """State and goal/reference from observations (N, obs_size) of a Reach or Track task:
-    q, qd (N, n), p (N, 3) tool position, target (N, 3), and for Track target_velocity (N, 3)."""
+    """State and target from observations (N, obs_size) of any armgym task, read through its
+    :meth:`~armgym.envs.base.ArmTask.observation_slices`: q, qd (N, n) (a revolute joint with
+    less than a turn of range read within pi of its mid-range, else in [-pi, pi)), p (N, 3) tool
+    position,
+    target (N, 3) (goal or reference point), and the other components by their layout names
+    (``reference_velocity``, ``wrench``, ``desired_force``, ...) where the task has them."""
     m = task.model
+    sl = task.observation_slices()
     obs = np.asarray(obs, dtype=np.float64).reshape(-1, task.obs_size)
     rev = m.revolute
-    n_rev = int(rev.sum())
     q = np.zeros((len(obs), m.n))
-    q[:, rev] = np.arctan2(obs[:, n_rev : 2 * n_rev], obs[:, :n_rev])
-    k = 2 * n_rev
-    if not rev.all():
-        q[:, ~rev] = obs[:, k : k + m.n - n_rev]
-        k += m.n - n_rev
-    qd = obs[:, k : k + m.n] * task.physics.qd_max
-    k += m.n
-    p = obs[:, k : k + 3]
-    out = {"q": q, "qd": qd, "p": p, "target": p + obs[:, k + 3 : k + 6]}
-    if task.__class__.__name__ == "TrackTask":
-        out["target_velocity"] = obs[:, k + 6 : k + 9]
+    q[:, rev] = np.arctan2(obs[:, sl["sin_q"]], obs[:, sl["cos_q"]])
+    q[:, ~rev] = obs[:, sl["q_prismatic"]]
+    # a revolute joint with less than a turn of range is read within pi of its mid-range
+    lo, hi = m.position_limits[:, 0], m.position_limits[:, 1]
+    mid, inside = 0.5 * (lo + hi), rev & (hi - lo < 2 * np.pi)
+    q[:, inside] = mid[inside] + (q[:, inside] - mid[inside] + np.pi) % (2 * np.pi) - np.pi
+    p = obs[:, sl["tool"]]
+    out = {"q": q, "qd": obs[:, sl["qd_scaled"]] * task.physics.qd_max, "p": p}
+    out["target"] = p + obs[:, sl["target_delta"]]
+    for name in sl.keys() - {"cos_q", "sin_q", "q_prismatic", "qd_scaled", "tool", "target_delta"}:
+        out[name] = obs[:, sl[name]]
     return out
 
 
-class Baseline:
-    """Common machinery: model, gains, torque -> action. Subclasses implement ``torques``."""
+def position_rows(model: RobotModel) -> Array:
+    """The rows of J_P the tool point moves in: a planar arm's in-plane task rows, x, y, z
+    otherwise (the spherical wrist's tool point moves on a sphere: three rows of rank two).
+    ``ValueError`` when the tool point does not move at all."""
+    rows = [r for r in model.task_rows if r < 3] if model.planar else [0, 1, 2]
+    rng = np.random.default_rng(0)
+    lo, hi = np.maximum(model.position_limits[:, 0], -np.pi), np.minimum(model.position_limits[:, 1], np.pi)
+    J = geometric_jacobian(model, rng.uniform(lo, hi, (16, model.n)))[:, rows]
+    if not rows or np.abs(J).max() < 1e-9:
+        raise ValueError(
+            f"the tool point of {model.name} does not move (task space {', '.join(model.task_space)}):"
+            " a law that steers the tool position cannot hold a position goal on it"
+        )
+    return np.array(rows, dtype=np.int64)
 
-    #: the law works on the position rows of the robot's task space (raises where there are none)
+
+def control_bandwidth(model: RobotModel, q_low: Array, q_high: Array, dt: float) -> float:
+    """The default closed-loop bandwidth omega [rad/s] of the module docstring: min(0.3 / dt,
+    min_j sqrt((tau_max,j - max|g_j| - F_s,j) / (B_jj,max e_sat))), with max|g_j| and B_jj,max
+    over 256 joint positions drawn (seeded) inside [q_low, q_high]."""
+    Q = np.random.default_rng(0).uniform(q_low, q_high, (256, model.n))
+    B = np.diagonal(inertia_matrix(model, Q), axis1=-2, axis2=-1).max(axis=0)
+    g = np.abs(gravity_torque(model, Q)).max(axis=0)
+    headroom = model.torque_limits - g - model.coulomb
+    if np.any(headroom <= 0):
+        j = int(np.argmin(headroom))
+        raise ValueError(
+            f"joint {j + 1} of {model.name} cannot hold itself: gravity up to {g[j]:.3g} and Coulomb"
+            f" friction {model.coulomb[j]:.3g} exceed its torque limit {model.torque_limits[j]:.3g}"
+        )
+    return float(min(HOLD_BANDWIDTH / dt, np.sqrt(headroom / (B * SATURATION_ERROR)).min()))
+
+
+def batch_mv(A: Array, x: Array) -> Array:
+    """A x for stacks (N, m, k) and (N, k)."""
+    return np.einsum("bij,bj->bi", A, x)
+
+
+def damped_inverse(J: Array, eps: float, damping: float) -> Array:
+    """Singularity-robust inverse of J (N, m, n): V diag(s / (s^2 + lambda^2)) U^T, (N, n, m),
+    each singular value s damped by lambda^2 = damping^2 (1 - (s / eps)^2) below ``eps`` and not
+    at all above it (the adaptive damping of sec. 3.7 applied per singular value): the exact
+    pseudo-inverse away from singularities, a bounded gain of at most 1 / (2 lambda) near them."""
+    U, S, Vt = np.linalg.svd(J, full_matrices=False)
+    lam2 = np.where(S < eps, damping**2 * (1 - (S / eps) ** 2), 0.0)
+    gain = np.divide(S, S**2 + lam2, out=np.zeros_like(S), where=S**2 + lam2 > 0)
+    return np.swapaxes(Vt, -1, -2) @ (gain[..., None] * np.swapaxes(U, -1, -2))
+
+
+class Baseline:
+    """Common machinery: model, gains, friction compensation, computed torque, torque -> action.
+    Subclasses implement ``torques``.
+
+    Args:
+        env: the (vector) env to control; its task is read for the model and the plan.
+        model_error: relative error of the controller's model (masses, inertias, friction).
+        bandwidth: closed-loop bandwidth omega [rad/s]; None: :func:`control_bandwidth`.
+        damping_ratio: zeta of K_D = 2 zeta omega.
+        friction_compensation: add the model's friction F^ (module docstring).
+        feed_forward: use the reference acceleration (laws that track a reference).
+    """
+
+    #: the law steers the tool position (``ValueError`` for a robot whose tool point is fixed)
     needs_position_rows = True
 
     def __init__(
-        self, env: Any, model_error: float = 0.0, kp: float = 100.0, kd: float | None = None
+        self,
+        env: Any,
+        model_error: float = 0.0,
+        bandwidth: float | None = None,
+        damping_ratio: float = 1.0,
+        friction_compensation: bool = True,
+        feed_forward: bool = True,
     ) -> None:
         self.task = env.unwrapped.task if hasattr(env, "unwrapped") else env.task
         if self.task.physics.control != "torque":
             raise ValueError(f"{type(self).__name__} outputs torques: make the env with control='torque'")
+        self.model_error = checks.number("model_error", model_error, -0.9, 10.0)
         self.env_model = self.task.model
-        self.model = perturbed(self.env_model, model_error)
-        self.model_error = model_error
-        self.kp = float(kp)
-        self.kd = 2 * np.sqrt(self.kp) if kd is None else float(kd)
+        self.model = perturbed(self.env_model, self.model_error)
+        self.rigid = self.model.without_friction()
         self.dt = self.task.physics.dt
-        self.rows = np.array([r for r in self.env_model.task_rows if r < 3], dtype=np.int64)
-        if self.needs_position_rows and len(self.rows) == 0:
-            m = self.env_model
-            raise ValueError(
-                f"{type(self).__name__} steers the tool position, but {m.name}'s task space"
-                f" ({', '.join(m.task_space)}) holds no position coordinate: it cannot hold a position goal"
-            )
-        mid = 0.5 * (self.task.physics.q_low + self.task.physics.q_high)
-        self.inertia_mid = inertia_matrix(self.model, mid)  # B at mid-range: scales the PD gains
+        ph = self.task.physics
+        if bandwidth is None:
+            bandwidth = control_bandwidth(self.model, ph.q_low, ph.q_high, self.dt)
+        self.omega = checks.positive("bandwidth", bandwidth, high=1e4)
+        self.zeta = checks.positive("damping_ratio", damping_ratio, high=100.0)
+        self.kp, self.kd = self.omega**2, 2 * self.zeta * self.omega
+        self.friction_compensation = checks.flag("friction_compensation", friction_compensation)
+        self.feed_forward = checks.flag("feed_forward", feed_forward)
+        self.v_smooth = SMOOTHING * self.model.velocity_limits
+        self.rows = position_rows(self.env_model) if self.needs_position_rows else np.arange(3)
+        J = geometric_jacobian(
+            self.env_model, np.random.default_rng(0).uniform(ph.q_low, ph.q_high, (32, self.env_model.n))
+        )
+        J = J[:, self.rows]
+        #: the joints that move the tool point, and the rank of the position task
+        self.moving = np.abs(J).max(axis=(0, 1)) > 1e-9
+        self.task_rank = int(np.linalg.matrix_rank(J, tol=1e-9).max())
+        reach = ph.reach(within_limits=True)
+        self.eps, self.lam = SINGULAR * reach, TASK_DAMPING * reach
+        self.q_mid = 0.5 * (ph.q_low + ph.q_high)
+        self.q_range = ph.q_high - ph.q_low
 
     def torques(self, s: dict[str, Array], state: Any, episode_start: Array) -> tuple[Array, Any]:
         raise NotImplementedError
+
+    # -- pieces the laws share ------------------------------------------------------------------
+
+    def friction(self, v: Array) -> Array:
+        """The model's friction F^(v) = F_v v + F_s tanh(v / v_s) (N, n) at joint velocities v."""
+        if not self.friction_compensation:
+            return np.zeros_like(v)
+        return self.model.viscous * v + self.model.coulomb * np.tanh(v / self.v_smooth)
+
+    def computed_torque(self, q: Array, qd: Array, a: Array, v: Array) -> Array:
+        """tau = B(q) a + C(q, qd) qd + g(q) + F^(v) (N, n): the model's inverse dynamics for the
+        commanded joint acceleration a (one RNEA call) and its friction at the velocity v the law
+        asks for (module docstring)."""
+        return inverse_dynamics(self.rigid, q, qd, a) + self.friction(v)
+
+    def inverse(self, J: Array) -> Array:
+        """:func:`damped_inverse` of the task Jacobian, thresholds scaled by the robot's reach."""
+        return damped_inverse(J, self.eps, self.lam)
 
     def joint_error(self, q_r: Array, q: Array) -> Array:
         """q_r - q (N, n), revolute components wrapped to [-pi, pi): the observation gives q
@@ -108,6 +255,47 @@ class Baseline:
         rev = self.env_model.revolute
         e[:, rev] = (e[:, rev] + np.pi) % (2 * np.pi) - np.pi
         return e
+
+    def posture(self, q: Array, qd: Array) -> tuple[Array, Array]:
+        """The self-motion the law asks for, (a_0, qd_0) (N, n): a pull towards the middle of
+        the joint ranges (the joint-limit objective, eq. 3.57) at ``POSTURE`` x the task
+        bandwidth w_0, critically damped: qd_0 = (w_0 / 2) (q_mid - q), a_0 = 2 w_0 (qd_0 - qd);
+        projected into the null space by the law. Kept slow on purpose: within one held env step a
+        fast self-motion turns J and leaks into the task."""
+        w = POSTURE * self.omega
+        qd0 = 0.5 * w * self.joint_error(np.broadcast_to(self.q_mid, q.shape), q)
+        return 2 * w * (qd0 - qd), qd0
+
+    def task_velocity(self, J: Array, v: Array, e: Array) -> Array:
+        """The tool velocity the PD terms ask for, v + (K_P / K_D) e (N, m), scaled down where
+        its joint velocities would pass ``SPEED`` x the limits: far from the goal the laws then
+        move at a bounded speed instead of saturating the torques (velocity-saturated PD). The
+        joint velocities are counted along J's well-conditioned directions (singular values
+        above eps) only: a near-singular direction, which needs large joint motion for little
+        tool motion, would otherwise slow every direction down to a stall."""
+        v_cmd = v + (self.kp / self.kd) * e
+        U, S, Vt = np.linalg.svd(J, full_matrices=False)
+        gain = np.where(S >= self.eps, 1.0 / np.maximum(S, self.eps), 0.0)
+        qd = np.einsum("bji,bj,bjk,bk->bi", Vt, gain, U, v_cmd)  # V diag(gain) U^T v_cmd
+        ratio = np.max(np.abs(qd) / (SPEED * self.model.velocity_limits), axis=-1)
+        return v_cmd / np.maximum(ratio, 1.0)[:, None]
+
+    def reference(self, s: dict[str, Array]) -> tuple[Array, Array, Array]:
+        """Target position, velocity and acceleration (N, 3): the position (and, on Track, the
+        velocity) from the observation, the rest from the task's plan, whose rows are the task's
+        envs; zero acceleration when ``feed_forward`` is off. ``ValueError`` when the plan is
+        needed but the observations are not one row per env of the task."""
+        N = len(s["p"])
+        _, v, a = self.task.reference()
+        if N != len(a):
+            if (a.any() and self.feed_forward) or ("reference_velocity" not in s and v.any()):
+                raise ValueError(
+                    f"{type(self).__name__} reads the reference's acceleration from the task, one row per"
+                    f" env: pass the observations of all {len(a)} envs (got {N}), or feed_forward=False"
+                )
+            v, a = np.zeros((N, 3)), np.zeros((N, 3))
+        v = s.get("reference_velocity", v)
+        return s["target"], v, (a if self.feed_forward else np.zeros_like(a))
 
     def predict(
         self,
@@ -129,134 +317,185 @@ class Baseline:
 
 
 class PDGravity(Baseline):
-    """Operational-space PD with gravity compensation: tau = J_P^T K_P (p_d - p) - K_D qd + g(q).
-
-    kp [N/m] is scaled by the mass of the robot so the default works across the library."""
-
-    needs_position_rows = False  # it pulls the tool point along J_P^T whatever the task space
-
-    def __init__(self, env: Any, model_error: float = 0.0, kp: float = 50.0, kd: float = 10.0) -> None:
-        super().__init__(env, model_error, kp, kd)
-        self.scale = float(np.trace(self.inertia_mid)) / self.model.n
+    """PD control with gravity compensation (sec. 8.6.1), its gains shaped by the inertia:
+    tau = J_P^T Lambda K_P (p_d - p) - K_D B qd + g(q) + F^(v), Lambda = (J_P B^-1 J_P^T)^-1 the
+    operational-space inertia, so that the tool answers its position error as a mass-spring-damper
+    of bandwidth omega in every direction and the self-motion is damped. For a square J_P,
+    J_P^T Lambda = B J_P^-1; the law is computed as tau = K_D B (J^# v_cmd - qd) + g + F^ with
+    the singularity-robust inverse J^# (where Lambda would blow up) and v_cmd the speed-limited
+    (K_P / K_D) e of :meth:`Baseline.task_velocity`. Needs g and B from the model; no Coriolis
+    terms, no J_dot and no reference acceleration."""
 
     def torques(self, s, state, episode_start):
-        J = geometric_jacobian(self.model, s["q"])[:, :3]
-        f = self.kp * self.scale * (s["target"] - s["p"])
-        tau = (
-            np.einsum("bji,bj->bi", J, f)
-            - self.kd * self.scale * s["qd"]
-            + gravity_torque(self.model, s["q"])
-        )
-        return tau, state
+        q, qd = s["q"], s["qd"]
+        J = geometric_jacobian(self.model, q)[:, self.rows]
+        v = batch_mv(self.inverse(J), self.task_velocity(J, 0.0, (s["target"] - s["p"])[:, self.rows]))
+        B = inertia_matrix(self.model, q)
+        return self.kd * batch_mv(B, v - qd) + gravity_torque(self.model, q) + self.friction(v), state
 
 
 class _ClikReference(Baseline):
     """Joint references q_r from CLIK (sec. 3.7) run at the env rate with any method of
     :func:`armgym.dynamics.clik` (``method``, default damped least squares): qd_r from the task
-    error x_d - k(q_r) and the desired velocity, scaled down where needed to ``speed`` times the
-    joint velocity limits (a smooth approach to far goals); q_r (and qd_r) restart from the
-    measured state at episode start. The policy state is (q_r, qd_r)."""
+    error x_d - k(q_r) and the desired velocity, plus (``pseudo_inverse`` and
+    ``damped_least_squares``) a null-space velocity towards the middle of the joint ranges;
+    scaled down where needed to ``speed`` times the joint velocity limits (a smooth approach to
+    far goals). qdd_r is the change of qd_r over the step (the reference acceleration). q_r and
+    qd_r restart from the measured state at episode start. The policy state is (q_r, qd_r)."""
 
     k_clik = 4.0
-    speed = 0.8  # fraction of the joint velocity limits the reference may use
-    damping = 1e-2
+    k_null = 1.0  # gain of the null-space velocity towards mid-range [1/s]
 
-    def __init__(
-        self,
-        env: Any,
-        model_error: float = 0.0,
-        kp: float = 25.0,
-        kd: float | None = None,
-        method: str = "damped_least_squares",
-    ) -> None:
+    def __init__(self, env: Any, model_error: float = 0.0, method: str = "damped_least_squares", **kwargs):
         if method not in CLIK_METHODS:
             raise ValueError(f"method must be one of {CLIK_METHODS}, got {method!r}")
-        super().__init__(env, model_error, kp, kd)
+        super().__init__(env, model_error, **kwargs)
         self.method = method
         m = len(self.rows)
         self.K = self.k_clik * np.eye(m)
         self.K_D = 2 * np.sqrt(self.k_clik) * np.eye(m)
 
-    def reference(self, s, state, episode_start):
+    def reference_joints(self, s, state, episode_start):
+        """(q_r, qd_r, qdd_r, next policy state)."""
         q, N = s["q"], len(s["q"])
         q_r, qd_r = (q.copy(), np.zeros_like(q)) if state is None else (state[0].copy(), state[1].copy())
         q_r[episode_start], qd_r[episode_start] = q[episode_start], 0.0
+        qd_prev = qd_r
         p_r = forward_kinematics(self.model, q_r)[:, :3, 3]
         J = geometric_jacobian(self.model, q_r)[:, self.rows]
-        v = s.get("target_velocity", np.zeros_like(s["p"]))[:, self.rows]
-        e = (s["target"] - p_r)[:, self.rows]
+        x_d, v, _ = self.reference(s)
+        e = (x_d - p_r)[:, self.rows]
+        null = self.k_null * self.joint_error(np.broadcast_to(self.q_mid, q.shape), q_r)
         qd_r = clik_velocity(
             self.model,
             q_r,
             J,
             e,
-            v,
+            v[:, self.rows],
             self.method,
             self.K,
             K_D=self.K_D,
             rows=self.rows,
-            damping=self.damping,
+            s_min=np.linalg.svd(J, compute_uv=False)[:, -1],
+            adaptive_damping=self.lam,
+            singular_threshold=self.eps,
+            null_velocity=null,
             qd_prev=qd_r,
             a=np.zeros((N, len(self.rows))),
             dt=self.dt,
         )
-        ratio = np.max(np.abs(qd_r) / (self.speed * self.model.velocity_limits), axis=-1, keepdims=True)
+        ratio = np.max(np.abs(qd_r) / (SPEED * self.model.velocity_limits), axis=-1, keepdims=True)
         qd_r = qd_r / np.maximum(ratio, 1.0)
-        return q_r, qd_r, (q_r + self.dt * qd_r, qd_r)
+        qdd_r = (qd_r - qd_prev) / self.dt if self.feed_forward else np.zeros_like(qd_r)
+        qdd_r[episode_start] = 0.0  # no reference before the first step
+        return q_r, qd_r, qdd_r, (q_r + self.dt * qd_r, qd_r)
 
 
 class ClikPD(_ClikReference):
-    """CLIK joint references tracked by PD with gravity compensation at the env rate
-    (kp, kd per unit of each joint's inertia at mid-range: natural frequency sqrt(kp))."""
+    """CLIK joint references tracked by PD with gravity and friction compensation:
+    tau = B_d (K_P (q_r - q) + K_D (qd_r - qd)) + g(q) + F^(qd_r), B_d the diagonal of B(q)."""
 
     def torques(self, s, state, episode_start):
-        q_r, qd_r, next_state = self.reference(s, state, episode_start)
-        tau = np.diag(self.inertia_mid) * (
-            self.kp * self.joint_error(q_r, s["q"]) + self.kd * (qd_r - s["qd"])
-        ) + gravity_torque(self.model, s["q"])
-        return tau, next_state
+        q_r, qd_r, _, next_state = self.reference_joints(s, state, episode_start)
+        B_inv = np.linalg.inv(inertia_matrix(self.model, s["q"]))
+        B_d = 1.0 / np.diagonal(B_inv, axis1=-2, axis2=-1)  # the inertia each joint feels alone
+        e = self.joint_error(q_r, s["q"])
+        a = self.kp * e + self.kd * (qd_r - s["qd"])
+        v = qd_r + (self.kp / self.kd) * e  # the velocity the law asks for
+        return B_d * a + gravity_torque(self.model, s["q"]) + self.friction(v), next_state
 
 
 class ClikComputedTorque(_ClikReference):
-    """CLIK references tracked by joint-space computed torque (inverse dynamics control)."""
+    """CLIK references tracked by joint-space computed torque (inverse dynamics control, sec.
+    8.5.2): tau = B (qdd_r + K_D (qd_r - qd) + K_P (q_r - q)) + n."""
 
     def torques(self, s, state, episode_start):
-        q_r, qd_r, next_state = self.reference(s, state, episode_start)
-        a = self.kp * self.joint_error(q_r, s["q"]) + self.kd * (qd_r - s["qd"])
-        B = inertia_matrix(self.model, s["q"])
-        n = (
-            coriolis_torque(self.model, s["q"], s["qd"])
-            + gravity_torque(self.model, s["q"])
-            + friction_torque(self.model, s["qd"])
-        )
-        return np.einsum("bij,bj->bi", B, a) + n, next_state
+        q_r, qd_r, qdd_r, next_state = self.reference_joints(s, state, episode_start)
+        e = self.joint_error(q_r, s["q"])
+        a = qdd_r + self.kp * e + self.kd * (qd_r - s["qd"])
+        v = qd_r + (self.kp / self.kd) * e  # the velocity the law asks for
+        return self.computed_torque(s["q"], s["qd"], a, v), next_state
 
 
 class OperationalSpaceCT(Baseline):
-    """Operational-space computed torque on the tool position (sec. 8.6.2, position rows of the
-    task space): tau = B J^+ (xdd_d + K_D (xd_d - J qd) + K_P (x_d - x) - J_dot qd) + n(q, qd).
+    """Operational-space computed torque on the tool position (sec. 8.6.2):
+    tau = B [J^# (pdd_d + K_D (pd_d - J qd) + K_P (p_d - p) - J_dot qd) + (I - J^# J) a_0] + n,
+    J^# the singularity-robust inverse of the position rows, a_0 the posture acceleration
+    (:meth:`Baseline.posture`). With the exact model the task error obeys
+    e'' + K_D e' + K_P e = 0 up to the zero-order hold and the integration step (the bound is
+    derived and tested in ``tests/agents/test_baselines.py``).
 
-    xdd_d is taken as zero (the Track observation carries the reference position and velocity)."""
+    **Joint limits** (``joint_limits=True``; redundant arms, whose joints moving the tool point
+    outnumber the position task's rank): the joint accelerations are kept inside the bounds that
+    stop each joint before its limits within ``LIMIT_HORIZON`` (:meth:`acceleration_bounds`); a
+    joint that would leave them is held at its bound and the task acceleration is redistributed
+    over the others (the saturation in the null space of Flacco, De Luca and Khatib, 2012, at the
+    acceleration level). Off by default: the envs do not stop joints at their limits, a learned
+    policy is not asked to respect them either, and a local law that must route around them
+    reaches fewer goals (Reach, 64 episodes: Panda 0.97, Stanford 0.91, against 1.00 without)."""
 
-    def torques(self, s, state, episode_start):
+    def __init__(self, env: Any, model_error: float = 0.0, joint_limits: bool = False, **kwargs: Any) -> None:
+        super().__init__(env, model_error, **kwargs)
+        self.joint_limits = checks.flag("joint_limits", joint_limits)
+        lo, hi = self.env_model.position_limits[:, 0], self.env_model.position_limits[:, 1]
+        # a revolute joint with a full turn of range is unlimited for a controller that sees q mod 2 pi
+        self.limited = ~(self.env_model.revolute & (hi - lo >= 2 * np.pi))
+        self.redundant = bool(np.any(self.moving)) and int(self.moving.sum()) > self.task_rank
+
+    def task_acceleration(self, s: dict[str, Array]) -> tuple[Array, Array, Array, Array]:
+        """(J, J^#, commanded task acceleration minus J_dot qd, the velocity J^# v_cmd the law
+        asks for) for the position rows."""
         q, qd = s["q"], s["qd"]
         J = geometric_jacobian(self.model, q)[:, self.rows]
-        Jd = jacobian_derivative(self.model, q, qd)[:, self.rows]
-        v = s.get("target_velocity", np.zeros_like(s["p"]))[:, self.rows]
-        e = (s["target"] - s["p"])[:, self.rows]
-        edot = v - np.einsum("bij,bj->bi", J, qd)
-        y = np.einsum(
-            "bij,bj->bi",
-            np.linalg.pinv(J, rcond=1e-8),
-            self.kd * edot + self.kp * e - np.einsum("bij,bj->bi", Jd, qd),
-        )
-        B = inertia_matrix(self.model, q)
-        n = (
-            coriolis_torque(self.model, q, qd)
-            + gravity_torque(self.model, q)
-            + friction_torque(self.model, qd)
-        )
-        return np.einsum("bij,bj->bi", B, y) + n, state
+        Jinv = self.inverse(J)
+        Jd_qd = batch_mv(jacobian_derivative(self.model, q, qd)[:, self.rows], qd)
+        x_d, v, a = self.reference(s)
+        v_cmd = self.task_velocity(J, v[:, self.rows], (x_d - s["p"])[:, self.rows])
+        a_task = a[:, self.rows] + self.kd * (v_cmd - batch_mv(J, qd)) - Jd_qd
+        return J, Jinv, a_task, batch_mv(Jinv, v_cmd)
+
+    def acceleration_bounds(self, q: Array, qd: Array) -> tuple[Array, Array]:
+        """(low, high) (N, n): the joint accelerations that keep q + qd h + a h^2 / 2 inside the
+        position limits, narrowed by ``LIMIT_MARGIN`` of the range, over the horizon
+        h = ``LIMIT_HORIZON``; unlimited joints get +-inf."""
+        lo, hi = self.env_model.position_limits[:, 0], self.env_model.position_limits[:, 1]
+        lo, hi = lo + LIMIT_MARGIN * (hi - lo), hi - LIMIT_MARGIN * (hi - lo)
+        h = LIMIT_HORIZON
+        low = np.where(self.limited, 2 * (lo - q - qd * h) / h**2, -np.inf)
+        high = np.where(self.limited, 2 * (hi - q - qd * h) / h**2, np.inf)
+        return low, high
+
+    def joint_acceleration(self, s: dict[str, Array], J: Array, Jinv: Array, a_task: Array) -> Array:
+        """J^# a_task + (I - J^# J) a_0, with the joints that would leave
+        :meth:`acceleration_bounds` held at their bound and the task redistributed over the rest
+        (one pass per joint at most)."""
+        q, qd = s["q"], s["qd"]
+        a0, _ = self.posture(q, qd)
+        a = batch_mv(Jinv, a_task) + a0 - batch_mv(Jinv, batch_mv(J, a0))
+        if not (self.joint_limits and self.redundant):
+            return a
+        low, high = self.acceleration_bounds(q, qd)
+        held = np.zeros(a.shape, dtype=bool)
+        for _ in range(self.model.n):
+            out = ~held & ((a < low) | (a > high))
+            if not out.any():
+                break
+            held |= out
+            a_held = np.where(held, np.clip(a, low, high), 0.0)
+            J_free = J * ~held[:, None, :]
+            Jinv_free = self.inverse(J_free)
+            rest = a_task - batch_mv(J, a_held)
+            a0_free = np.where(held, 0.0, a0)
+            a_free = batch_mv(Jinv_free, rest) + a0_free - batch_mv(Jinv_free, batch_mv(J_free, a0_free))
+            a = np.where(held, a_held, a_free)
+        return a
+
+    def torques(self, s, state, episode_start):
+        J, Jinv, a_task, v = self.task_acceleration(s)
+        a = self.joint_acceleration(s, J, Jinv, a_task)
+        _, qd0 = self.posture(s["q"], s["qd"])
+        v = v + qd0 - batch_mv(Jinv, batch_mv(J, qd0))  # friction at the commanded self-motion too
+        return self.computed_torque(s["q"], s["qd"], a, v), state
 
 
 BASELINES = {

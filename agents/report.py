@@ -38,7 +38,7 @@ def rollout(
         out["t"].append(len(out["t"]) * venv.unwrapped.dt)
         out["error"].append(float(err[0]))
         out["tool"].append(task.physics.tool_poses()[0, :3, 3].copy())
-        target = task.goal_pos[0] if hasattr(task, "goal_pos") else task._reference()[0][0, 0]
+        target = task.reference()[0][0]
         out["target"].append(np.array(target, float))
     venv.close()
     return {k: np.array(v) if k != "frames" else v for k, v in out.items()}

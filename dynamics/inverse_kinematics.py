@@ -429,12 +429,14 @@ def clik_velocity(
     qd_prev: Array | None = None,
     a: Array | None = None,
     dt: float = 0.0,
+    singular_threshold: float = 0.1,
 ) -> Array:
     """One step of a CLIK law (the methods of :func:`clik`): joint velocities qd (B, n).
 
     q (B, n); J (B, m, n) the task rows of the Jacobian; e, v (B, m) the task error and the desired
     task velocity; K, K_D (m, m) gains. ``s_min`` (B,): J's smallest singular value (adaptive
-    damping). ``null_velocity`` (B, n): k0 dw/dq projected into the null space (pseudo-inverse).
+    damping below ``singular_threshold``). ``null_velocity`` (B, n): k0 dw/dq projected into the
+    null space (pseudo-inverse and damped least squares, with I - J^# J for the damped inverse J^#).
     ``second_order`` integrates qdd over ``dt`` from ``qd_prev`` (B, n) with the task acceleration
     ``a`` (B, m) (``rows`` selects J_dot's rows).
     """
@@ -453,9 +455,12 @@ def clik_velocity(
         m = J.shape[-2]
         lam2 = np.full(len(J), damping**2)
         if adaptive_damping is not None:
-            eps = 0.1
+            eps = singular_threshold
             lam2 = np.where(s_min < eps, adaptive_damping**2 * (1 - (s_min / eps) ** 2), 0.0)
         A = J @ JT + lam2[:, None, None] * np.eye(m)
+        if null_velocity is not None:  # (I - J^# J) qd0 with the damped inverse J^#
+            u = u - np.einsum("bij,bj->bi", J, null_velocity)
+            return null_velocity + np.einsum("bij,bj->bi", JT, np.linalg.solve(A, u[..., None])[..., 0])
         return np.einsum("bij,bj->bi", JT, np.linalg.solve(A, u[..., None])[..., 0])
     if method == "transpose":
         return np.einsum("bij,bj->bi", JT, e @ K.T)

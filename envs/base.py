@@ -29,8 +29,9 @@ REWARD_TYPES = ("dense", "sparse")
 
 
 class ArmTask:
-    """Batched task logic. Subclasses define ``obs_size``, ``_reset_one``, ``_observe``,
-    ``_reward_terms`` and ``_success``; kwargs not consumed by the task go to :class:`ArmPhysics`."""
+    """Batched task logic. Subclasses define ``observation_layout``, ``reference``,
+    ``_reset_one``, ``_observe``, ``_reward_terms`` and ``_success``; kwargs not consumed by the
+    task go to :class:`ArmPhysics`."""
 
     default_robot: ClassVar[str] = "two_link_planar"
     env_id: ClassVar[str] = ""  # the registered id, for error messages
@@ -70,7 +71,19 @@ class ArmTask:
         self.last_obs = np.zeros((num_envs, self.obs_size))
 
     # -- to be provided by each task ------------------------------------------------------
-    obs_size: int
+
+    def observation_layout(self) -> list[tuple[str, int]]:
+        """The observation's components in order, (name, size): the joint features of
+        :meth:`ArmPhysics.joint_feature_layout`, then the task's own (``tool``, ``target_delta``,
+        ...). Controllers read observations through it (:meth:`observation_slices`)."""
+        raise NotImplementedError
+
+    def reference(self) -> tuple[Array, Array, Array]:
+        """What the tool should do now: position [m], velocity [m/s] and acceleration [m/s^2] of
+        the target, each (N, 3) in the base frame (a fixed goal has zero velocity and
+        acceleration). A controller that plans with the reference reads it here; the observation
+        carries the position and, for Track, the velocity."""
+        raise NotImplementedError
 
     def _reset_one(self, i: int, rng: np.random.Generator, options: Mapping[str, Any]) -> None:
         raise NotImplementedError
@@ -88,6 +101,19 @@ class ArmTask:
         """Hook run before the physics step (e.g. to move a reference)."""
 
     # -- shared -------------------------------------------------------------------------------
+
+    @property
+    def obs_size(self) -> int:
+        """Length of one observation: the sum of :meth:`observation_layout`'s sizes."""
+        return sum(size for _, size in self.observation_layout())
+
+    def observation_slices(self) -> dict[str, slice]:
+        """Each component of :meth:`observation_layout` by name: its slice of an observation."""
+        out, k = {}, 0
+        for name, size in self.observation_layout():
+            out[name] = slice(k, k + size)
+            k += size
+        return out
 
     def observation_space(self) -> spaces.Box:
         low, high = self.observation_bounds()

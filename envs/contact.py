@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 from armgym.dynamics import forward_kinematics
 from armgym.envs import checks
 from armgym.envs.base import ArmEnv, ArmTask, ArmVectorEnv, _checked
-from armgym.envs.trajectories import Paths, evaluate_with_preview, random_plane
+from armgym.envs.trajectories import Paths, evaluate_with_preview, random_plane, reference_now
 
 Array = NDArray[np.float64]
 
@@ -39,7 +39,7 @@ class ContactTask(ArmTask):
         self.stiffness = checks.positive("stiffness", stiffness, 1e9)
         self.damping = checks.number("damping", damping, 0.0, 1e9)
         self.friction = checks.number("friction", friction, 0.0, 10.0)
-        # path_size: a fraction of the robot's reach
+        # path_size: a fraction of the robot's reach with its joints inside their limits
         self.path_size = checks.number("path_size", path_size, 0.0, 1.0, low_open=True, high_open=True)
         self.path_period = checks.positive("path_period", path_period, high=1e4)
         self.preview_steps = checks.steps("preview_steps", preview_steps)
@@ -50,10 +50,24 @@ class ContactTask(ArmTask):
         self.error = np.zeros(num_envs)
         self.normal_force = np.zeros(num_envs)
 
-    @property
-    def obs_size(self) -> int:  # type: ignore[override]
-        joint = self.physics.joint_feature_size
-        return joint + 3 + 3 + 3 * len(self.preview_steps) + 1 + 6 + 1
+    def observation_layout(self) -> list[tuple[str, int]]:
+        return [
+            *self.physics.joint_feature_layout(),
+            ("tool", 3),
+            ("target_delta", 3),
+            ("preview", 3 * len(self.preview_steps)),
+            ("depth", 1),
+            ("wrench", 6),
+            ("desired_force", 1),
+        ]
+
+    def reference(self) -> tuple[Array, Array, Array]:
+        return reference_now(self.paths, self.t, self.physics.dt)
+
+    def surface(self) -> tuple[Array, Array]:
+        """The surface of each env: unit normal (N, 3) (pointing out of it, towards the free
+        space) and a point on it (N, 3) [m], base frame."""
+        return self.physics.contact[:, 1:4].copy(), self.physics.contact[:, 4:7].copy()
 
     def option_shapes(self) -> dict[str, tuple[int, ...]]:
         return {**super().option_shapes(), "surface": (6,)}
@@ -126,7 +140,7 @@ class ContactTask(ArmTask):
         self.physics.wrench[i] = 0.0  # measured at the end of each step; none before the first
         c[7], c[8], c[9] = self.stiffness, self.damping, self.friction
         on_surface = start - ((start - point) @ normal) * normal
-        size = self.path_size * self.physics.reach() * rng.uniform(0.5, 1.0)
+        size = self.path_size * self.physics.reach(within_limits=True) * rng.uniform(0.5, 1.0)
         sign = 1.0 if rng.uniform() < 0.5 else -1.0
         self.paths.set(i, "line", on_surface, sign * u, np.cross(normal, u), size, self.path_period)
 
@@ -222,7 +236,8 @@ class ContactEnv(ArmEnv):
     - ``stiffness`` (5000.0): surface stiffness k [N/m].
     - ``damping`` (100.0): surface damping d [N s/m].
     - ``friction`` (0.1): friction coefficient mu.
-    - ``path_size`` (0.1): length of the path as a fraction of the reach bound.
+    - ``path_size`` (0.1): length of the path as a fraction of the reach bound (joints inside
+      their limits).
     - ``path_period`` (3.0): duration of the move along the path [s].
     - ``preview_steps`` ((5, 10)): steps ahead of the previewed reference points.
 

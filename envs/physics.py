@@ -93,6 +93,7 @@ class ArmPhysics:
         lo, hi = m.position_limits[:, 0], m.position_limits[:, 1]
         self.q_low = np.where(m.revolute, np.maximum(lo, -np.pi), lo)
         self.q_high = np.where(m.revolute, np.minimum(hi, np.pi), hi)
+        self._check_step_resolves_friction()
         self.tau_max = m.torque_limits.copy()
         self.qd_max = m.velocity_limits.copy()
         self._inv_qd_max = 1.0 / self.qd_max
@@ -122,6 +123,31 @@ class ArmPhysics:
         self._no_h = np.zeros((1, 6))
         self._all_ok = np.zeros(self.num_envs, dtype=bool)
         self._all_ok.setflags(write=False)
+
+    def _check_step_resolves_friction(self) -> None:
+        """``ValueError`` when ``sim_dt`` is too long for the robot's viscous friction: a joint
+        velocity decays under F_v at the rates lambda of B^-1 F_v (up to 1/s), and the integrator
+        must resolve the fastest, sim_dt * lambda_max < 1 for semi-implicit Euler (beyond it the
+        velocity flips sign every step and Coulomb joints are stopped dead) and < 2.7 for RK4 (its
+        stability limit is 2.78). lambda_max over 64 seeded joint positions inside the limits,
+        with the ``randomize`` spreads at their worst (friction up, mass down)."""
+        m = self.model
+        if not np.any(m.viscous > 0):
+            return
+        Q = np.random.default_rng(0).uniform(self.q_low, self.q_high, (64, self.n))
+        B = inertia_matrix(m, Q)
+        spread = (1 + self.randomize.get("friction", 0.0)) / (1 - self.randomize.get("mass", 0.0))
+        L = np.linalg.cholesky(B)  # eigenvalues of B^-1 D = those of L^-1 D L^-T (symmetric)
+        Linv = np.linalg.inv(L)
+        rate = np.linalg.eigvalsh(Linv @ ((m.viscous * spread)[:, None] * np.swapaxes(Linv, -1, -2))).max()
+        limit = 1.0 if self.integrator == "semi_implicit_euler" else 2.7
+        if self.sim_dt * rate >= limit:
+            raise ValueError(
+                f"sim_dt={self.sim_dt:g} s is too long for {m.name}'s viscous friction: a joint velocity"
+                f" decays in 1/lambda = {1e3 / rate:.3g} ms (lambda the largest eigenvalue of B^-1 F_v),"
+                f" and {self.integrator} needs sim_dt * lambda < {limit:g}: use sim_dt <"
+                f" {limit / rate:.3g} s (and frame_skip to keep the env step)"
+            )
 
     # ------------------------------------------------------------------ commands and models
 
@@ -182,14 +208,19 @@ class ArmPhysics:
         out_of_range = st == fast.STATUS_OUT_OF_RANGE
         return (st != fast.STATUS_OK) & ~out_of_range, out_of_range
 
-    def reach(self) -> float:
-        """An upper bound [m] on the distance of the tool point from the base-frame origin."""
+    def reach(self, within_limits: bool = False) -> float:
+        """An upper bound [m] on the distance of the tool point from the base-frame origin: over
+        every state the simulation allows (prismatic joints up to their out-of-range bounds, the
+        bound observations are declared with), or, ``within_limits``, with the prismatic joints
+        inside their position limits (the workspace tasks draw paths in). The two agree for
+        revolute arms."""
         m = self.model
         r = float(np.linalg.norm(m.base[:3, 3]) + np.linalg.norm(m.tool[:3, 3]))
+        low, high = (self.q_low, self.q_high) if within_limits else (self.q_bound_low, self.q_bound_high)
         for i, lk in enumerate(m.links):
             r += abs(lk.a) + abs(lk.d)
             if not m.revolute[i]:
-                r += max(abs(self.q_bound_low[i]), abs(self.q_bound_high[i]))
+                r += max(abs(low[i]), abs(high[i]))
         return r
 
     @property
@@ -197,6 +228,12 @@ class ArmPhysics:
         """Length of :meth:`joint_features`: 2 per revolute joint, 1 per prismatic, plus n."""
         rev = self.model.revolute
         return 2 * int(rev.sum()) + int((~rev).sum()) + self.n
+
+    def joint_feature_layout(self) -> list[tuple[str, int]]:
+        """The components of :meth:`joint_features` in order, (name, size): ``cos_q`` and ``sin_q``
+        of the revolute joints, ``q_prismatic`` [m], ``qd_scaled`` (qd / qd_max, every joint)."""
+        n_rev = int(self.model.revolute.sum())
+        return [("cos_q", n_rev), ("sin_q", n_rev), ("q_prismatic", self.n - n_rev), ("qd_scaled", self.n)]
 
     def joint_feature_bounds(self) -> tuple[Array, Array]:
         """Bounds of :meth:`joint_features`: [-1, 1] for cos/sin, the out-of-range bounds for

@@ -37,10 +37,15 @@ class ReachTask(ArmTask):
         self.goal_pos = np.zeros((num_envs, 3))
         self.goal_rot = np.tile(np.eye(3), (num_envs, 1, 1))
 
-    @property
-    def obs_size(self) -> int:  # type: ignore[override]
-        joint = self.physics.joint_feature_size
-        return joint + 3 + 3 + (4 + 4 + 3 if self.goal_kind == "pose" else 0)
+    def observation_layout(self) -> list[tuple[str, int]]:
+        parts = [*self.physics.joint_feature_layout(), ("tool", 3), ("target_delta", 3)]
+        if self.goal_kind == "pose":
+            parts += [("tool_quaternion", 4), ("goal_quaternion", 4), ("orientation_error", 3)]
+        return parts
+
+    def reference(self) -> tuple[Array, Array, Array]:
+        zero = np.zeros_like(self.goal_pos)
+        return self.goal_pos.copy(), zero, zero.copy()
 
     def option_shapes(self) -> dict[str, tuple[int, ...]]:
         return {**super().option_shapes(), "goal": (3,) if self.goal_kind == "position" else (4, 4)}

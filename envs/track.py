@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 
 from armgym.envs import checks
 from armgym.envs.base import ArmEnv, ArmTask, ArmVectorEnv, _checked
-from armgym.envs.trajectories import KINDS, Paths, evaluate_with_preview, random_plane
+from armgym.envs.trajectories import KINDS, Paths, evaluate_with_preview, random_plane, reference_now
 
 Array = NDArray[np.float64]
 
@@ -34,7 +34,7 @@ class TrackTask(ArmTask):
         if isinstance(paths, str) or not isinstance(paths, tuple | list) or not paths:
             raise ValueError(f"paths must be a non-empty sequence of {KINDS}, got {paths!r}")
         self.path_kinds = tuple(checks.choice(f"paths[{i}]", k, KINDS) for i, k in enumerate(paths))
-        # path_size: a fraction of the robot's reach
+        # path_size: a fraction of the robot's reach with its joints inside their limits
         self.path_size = checks.number("path_size", path_size, 0.0, 1.0, low_open=True, high_open=True)
         self.path_period = checks.positive("path_period", path_period, high=1e4)
         self.preview_steps = checks.steps("preview_steps", preview_steps)
@@ -45,10 +45,17 @@ class TrackTask(ArmTask):
         self.error = np.zeros(num_envs)
         self.sq_error_sum = np.zeros(num_envs)
 
-    @property
-    def obs_size(self) -> int:  # type: ignore[override]
-        joint = self.physics.joint_feature_size
-        return joint + 3 + 3 + 3 + 3 * len(self.preview_steps)
+    def observation_layout(self) -> list[tuple[str, int]]:
+        return [
+            *self.physics.joint_feature_layout(),
+            ("tool", 3),
+            ("target_delta", 3),
+            ("reference_velocity", 3),
+            ("preview", 3 * len(self.preview_steps)),
+        ]
+
+    def reference(self) -> tuple[Array, Array, Array]:
+        return reference_now(self.paths, self.t, self.physics.dt)
 
     def option_shapes(self) -> dict[str, tuple[int, ...]]:
         return {**super().option_shapes(), "path": (4,)}
@@ -69,7 +76,7 @@ class TrackTask(ArmTask):
         start = forward_kinematics(self.model, self.physics.q[i])[:3, 3]
         u, v = random_plane(rng, self.planar)
         kind = self.path_kinds[rng.integers(len(self.path_kinds))]
-        size = self.path_size * self.physics.reach() * rng.uniform(0.5, 1.0)
+        size = self.path_size * self.physics.reach(within_limits=True) * rng.uniform(0.5, 1.0)
         period = self.path_period * rng.uniform(0.75, 1.25)
         phase = rng.uniform(-np.pi, np.pi)
         path = options.get("path")
@@ -171,8 +178,9 @@ class TrackEnv(ArmEnv):
 
     q uniform inside the limits, qd = 0; the path starts at the tool position, in the x-y plane for
     planar robots and a random plane otherwise; size ``path_size`` x reach x U(0.5, 1), period
-    ``path_period`` x U(0.75, 1.25) [s]. The size is a fraction of an upper bound on the reach, so
-    a path near the workspace boundary may be partly unreachable. ``reset(options={"q0": ...,
+    ``path_period`` x U(0.75, 1.25) [s]. The size is a fraction of an upper bound on the reach
+    (prismatic joints inside their limits), so a path near the workspace boundary may be partly
+    unreachable. ``reset(options={"q0": ...,
     "qd0": ..., "path": [kind index into (circle, figure_eight, line), size, period, phase]})``.
 
     ## Episode end
@@ -183,7 +191,7 @@ class TrackEnv(ArmEnv):
 
     - COMMON_ARGUMENTS
     - ``paths`` (``("circle", "figure_eight", "line")``): the kinds drawn from.
-    - ``path_size`` (0.15): path size as a fraction of the reach bound.
+    - ``path_size`` (0.15): path size as a fraction of the reach bound (joints inside their limits).
     - ``path_period`` (4.0): period of the path (line: duration of the move) [s].
     - ``preview_steps`` ((5, 10, 20)): steps ahead of the previewed reference points.
 

@@ -63,35 +63,48 @@ class Paths:
 
     def evaluate(self, t: Array) -> tuple[Array, Array]:
         """Positions and velocities (N, K, 3) at times t (N, K) [s]."""
+        pos, vel, _ = self.evaluate_with_acceleration(t)
+        return pos, vel
+
+    def evaluate_with_acceleration(self, t: Array) -> tuple[Array, Array, Array]:
+        """Positions [m], velocities [m/s] and accelerations [m/s^2], each (N, K, 3), at times
+        t (N, K) [s]. The line's acceleration is that of the quintic timing law inside the move
+        and zero outside it (the timing law's own jerk is finite at both ends)."""
         w = 2 * np.pi / self.period[:, None]
         th = w * t
         r = self.size[:, None]
         ph = self.phase[:, None]
         # circle through the start point: c = start - r (cos ph u + sin ph v)
-        ca, sa = np.cos(th + ph) - np.cos(ph), np.sin(th + ph) - np.sin(ph)
-        circ_a, circ_b = r * ca, r * sa
-        circ_da, circ_db = -r * w * np.sin(th + ph), r * w * np.cos(th + ph)
-        # figure-eight: (r sin th, r sin th cos th)
-        eight_a, eight_b = r * np.sin(th), r * np.sin(th) * np.cos(th)
-        eight_da, eight_db = r * w * np.cos(th), r * w * np.cos(2 * th)
-        # line along u with a quintic timing law over one period, then at rest
-        tau = np.clip(t / self.period[:, None], 0.0, 1.0)
-        s = tau**3 * (10 - 15 * tau + 6 * tau**2)
-        ds = (
-            np.where((t > 0) & (t < self.period[:, None]), 30 * tau**2 * (1 - tau) ** 2, 0.0)
-            / self.period[:, None]
+        c, s_ = np.cos(th + ph), np.sin(th + ph)
+        circ = (
+            r * (c - np.cos(ph)),
+            r * (s_ - np.sin(ph)),
+            -r * w * s_,
+            r * w * c,
+            -r * w**2 * c,
+            -r * w**2 * s_,
         )
-        line_a, line_b = r * s, 0.0 * s
-        line_da, line_db = r * ds, 0.0 * ds
+        # figure-eight: (r sin th, r sin th cos th), b = r/2 sin 2 th
+        s1, c1, s2, c2 = np.sin(th), np.cos(th), np.sin(2 * th), np.cos(2 * th)
+        eight = (r * s1, r * s1 * c1, r * w * c1, r * w * c2, -r * w**2 * s1, -2 * r * w**2 * s2)
+        # line along u with a quintic timing law over one period, then at rest
+        T = self.period[:, None]
+        tau = np.clip(t / T, 0.0, 1.0)
+        inside = (t > 0) & (t < T)
+        s = tau**3 * (10 - 15 * tau + 6 * tau**2)
+        ds = np.where(inside, 30 * tau**2 * (1 - tau) ** 2, 0.0) / T
+        dds = np.where(inside, 60 * tau * (1 - tau) * (1 - 2 * tau), 0.0) / T**2
+        zero = 0.0 * s
+        line = (r * s, zero, r * ds, zero, r * dds, zero)
         k = self.kind[:, None]
-        a = np.select([k == 0, k == 1], [circ_a, eight_a], line_a)
-        b = np.select([k == 0, k == 1], [circ_b, eight_b], line_b)
-        da = np.select([k == 0, k == 1], [circ_da, eight_da], line_da)
-        db = np.select([k == 0, k == 1], [circ_db, eight_db], line_db)
+        a, b, da, db, dda, ddb = (
+            np.select([k == 0, k == 1], [ci, ei], li) for ci, ei, li in zip(circ, eight, line, strict=True)
+        )
         u, v = self.u[:, None, :], self.v[:, None, :]
         pos = self.start[:, None, :] + a[..., None] * u + b[..., None] * v
         vel = da[..., None] * u + db[..., None] * v
-        return pos, vel
+        acc = dda[..., None] * u + ddb[..., None] * v
+        return pos, vel, acc
 
 
 def evaluate_with_preview(
@@ -100,6 +113,12 @@ def evaluate_with_preview(
     """Reference now and at ``preview_steps`` steps ahead: positions, velocities (N, 1 + K, 3)."""
     times = dt * (step[:, None] + np.concatenate([[0.0], preview_steps])[None])
     return paths.evaluate(times)
+
+
+def reference_now(paths: Paths, step: NDArray[np.int64], dt: float) -> tuple[Array, Array, Array]:
+    """Position, velocity and acceleration (N, 3) of each path at time ``dt * step`` [s]."""
+    pos, vel, acc = paths.evaluate_with_acceleration(dt * step[:, None].astype(np.float64))
+    return pos[:, 0], vel[:, 0], acc[:, 0]
 
 
 def random_plane(rng: np.random.Generator, planar: bool) -> tuple[Array, Array]:
