@@ -75,7 +75,7 @@ HOLD_BANDWIDTH = 0.3
 #: joint error [rad or m] whose feedback torque B_jj omega^2 e may use all of a joint's headroom
 SATURATION_ERROR = 0.05
 #: Coulomb compensation smoothing velocity, a fraction of each joint's velocity limit
-SMOOTHING = 0.01
+SMOOTHING = 0.001
 #: singular values of J_P below this fraction of the robot's reach are damped
 #: (:func:`damped_inverse`) ...
 SINGULAR = 0.05
@@ -498,11 +498,76 @@ class OperationalSpaceCT(Baseline):
         return self.computed_torque(s["q"], s["qd"], a, v), state
 
 
+class ForcePositionCT(OperationalSpaceCT):
+    """Parallel force/position control on the Contact task (sec. 9.4.3): operational-space
+    computed torque with the measured contact wrench compensated,
+
+        tau = B [J^# (a - J_dot qd) + (I - J^# J) a_0] + n + J_P^T h_e,
+
+    moves the tool along the surface as :class:`OperationalSpaceCT` does (P_t = I - n n^T the
+    projection on the surface, n its unit normal) and, across it, drives the penetration
+    delta = (point - p) . n to delta* = (f_d + K_I int (f_d - f_n) dt) / k with the same PD:
+    a_n = K_P (delta - delta*) - K_D (n . pd), friction compensated at its velocity command too.
+    This is the textbook's x_F = C_F (f_d - f_e) with C_F = (1 + K_I / s) / k: a feed-forward
+    from the surface stiffness k (the task's) and an integral (K_I = ``force_integral`` [1/s],
+    its share of the force clamped to +-f_d against wind-up) for what a wrong model leaves. With
+    the exact model the normal motion is the critically damped e'' + K_D e' + K_P e = 0 up to
+    the one-step lag of the measured wrench, and at rest f_n = k delta* = f_d, within the band
+    joint stiction can hold (tested). The policy state is the force integral (N,) [N s]. A +30 %
+    model over-compensates gravity by more than the integral's share on most arms: the tool
+    lifts off (reported in the benchmark)."""
+
+    def __init__(self, env: Any, model_error: float = 0.0, force_integral: float = 2.0, **kwargs: Any):
+        super().__init__(env, model_error, **kwargs)
+        if not hasattr(self.task, "surface"):
+            raise ValueError(f"{type(self).__name__} presses on a surface: it needs armgym/Contact-v0")
+        self.k_i = checks.number("force_integral", force_integral, 0.0, 1e3)
+
+    def torques(self, s, state, episode_start):
+        q, qd, N = s["q"], s["qd"], len(s["q"])
+        normal, point = self.task.surface()
+        if len(normal) != N:
+            raise ValueError(
+                f"{type(self).__name__} reads the surface from the task, one row per env: pass the"
+                f" observations of all {len(normal)} envs (got {N})"
+            )
+        k = self.task.physics.contact[:, 7] if len(self.task.physics.contact) == N else np.full(N, 1.0)
+        f_d, h = s["desired_force"][:, 0], s["wrench"][:, :3]
+        f_n = -np.einsum("ij,ij->i", h, normal)
+        integral = np.zeros(N) if state is None else np.array(state, dtype=np.float64)
+        integral[episode_start] = 0.0
+        P_t = np.eye(3) - normal[:, :, None] * normal[:, None, :]  # (N, 3, 3)
+        rows = self.rows
+        J3 = geometric_jacobian(self.model, q)[:, :3]
+        J = J3[:, rows]
+        pd = batch_mv(J3, qd)
+        x_d, v, a = self.reference(s)
+        v_cmd = np.zeros((N, 3))
+        v_cmd[:, rows] = self.task_velocity(
+            J, batch_mv(P_t, v)[:, rows], batch_mv(P_t, x_d - s["p"])[:, rows]
+        )
+        depth = np.einsum("ij,ij->i", point - s["p"], normal)
+        target = (f_d + self.k_i * integral) / k
+        v_cmd = batch_mv(P_t, v_cmd) + ((self.kp / self.kd) * (depth - target))[:, None] * normal
+        a_cart = a - np.einsum("ij,ij->i", normal, a)[:, None] * normal + self.kd * (v_cmd - pd)
+        Jd_qd = batch_mv(jacobian_derivative(self.model, q, qd)[:, rows], qd)
+        Jinv = self.inverse(J)
+        acc = self.joint_acceleration(s, J, Jinv, a_cart[:, rows] - Jd_qd)
+        _, qd0 = self.posture(q, qd)
+        vel = batch_mv(Jinv, v_cmd[:, rows]) + qd0 - batch_mv(Jinv, batch_mv(J, qd0))
+        tau = self.computed_torque(q, qd, acc, vel) + np.einsum("bji,bj->bi", J3, h)
+        # anti-windup: the integral's force stays within +-f_d
+        return tau, np.clip(
+            integral + self.dt * (f_d - f_n), -f_d / max(self.k_i, 1e-12), f_d / max(self.k_i, 1e-12)
+        )
+
+
 BASELINES = {
     "pd_gravity": PDGravity,
     "clik_pd": ClikPD,
     "clik_ct": ClikComputedTorque,
     "osc_ct": OperationalSpaceCT,
+    "force_ct": ForcePositionCT,
 }
 
 

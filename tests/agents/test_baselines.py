@@ -30,6 +30,8 @@ from armgym.dynamics import (
     load_robot,
 )
 
+POSITION_LAWS = {k: v for k, v in BASELINES.items() if k != "force_ct"}  # force_ct: Contact only
+
 
 def rollout(policy, venv, steps, seed=0, options=None):
     obs, _ = venv.reset(seed=seed, options=options)
@@ -102,7 +104,7 @@ def test_clik_baselines_refuse_an_unknown_method():
         ClikPD(venv, method="newton")
 
 
-@pytest.mark.parametrize("name", sorted(BASELINES))
+@pytest.mark.parametrize("name", sorted(POSITION_LAWS))
 def test_every_baseline_runs_batched_and_single(name):
     venv = gym.make_vec(
         "armgym/Reach-v0", num_envs=3, vectorization_mode="vector_entry_point", robot="puma560"
@@ -142,7 +144,7 @@ def test_every_baseline_reaches_the_goals_on_every_library_robot(robot):
     every law (the test walks the library, so a robot added later is held to it too)."""
     from armgym.agents.evaluation import evaluate
 
-    for name, cls in sorted(BASELINES.items()):
+    for name, cls in sorted(POSITION_LAWS.items()):
         out = evaluate(cls, "armgym/Reach-v0", {"robot": robot}, episodes=64, seed=0)
         assert out["success"].mean() >= 0.95, (name, out["success"].mean(), np.sort(out["final_error"])[-5:])
 
@@ -264,7 +266,9 @@ def test_redundant_arm_self_motion_decays_and_with_limits_on_the_joints_stay_ins
     assert info["is_success"].mean() >= 0.9
     peak = null_speed[:100].max(axis=0)
     assert np.all(peak > 0.05)  # there was self-motion to damp
-    assert np.all(null_speed[-50:].max(axis=0) < 1e-2 * peak), null_speed[-50:].max(axis=0) / peak
+    # with the limits on, a joint held at its acceleration bound chatters within the hold
+    residual = 5e-2 if joint_limits else 1e-2
+    assert np.all(null_speed[-50:].max(axis=0) < residual * peak), null_speed[-50:].max(axis=0) / peak
     if joint_limits:
         assert np.all(clearance >= 0.0), clearance
     else:
@@ -381,3 +385,52 @@ def test_computed_torque_tracks_within_its_derived_bound_on_every_robot(robot):
     err, bound, applies = track_on_path(robot, True)
     assert applies.sum() >= 4, applies
     assert np.all(err[applies] < bound[applies]), (err / bound)[applies]
+
+
+# -- contact --------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "robot", ["two_link_planar", "three_link_planar", "anthropomorphic", "panda", "puma560", "stanford"]
+)
+def test_force_position_control_holds_the_normal_force_at_rest_within_its_friction_band(robot):
+    """Contact, exact model, the force loop's feed-forward alone (force_integral=0): with the
+    contact wrench compensated, the normal motion is the PD e'' + K_D e' + K_P e = 0 towards the
+    depth delta* = f_d / k, so at rest f_n = f_d, except that joint stiction can hold the tool
+    wherever the PD's restoring force Lambda_n K_P |delta - delta*| stays below the tool force the
+    joints' Coulomb friction can resist, |n^T J^+T F_s|: |f_n - f_d| <= k |n^T J^+T F_s| /
+    (Lambda_n K_P) (zero for the frictionless two-link arm). Checked on the episodes that end at
+    rest on their path away from singularities."""
+    N = 32
+    venv = gym.make_vec("armgym/Contact-v0", N, vectorization_mode="vector_entry_point", robot=robot)
+    task = venv.unwrapped.task
+    m = task.model
+    policy = BASELINES["force_ct"](venv, force_integral=0.0)
+    obs, _ = venv.reset(seed=0)
+    state, start = None, np.ones(N, bool)
+    force, speed = [], []
+    for _ in range(task.max_episode_steps - 1):
+        action, state = policy.predict(obs, state, start)
+        start[:] = False
+        obs, _, _, _, info = venv.step(action)
+        force.append(info["normal_force"])
+        speed.append(np.max(np.abs(task.physics.qd) / m.velocity_limits, axis=-1))
+    q, (normal, _) = task.physics.q, task.surface()
+    J = geometric_jacobian(m, q)[:, :3]
+    B = inertia_matrix(m, q)
+    lam_n = 1 / np.einsum("bi,bij,bj->b", normal, J @ np.linalg.solve(B, np.swapaxes(J, -1, -2)), normal)
+    JpT = np.swapaxes(np.linalg.pinv(J), -1, -2)
+    bound = task.stiffness * np.einsum("bi,bij,j->b", normal, np.abs(JpT), m.coulomb) / (lam_n * policy.kp)
+    s_min = np.linalg.svd(J[:, policy.rows], compute_uv=False)[:, policy.task_rank - 1]
+    settled = (
+        (np.array(speed)[-25:].max(0) < 0.01) & (info["tracking_error"] < 0.005) & (s_min > 2 * policy.eps)
+    )
+    assert settled.sum() >= N // 3, settled.sum()
+    err = np.abs(np.array(force)[-25:] - task.desired_force).max(0)  # the last 0.5 s
+    assert np.all(err[settled] <= np.abs(bound[settled]) + 0.01 * task.desired_force), (err, bound)
+
+
+def test_force_position_control_refuses_a_task_without_a_surface():
+    venv = gym.make_vec("armgym/Reach-v0", 2, vectorization_mode="vector_entry_point")
+    with pytest.raises(ValueError, match="needs armgym/Contact-v0"):
+        BASELINES["force_ct"](venv)
