@@ -249,3 +249,65 @@ def test_render_cli_writes_a_clip(tmp_path, suffix):
     count = reader.count_frames() if suffix == ".mp4" else len(imageio.mimread(out))
     assert count == 6 and reader.get_data(0).shape[:2] == (256, 256)
     reader.close()
+
+
+def _stanford_without_wrist_rotors(tmp_path):
+    import yaml
+
+    from armgym.configs import read
+
+    data = yaml.safe_load(read("robots", "stanford")[0])
+    for link in data["links"][3:]:
+        link.pop("motor", None)
+    data["name"] = "stanford_no_rotors"
+    path = tmp_path / "stanford_no_rotors.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return str(path)
+
+
+def test_a_step_too_long_for_the_viscous_friction_is_refused(tmp_path):
+    """Without rotors the Stanford wrist's joint 6 (B_66 = 2.3e-4 kg m^2, F_v = 0.1 N m s) loses
+    its velocity in 2.3 ms; a 5 ms semi-implicit Euler step overshoots it every step and the
+    Coulomb stop then freezes the joint. The env refuses that step by name; at a step it
+    resolves, the joint reaches the velocity (tau - F_s) / F_v as the first-order response
+    dictates."""
+    path = _stanford_without_wrist_rotors(tmp_path)
+    with pytest.raises(
+        ValueError, match=r"sim_dt=0.005 s is too long for stanford_no_rotors's viscous friction"
+    ):
+        gym.make("armgym/Reach-v0", robot=path)
+    gym.make(
+        "armgym/Reach-v0", robot=path, integrator="rk4", sim_dt=0.001, frame_skip=20
+    )  # within RK4's limit
+    env = gym.make("armgym/Reach-v0", robot=path, sim_dt=0.0005, frame_skip=40)
+    m = env.unwrapped.model
+    q0 = np.array([0.0, 0.0, 0.5, 0.0, 0.0, 0.0])
+    env.reset(seed=0, options={"q0": q0})
+    from armgym.dynamics import gravity_torque
+
+    action = (gravity_torque(m, q0) / m.torque_limits).astype(np.float32)
+    action[5] = 0.01  # 0.1 N m against F_s = 0.05 N m
+    for _ in range(5):
+        env.step(action)
+    expected = (0.1 - m.coulomb[5]) / m.viscous[5]
+    assert env.unwrapped.task.physics.qd[0, 5] == pytest.approx(expected, rel=1e-3)
+
+
+def test_the_library_stanford_wrist_follows_its_first_order_response_at_the_default_step():
+    """With its rotors (the library file) the same torque spins joint 6 up as
+    v(t) = v_inf (1 - exp(-t F_v / B_66)) at the default 5 ms step."""
+    from armgym.dynamics import gravity_torque, inertia_matrix
+
+    env = gym.make("armgym/Reach-v0", robot="stanford")
+    m = env.unwrapped.model
+    q0 = np.array([0.0, 0.0, 0.5, 0.0, 0.0, 0.0])
+    env.reset(seed=0, options={"q0": q0})
+    action = (gravity_torque(m, q0) / m.torque_limits).astype(np.float32)
+    action[5] = 0.01
+    for _ in range(25):
+        env.step(action)
+    t = 25 * env.unwrapped.dt
+    B66 = inertia_matrix(m, q0)[5, 5]
+    v_inf = (0.1 - m.coulomb[5]) / m.viscous[5]
+    expected = v_inf * (1 - np.exp(-t * m.viscous[5] / B66))
+    assert env.unwrapped.task.physics.qd[0, 5] == pytest.approx(expected, rel=0.05)
