@@ -30,6 +30,12 @@ def _crosscheck(args: argparse.Namespace) -> int:
     return crosscheck_main(args)
 
 
+def _baselines(args: argparse.Namespace) -> int:
+    from armgym.benchmarks.baselines import main as baselines_main
+
+    return baselines_main(args)
+
+
 def _render(args: argparse.Namespace) -> int:
     from armgym.agents.render import main as render_main
 
@@ -182,6 +188,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.set_defaults(func=_crosscheck)
 
+    p = sub.add_parser(
+        "baselines", help="every analytic controller on every library robot and task, exact and wrong model"
+    )
+    p.add_argument("--robots", nargs="+", default=None, help="library robots (default: all)")
+    p.add_argument("--tasks", nargs="+", default=["armgym/Reach-v0", "armgym/Track-v0", "armgym/Contact-v0"])
+    p.add_argument("--model-error", nargs="+", type=float, default=[0.0, 0.3], help="relative model errors")
+    p.add_argument("--episodes", type=int, default=64, help="seeded episodes per cell")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", default="runs/baselines.md", help="markdown file for the tables")
+    p.set_defaults(func=_baselines)
+
     p = sub.add_parser("render", help="roll out a policy and write a GIF or MP4 clip")
     p.add_argument("--env", default="armgym/Reach-v0", help="env id or task file name (configs/tasks)")
     p.add_argument("--robot", default=None, help="override the robot")
@@ -221,7 +238,7 @@ def build_parser() -> argparse.ArgumentParser:
             "--baselines",
             nargs="*",
             default=None,
-            help="pd_gravity clik_pd clik_ct osc_ct or module:attribute",
+            help="pd_gravity clik_pd clik_ct osc_ct force_ct (Contact) or module:attribute",
         )
         p.add_argument("--model-error", nargs="*", type=float, default=[0.0], help="relative model errors")
         p.add_argument("--runs", nargs="*", default=None, help="run folders of `armgym train`")

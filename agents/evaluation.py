@@ -4,7 +4,9 @@ table that puts baselines and trained agents side by side.
 Per episode: ``success`` (the env's ``is_success`` at the last step), ``final_error`` [m] (goal
 distance or tracking error at the last step), ``rms_error`` [m] over the episode, ``effort`` (mean
 |a|^2 of the applied, saturated action), ``time_to_goal`` [s] (first success; episodes that never
-succeed are left out of its mean and counted in ``never``).
+succeed are left out of its mean and counted in ``never``); on Contact also ``force_error`` [N],
+the RMS of f_n - f_d over the episode (``final_error`` and ``rms_error`` are then the tracking
+error along the surface).
 """
 
 from __future__ import annotations
@@ -52,6 +54,8 @@ def evaluate(
     steps = np.zeros(episodes, dtype=np.int64)
     first_success = np.full(episodes, -1)
     out = {k: np.zeros(episodes) for k in METRICS}
+    sq_force = np.zeros(episodes)  # Contact: (f_n - f_d)^2 summed
+    desired = getattr(venv.unwrapped.task, "desired_force", None)
     while active.any():
         action, state = policy.predict(obs, state, start, deterministic=True)
         obs, _, te, tr, info = venv.step(action)
@@ -59,6 +63,8 @@ def evaluate(
         err = np.asarray(info.get("distance", info.get("tracking_error")), float)
         a = np.clip(np.asarray(action, float), -1, 1)
         sq_err[active] += err[active] ** 2
+        if "normal_force" in info:
+            sq_force[active] += (np.asarray(info["normal_force"], float)[active] - desired) ** 2
         effort[active] += np.sum(a[active] ** 2, axis=-1)
         steps[active] += 1
         newly = active & info["is_success"] & (first_success < 0)
@@ -71,6 +77,8 @@ def evaluate(
     out["rms_error"] = np.sqrt(sq_err / steps)
     out["effort"] = effort / steps
     out["time_to_goal"] = np.where(first_success > 0, first_success * dt, np.nan)
+    if desired is not None:
+        out["force_error"] = np.sqrt(sq_force / steps)
     venv.close()
     return out
 
