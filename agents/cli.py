@@ -45,6 +45,13 @@ def _render(args: argparse.Namespace) -> int:
 def _train(args: argparse.Namespace) -> int:
     from armgym.agents.training import TrainArgs, train
 
+    if args.residual:
+        from armgym.agents.residual import parse_residual
+
+        try:
+            parse_residual(args.residual)
+        except ValueError as err:
+            raise SystemExit(f"armgym train --residual: {err}") from None
     run = train(
         TrainArgs(
             algo=args.algo,
@@ -59,6 +66,8 @@ def _train(args: argparse.Namespace) -> int:
             eval_freq=args.eval_freq,
             eval_episodes=args.eval_episodes,
             progress_bar=not args.no_progress,
+            residual=args.residual,
+            residual_scale=args.residual_scale,
         )
     )
     print(f"run written: {run}")
@@ -80,7 +89,7 @@ def _policies(args: argparse.Namespace) -> dict:
             policies[label] = lambda venv, cls=cls, err=err: cls(venv, model_error=err)
     for run in args.runs or []:
         policy, config = load_run(run)
-        policies[f"{config['algo']} ({run})"] = lambda venv, policy=policy: policy
+        policies[f"{config['algo']} ({run})"] = lambda venv, policy=policy: policy.for_env(venv)
     if not policies:
         raise SystemExit("give --baselines and/or --runs")
     return policies
@@ -225,6 +234,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--eval-freq", type=int, default=5_000)
     p.add_argument("--eval-episodes", type=int, default=16)
     p.add_argument("--no-progress", action="store_true")
+    p.add_argument(
+        "--residual",
+        default=None,
+        metavar="BASELINE[:MODEL_ERROR]",
+        help="learn a residual on an analytic baseline (e.g. osc_ct:0.3); a zero policy is the baseline",
+    )
+    p.add_argument(
+        "--residual-scale",
+        type=float,
+        default=0.25,
+        help="bound of the residual, a fraction of each torque limit",
+    )
     p.set_defaults(func=_train)
 
     for cmd, helptext in (

@@ -70,7 +70,7 @@ def main(args: argparse.Namespace) -> int:
     tables = []
     for env_id, run in runs.items():
         policy, _ = load_run(run)
-        policies = {"ppo (trained here)": lambda venv, policy=policy: policy, **controllers}
+        policies = {"ppo (trained here)": lambda venv, policy=policy: policy.for_env(venv), **controllers}
         report = write_report(
             policies,
             {env_id: {}},

@@ -149,7 +149,7 @@ def run_trial(config: dict[str, Any]) -> None:
             callbacks=[reporter],
         )
     policy, _ = load_run(run)
-    final = held_out(lambda venv: policy)
+    final = held_out(policy.for_env)
     curve = [*reporter.history, {"timesteps": trial["timesteps"], **final}]
     _write_json(run / "metrics.json", {"trial": trial, "final": final, "curve": curve})
     tune.report({**final, "timesteps": trial["timesteps"], "done": True})

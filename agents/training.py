@@ -47,6 +47,8 @@ class TrainArgs:
     progress_bar: bool = True
     hyperparameters: dict[str, Any] = field(default_factory=dict)  # override the YAML's values
     resume: str | None = None  # a folder with model.zip (+ vecnormalize.pkl, replay_buffer.pkl): go on
+    residual: str | None = None  # BASELINE[:MODEL_ERROR]: learn a residual on it (armgym.agents.residual)
+    residual_scale: float = 0.25  # the residual's bound, a fraction of each torque limit
 
 
 def load_hyperparameters(algo: str, env_id: str, path: str | None = None) -> dict[str, Any]:
@@ -98,17 +100,24 @@ def make_vec(
     normalize: bool,
     training: bool,
     gamma: float = 0.99,
+    residual: str | None = None,
+    residual_scale: float = 0.25,
 ):
-    """The native vector env as an SB3 VecEnv (optionally VecNormalize'd), seeded."""
+    """The native vector env as an SB3 VecEnv (optionally VecNormalize'd), seeded; with
+    ``residual`` (``BASELINE[:MODEL_ERROR]``) its actions are residuals on that baseline."""
     import gymnasium as gym
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     import armgym.envs  # noqa: F401
     from armgym.envs.sb3 import SB3VecEnv
 
-    vec = SB3VecEnv(
-        gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **env_kwargs)
-    )
+    venv = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **env_kwargs)
+    if residual:
+        from armgym.agents.residual import ResidualVectorEnv, parse_residual
+
+        name, error = parse_residual(residual)
+        venv = ResidualVectorEnv(venv, name, error, residual_scale)
+    vec = SB3VecEnv(venv)
     vec.seed(seed)
     vec = VecMonitor(vec)  # episode returns and lengths for SB3's logs and EvalCallback
     if normalize:
@@ -148,12 +157,18 @@ def train(args: TrainArgs, callbacks: Sequence[Any] = ()) -> Path:
         "n_envs": n_envs,
         "hyperparameters": params,
     }
+    if args.residual:
+        from armgym.agents.residual import parse_residual
+
+        parse_residual(args.residual)  # a bad spec fails before the run folder fills
+        resolved["residual"] = {"baseline": args.residual, "scale": float(args.residual_scale)}
     _atomic_write(
         run / "config.yaml", lambda tmp: Path(tmp).write_text(yaml.safe_dump(resolved, sort_keys=False))
     )
 
     gamma = float(params.get("gamma", 0.99))
-    env = make_vec(args.env, n_envs, env_kwargs, args.seed, normalize, training=True, gamma=gamma)
+    residual = (args.residual, args.residual_scale)
+    env = make_vec(args.env, n_envs, env_kwargs, args.seed, normalize, True, gamma, *residual)
     cls = algorithm_class(args.algo)
     if args.resume:
         model = cls.load(Path(args.resume) / "model.zip", env=env, device="cpu")
@@ -180,8 +195,9 @@ def train(args: TrainArgs, callbacks: Sequence[Any] = ()) -> Path:
     model.set_logger(configure(str(run), ["csv", "tensorboard"]))
     callback = list(callbacks)
     if args.eval_freq > 0:
+        n_eval = min(args.eval_episodes, 16)
         eval_env = make_vec(
-            args.env, min(args.eval_episodes, 16), env_kwargs, args.seed + 10_000, normalize, False, gamma
+            args.env, n_eval, env_kwargs, args.seed + 10_000, normalize, False, gamma, *residual
         )
         if normalize:
             eval_env.obs_rms = env.obs_rms  # evaluate with the statistics being learned
@@ -233,10 +249,22 @@ class TrainedPolicy:
 
     model: Any
     normalizer: Any | None
+    residual: dict[str, Any] | None = None  # {"baseline": "NAME[:ERR]", "scale": s} of a residual run
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         obs = self.normalizer.normalize_obs(observation) if self.normalizer is not None else observation
         return self.model.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
+
+    def for_env(self, venv: Any) -> Any:
+        """The policy to run on ``venv``: itself, or for a residual run the baseline built on
+        ``venv`` plus this policy's scaled residual (:class:`armgym.agents.residual.ResidualPolicy`)."""
+        if not self.residual:
+            return self
+        from armgym.agents.baselines import baseline_class
+        from armgym.agents.residual import ResidualPolicy, parse_residual
+
+        name, error = parse_residual(self.residual["baseline"])
+        return ResidualPolicy(baseline_class(name)(venv, model_error=error), self, self.residual["scale"])
 
 
 def load_run(run: str | Path) -> tuple[TrainedPolicy, dict[str, Any]]:
@@ -252,4 +280,4 @@ def load_run(run: str | Path) -> tuple[TrainedPolicy, dict[str, Any]]:
         with open(run / "vecnormalize.pkl", "rb") as fh:  # a pickle: trusted runs only
             normalizer = pickle.load(fh)
         normalizer.training = False
-    return TrainedPolicy(model, normalizer), config
+    return TrainedPolicy(model, normalizer, config.get("residual")), config

@@ -61,7 +61,7 @@ def plain_loop(spec: dict, folder: Path) -> float:
             )
         )
         policy, _ = load_run(run)
-        evaluate_blocks(lambda venv, p=policy: p, t["env"], {"robot": t["robot"]}, 16, [1_000_000])
+        evaluate_blocks(policy.for_env, t["env"], {"robot": t["robot"]}, 16, [1_000_000])
     return time.perf_counter() - start
 
 

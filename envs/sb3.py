@@ -45,7 +45,10 @@ class SB3VecEnv(VecEnv):
         obs, rewards, terminated, truncated, info = self.venv.step(self._actions)
         dones = terminated | truncated
         keys = [k for k in info if not k.startswith("_") and k not in ("final_obs", "final_info")]
-        infos: list[dict[str, Any]] = [{k: info[k][i].item() for k in keys} for i in range(self.num_envs)]
+        infos: list[dict[str, Any]] = [
+            {k: info[k][i].item() if np.ndim(info[k][i]) == 0 else info[k][i] for k in keys}
+            for i in range(self.num_envs)
+        ]
         for i in range(self.num_envs):
             infos[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
         if dones.any():
