@@ -88,6 +88,8 @@ POSTURE = 0.2
 #: horizon [s] over which a joint's acceleration bound must stop it short of its limits, and
 #: the fraction of its range it keeps clear of them (``OperationalSpaceCT(joint_limits=True)``)
 LIMIT_HORIZON, LIMIT_MARGIN = 0.1, 0.02
+#: ForcePositionCT: the force integral's share is kept within +-FORCE_WINDUP x f_d (anti-windup)
+FORCE_WINDUP = 10.0
 
 
 def perturbed(model: RobotModel, model_error: float) -> RobotModel:
@@ -510,14 +512,17 @@ class ForcePositionCT(OperationalSpaceCT):
     a_n = K_P (delta - delta*) - K_D (n . pd), friction compensated at its velocity command too.
     This is the textbook's x_F = C_F (f_d - f_e) with C_F = (1 + K_I / s) / k: a feed-forward
     from the surface stiffness k (the task's) and an integral (K_I = ``force_integral`` [1/s],
-    its share of the force clamped to +-f_d against wind-up) for what a wrong model leaves. With
-    the exact model the normal motion is the critically damped e'' + K_D e' + K_P e = 0 up to
-    the one-step lag of the measured wrench, and at rest f_n = k delta* = f_d, within the band
-    joint stiction can hold (tested). The policy state is the force integral (N,) [N s]. A +30 %
-    model over-compensates gravity by more than the integral's share on most arms: the tool
-    lifts off (reported in the benchmark)."""
+    its share of the force clamped to +-``FORCE_WINDUP`` f_d against wind-up) for what a wrong
+    model leaves: a +30 % model over-compensates gravity by up to a few hundred newtons at the
+    tool, which the integral must take back. With the exact model the normal motion is the
+    critically damped e'' + K_D e' + K_P e = 0 up to the one-step lag of the measured wrench, and
+    at rest f_n = k delta* = f_d, within the band joint stiction can hold (tested). K_I = 5/s
+    and the clamp at 10 f_d were chosen on 64 Contact episodes per robot (two-link, three-link,
+    Panda, PUMA, Stanford): success with the exact / +30 % model 0.88-1.00 / 0.80-0.98, against
+    0.77-1.00 / 0.00-0.73 with K_I = 2/s and the clamp at f_d. The policy state is the force
+    integral (N,) [N s]."""
 
-    def __init__(self, env: Any, model_error: float = 0.0, force_integral: float = 2.0, **kwargs: Any):
+    def __init__(self, env: Any, model_error: float = 0.0, force_integral: float = 5.0, **kwargs: Any):
         super().__init__(env, model_error, **kwargs)
         if not hasattr(self.task, "surface"):
             raise ValueError(f"{type(self).__name__} presses on a surface: it needs armgym/Contact-v0")
@@ -556,10 +561,9 @@ class ForcePositionCT(OperationalSpaceCT):
         _, qd0 = self.posture(q, qd)
         vel = batch_mv(Jinv, v_cmd[:, rows]) + qd0 - batch_mv(Jinv, batch_mv(J, qd0))
         tau = self.computed_torque(q, qd, acc, vel) + np.einsum("bji,bj->bi", J3, h)
-        # anti-windup: the integral's force stays within +-f_d
-        return tau, np.clip(
-            integral + self.dt * (f_d - f_n), -f_d / max(self.k_i, 1e-12), f_d / max(self.k_i, 1e-12)
-        )
+        # anti-windup: the integral's force stays within +-FORCE_WINDUP f_d
+        limit = FORCE_WINDUP * f_d / max(self.k_i, 1e-12)
+        return tau, np.clip(integral + self.dt * (f_d - f_n), -limit, limit)
 
 
 BASELINES = {
