@@ -189,6 +189,8 @@ class Baseline:
 
     #: the law steers the tool position (``ValueError`` for a robot whose tool point is fixed)
     needs_position_rows = True
+    #: the env ids the law is made for (None: any armgym task)
+    tasks: tuple[str, ...] | None = None
 
     def __init__(
         self,
@@ -521,6 +523,8 @@ class ForcePositionCT(OperationalSpaceCT):
     Panda, PUMA, Stanford): success with the exact / +30 % model 0.88-1.00 / 0.80-0.98, against
     0.77-1.00 / 0.00-0.73 with K_I = 2/s and the clamp at f_d. The policy state is the force
     integral (N,) [N s]."""
+
+    tasks = ("armgym/Contact-v0",)
 
     def __init__(self, env: Any, model_error: float = 0.0, force_integral: float = 5.0, **kwargs: Any):
         super().__init__(env, model_error, **kwargs)

@@ -201,6 +201,15 @@ def parse_sweep(data: Any, label: str = "sweep", default_name: str = "sweep") ->
     c.check(len(envs) > 0, "envs", "at least one env id")
     robots = tuple(c.sequence(data.get("robots", [None]), "robots", (str, type(None))))
     agents = tuple(_agent(c, a, f"agents[{i}]") for i, a in enumerate(c.sequence(data["agents"], "agents")))
+    for i, a in enumerate(agents):  # a law made for some tasks only (force_ct: Contact)
+        if a.baseline is not None:
+            from armgym.agents.baselines import baseline_class
+
+            tasks = getattr(baseline_class(a.baseline), "tasks", None)
+            wrong = [e for e in envs if tasks is not None and e not in tasks]
+            c.check(
+                not wrong, f"agents[{i}].baseline", f"a law for these envs ({a.baseline} runs on {tasks})"
+            )
     names = [a.name for a in agents]
     dup = sorted({n for n in names if names.count(n) > 1})
     c.check(not dup, "agents", f"distinct names (repeated: {dup})")

@@ -278,6 +278,7 @@ def test_report_intervals_are_rliables_and_the_estimates_are_right(tmp_path):
         ({"budget": {"timestep": 5}}, "budget.timestep"),
         ({"budget": {"timesteps": -5}}, "budget.timesteps"),
         ({"agents": ["ppo", "no_such_controller"]}, "agents[1].baseline"),
+        ({"agents": ["ppo", "force_ct"]}, "agents[1].baseline"),  # a Contact law on Reach
         (
             {"agents": [{"algo": "ppo", "hyperparameters": {"learning_rat": 1e-3}}]},
             "agents[0].hyperparameters",
