@@ -129,7 +129,14 @@ def run_trial(config: dict[str, Any]) -> None:
     checkpoint = tune.get_checkpoint()
     with checkpoint.as_directory() if checkpoint else contextlib.nullcontext() as resume:
         history = json.loads((Path(resume) / "history.json").read_text()) if resume else []
-        reporter = _reporter(held_out, TrainedPolicy, settings["eval_every"], history, trial["timesteps"])
+        residual = (
+            {"baseline": trial["residual"], "scale": trial["residual_scale"]} if "residual" in trial else None
+        )
+
+        def policy_class(model, normalizer):
+            return TrainedPolicy(model, normalizer, residual)
+
+        reporter = _reporter(held_out, policy_class, settings["eval_every"], history, trial["timesteps"])
         train(
             TrainArgs(
                 algo=trial["algo"],
@@ -145,6 +152,8 @@ def run_trial(config: dict[str, Any]) -> None:
                 progress_bar=False,
                 hyperparameters=hyper,
                 resume=resume,
+                residual=trial.get("residual"),
+                residual_scale=trial.get("residual_scale", 0.25),
             ),
             callbacks=[reporter],
         )
@@ -187,7 +196,7 @@ def _reporter(held_out, policy_class, every: int, history: list[dict], total: in
                 self.next += every
                 normalizer = self.model.get_vec_normalize_env()
                 policy = policy_class(self.model, normalizer)
-                metrics = {"timesteps": int(self.num_timesteps), **held_out(lambda venv: policy)}
+                metrics = {"timesteps": int(self.num_timesteps), **held_out(policy.for_env)}
                 self.history.append(metrics)
                 with tempfile.TemporaryDirectory(prefix="armgym-ckpt-") as tmp:
                     save_run(self.model, normalizer, Path(tmp))

@@ -10,6 +10,7 @@ A sweep file has these keys (only ``envs`` and ``agents`` are required)::
       - ppo                         #   a training algorithm (configs/training/ppo.yaml) ...
       - osc_ct                      #   ... or an analytic baseline (armgym.agents.baselines.BASELINES)
       - {name: ppo_lr3e-4, algo: ppo, hyperparameters: {learning_rate: 0.0003}, config: my.yaml}
+      - {name: ppo_residual, algo: ppo, residual: "osc_ct:0.3", residual_scale: 0.25}  # residual RL
       - {name: clik_pinv, baseline: clik_ct, kwargs: {method: pseudo_inverse}}
       - {name: mine, baseline: "my_package.controllers:MyController"}   # module:attribute
     model_errors: [0.0, 0.3]        # baselines only: relative model errors (one trial each)
@@ -71,6 +72,8 @@ class Agent:
     hyperparameters: dict[str, Any] = field(default_factory=dict)
     config: str | None = None  # zoo-layout hyperparameter file; default configs/training/<algo>.yaml
     kwargs: dict[str, Any] = field(default_factory=dict)  # baseline constructor keywords
+    residual: str | None = None  # training agents: BASELINE[:MODEL_ERROR] the policy is a residual on
+    residual_scale: float = 0.25
 
     @property
     def trains(self) -> bool:
@@ -140,6 +143,8 @@ class Sweep:
                                 **v,
                             }
                         )
+                        if agent.residual:  # only then: the ids of other trials stay as they were
+                            out[-1].update(residual=agent.residual, residual_scale=agent.residual_scale)
         for t in out:
             t["id"] = trial_id(t)
         return out
@@ -299,7 +304,11 @@ def _agent(c: _Checker, a: Any, key: str) -> Agent:
 
     if isinstance(a, str):
         a = {"algo": a} if a in ALGOS else {"baseline": a}
-    a = c.mapping(a, key, {"name", "algo", "baseline", "hyperparameters", "config", "kwargs"})
+    a = c.mapping(
+        a,
+        key,
+        {"name", "algo", "baseline", "hyperparameters", "config", "kwargs", "residual", "residual_scale"},
+    )
     c.check(("algo" in a) != ("baseline" in a), key, "exactly one of 'algo' and 'baseline'")
     if "algo" in a:
         c.check(a["algo"] in ALGOS, f"{key}.algo", f"one of {ALGOS}")
@@ -317,14 +326,34 @@ def _agent(c: _Checker, a: Any, key: str) -> Agent:
             f"{key}.hyperparameters",
             f"keys of the {a['algo']} config (unknown: {sorted(unknown)}; known: {sorted(known)})",
         )
-        return Agent(a.get("name", a["algo"]), algo=a["algo"], hyperparameters=hyper, config=a.get("config"))
+        residual, scale = a.get("residual"), a.get("residual_scale", 0.25)
+        if residual is not None:
+            from armgym.agents.residual import parse_residual
+
+            try:
+                parse_residual(residual)
+            except ValueError as err:
+                c.fail(f"{key}.residual", f"BASELINE[:MODEL_ERROR] ({err})")
+        c.check(
+            isinstance(scale, int | float) and not isinstance(scale, bool) and 0 < scale <= 2,
+            f"{key}.residual_scale",
+            "a number in (0, 2]",
+        )
+        return Agent(
+            a.get("name", a["algo"]),
+            algo=a["algo"],
+            hyperparameters=hyper,
+            config=a.get("config"),
+            residual=residual,
+            residual_scale=float(scale),
+        )
     b = a["baseline"]
     c.check(isinstance(b, str), f"{key}.baseline", "a string")
     try:
         baseline_class(b)
     except ValueError as err:
         c.fail(f"{key}.baseline", f"a training algorithm of {ALGOS} or a baseline ({err})")
-    for k in ("hyperparameters", "config"):
+    for k in ("hyperparameters", "config", "residual", "residual_scale"):
         c.check(k not in a, f"{key}.{k}", "training agents only")
     kwargs = c.mapping(a.get("kwargs", {}), f"{key}.kwargs")
     c.check("model_error" not in kwargs, f"{key}.kwargs.model_error", "set by model_errors, not here")

@@ -98,6 +98,29 @@ def test_local_sweep_has_a_row_per_trial_with_the_metrics_of_an_in_process_evalu
     assert ppo[0]["final_error"] != ppo[1]["final_error"]
 
 
+def test_a_residual_agent_trains_on_its_baseline_and_is_evaluated_as_baseline_plus_residual(
+    local_ray, tmp_path
+):
+    """A sweep agent with ``residual:`` is `armgym train --residual`: its run's config holds the
+    residual, its held-out curve and final row evaluate baseline + residual (equal to an
+    in-process evaluation of the loaded run), and the other agents' trial ids do not change."""
+    agent = {"name": "ppo_res", "algo": "ppo", "hyperparameters": TINY_PPO, "residual": "pd_gravity:0.3"}
+    spec = tiny(agents=[agent, "pd_gravity"], seeds=[0], model_errors=[0.3])
+    sweep = parse_sweep(spec)
+    plain = {t["id"] for t in parse_sweep(tiny(agents=["pd_gravity"], model_errors=[0.3])).trials()}
+    assert plain <= {t["id"] for t in sweep.trials()}
+    result = run_sweep(sweep, tmp_path / "s", verbose=0)
+    rows = {r["agent"]: r for r in read_trials_csv(result.folder / "trials.csv")}
+    assert rows["ppo_res"]["status"] == "done", rows
+    run = result.folder / "runs" / rows["ppo_res"]["id"]
+    policy, config = load_run(run)
+    assert config["residual"] == {"baseline": "pd_gravity:0.3", "scale": 0.25}
+    assert [c["timesteps"] for c in json.loads((run / "metrics.json").read_text())["curve"]] == [256, 512]
+    expected = evaluate_blocks(policy.for_env, "armgym/Reach-v0", ENV["armgym/Reach-v0"], 4, [1_000_000])
+    for k in ("success", "final_error", "rms_error", "effort"):
+        assert rows["ppo_res"][k] == pytest.approx(expected[k], rel=1e-12), k
+
+
 def _assert_nothing_listens_beyond_loopback() -> None:
     """No socket of this process or of Ray's processes (its children) listens beyond 127.0.0.1."""
     import ipaddress
@@ -279,6 +302,12 @@ def test_report_intervals_are_rliables_and_the_estimates_are_right(tmp_path):
         ({"budget": {"timesteps": -5}}, "budget.timesteps"),
         ({"agents": ["ppo", "no_such_controller"]}, "agents[1].baseline"),
         ({"agents": ["ppo", "force_ct"]}, "agents[1].baseline"),  # a Contact law on Reach
+        ({"agents": [{"algo": "ppo", "residual": "osc_ct:much"}]}, "agents[0].residual"),
+        (
+            {"agents": [{"algo": "ppo", "residual": "osc_ct", "residual_scale": 0}]},
+            "agents[0].residual_scale",
+        ),
+        ({"agents": [{"baseline": "osc_ct", "residual": "clik_ct"}]}, "agents[0].residual"),
         (
             {"agents": [{"algo": "ppo", "hyperparameters": {"learning_rat": 1e-3}}]},
             "agents[0].hyperparameters",
