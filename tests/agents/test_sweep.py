@@ -367,7 +367,9 @@ def test_the_cli_reports_a_bad_sweep_file_by_key_without_a_traceback(tmp_path, c
     err = capsys.readouterr().err
     assert "bad.yaml: budget.timestep: unknown key" in err and "Traceback" not in err
     assert main(["sweep", "no_such_sweep"]) == 2
-    assert "unknown sweep 'no_such_sweep'; library sweeps: benchmark, smoke" in capsys.readouterr().err
+    assert (
+        "unknown sweep 'no_such_sweep'; library sweeps: benchmark, residual, smoke" in capsys.readouterr().err
+    )
 
 
 def test_shipped_sweeps_are_valid_and_benchmark_has_five_seeds():
@@ -376,6 +378,8 @@ def test_shipped_sweeps_are_valid_and_benchmark_has_five_seeds():
     assert {a.name for a in sweep.agents} >= {"ppo", "osc_ct", "clik_ct", "pd_gravity"}
     assert len({t["id"] for t in sweep.trials()}) == len(sweep.trials())
     load_sweep("smoke")
+    residual = load_sweep("residual")
+    assert len(residual.seeds) >= 5 and residual.agents[0].residual == "clik_pd:0.3"
 
 
 def test_resume_refuses_another_sweep_file_and_resource_overrides(tmp_path):
