@@ -125,14 +125,22 @@ def decode(task: Any, obs: Array) -> dict[str, Array]:
     return out
 
 
+def joint_samples(model: RobotModel, count: int) -> Array:
+    """``count`` joint positions (count, n) drawn (seed 0) uniformly inside the limits, revolute
+    ranges capped at [-pi, pi] (the envs' start-state ranges): the configurations a law's
+    per-robot constants are taken over."""
+    lo, hi = model.position_limits[:, 0], model.position_limits[:, 1]
+    lo = np.where(model.revolute, np.maximum(lo, -np.pi), lo)
+    hi = np.where(model.revolute, np.minimum(hi, np.pi), hi)
+    return np.random.default_rng(0).uniform(lo, hi, (count, model.n))
+
+
 def position_rows(model: RobotModel) -> Array:
     """The rows of J_P the tool point moves in: a planar arm's in-plane task rows, x, y, z
     otherwise (the spherical wrist's tool point moves on a sphere: three rows of rank two).
     ``ValueError`` when the tool point does not move at all."""
     rows = [r for r in model.task_rows if r < 3] if model.planar else [0, 1, 2]
-    rng = np.random.default_rng(0)
-    lo, hi = np.maximum(model.position_limits[:, 0], -np.pi), np.minimum(model.position_limits[:, 1], np.pi)
-    J = geometric_jacobian(model, rng.uniform(lo, hi, (16, model.n)))[:, rows]
+    J = geometric_jacobian(model, joint_samples(model, 16))[:, rows]
     if not rows or np.abs(J).max() < 1e-9:
         raise ValueError(
             f"the tool point of {model.name} does not move (task space {', '.join(model.task_space)}):"
@@ -141,11 +149,11 @@ def position_rows(model: RobotModel) -> Array:
     return np.array(rows, dtype=np.int64)
 
 
-def control_bandwidth(model: RobotModel, q_low: Array, q_high: Array, dt: float) -> float:
+def control_bandwidth(model: RobotModel, dt: float) -> float:
     """The default closed-loop bandwidth omega [rad/s] of the module docstring: min(0.3 / dt,
     min_j sqrt((tau_max,j - max|g_j| - F_s,j) / (B_jj,max e_sat))), with max|g_j| and B_jj,max
-    over 256 joint positions drawn (seeded) inside [q_low, q_high]."""
-    Q = np.random.default_rng(0).uniform(q_low, q_high, (256, model.n))
+    over 256 :func:`joint_samples`."""
+    Q = joint_samples(model, 256)
     B = np.diagonal(inertia_matrix(model, Q), axis1=-2, axis2=-1).max(axis=0)
     g = np.abs(gravity_torque(model, Q)).max(axis=0)
     headroom = model.torque_limits - g - model.coulomb
@@ -211,7 +219,7 @@ class Baseline:
         self.dt = self.task.physics.dt
         ph = self.task.physics
         if bandwidth is None:
-            bandwidth = control_bandwidth(self.model, ph.q_low, ph.q_high, self.dt)
+            bandwidth = control_bandwidth(self.model, self.dt)
         self.omega = checks.positive("bandwidth", bandwidth, high=1e4)
         self.zeta = checks.positive("damping_ratio", damping_ratio, high=100.0)
         self.kp, self.kd = self.omega**2, 2 * self.zeta * self.omega
@@ -219,10 +227,7 @@ class Baseline:
         self.feed_forward = checks.flag("feed_forward", feed_forward)
         self.v_smooth = SMOOTHING * self.model.velocity_limits
         self.rows = position_rows(self.env_model) if self.needs_position_rows else np.arange(3)
-        J = geometric_jacobian(
-            self.env_model, np.random.default_rng(0).uniform(ph.q_low, ph.q_high, (32, self.env_model.n))
-        )
-        J = J[:, self.rows]
+        J = geometric_jacobian(self.env_model, joint_samples(self.env_model, 32))[:, self.rows]
         #: the joints that move the tool point, and the rank of the position task
         self.moving = np.abs(J).max(axis=(0, 1)) > 1e-9
         self.task_rank = int(np.linalg.matrix_rank(J, tol=1e-9).max())
@@ -472,15 +477,17 @@ class OperationalSpaceCT(Baseline):
         high = np.where(self.limited, 2 * (hi - q - qd * h) / h**2, np.inf)
         return low, high
 
-    def joint_acceleration(self, s: dict[str, Array], J: Array, Jinv: Array, a_task: Array) -> Array:
-        """J^# a_task + (I - J^# J) a_0, with the joints that would leave
-        :meth:`acceleration_bounds` held at their bound and the task redistributed over the rest
-        (one pass per joint at most)."""
+    def joint_acceleration(
+        self, s: dict[str, Array], J: Array, Jinv: Array, a_task: Array
+    ) -> tuple[Array, Array]:
+        """(J^# a_task + (I - J^# J) a_0, the posture velocity qd_0 of :meth:`Baseline.posture`),
+        with the joints that would leave :meth:`acceleration_bounds` held at their bound and the
+        task redistributed over the rest (one pass per joint at most)."""
         q, qd = s["q"], s["qd"]
-        a0, _ = self.posture(q, qd)
+        a0, qd0 = self.posture(q, qd)
         a = batch_mv(Jinv, a_task) + a0 - batch_mv(Jinv, batch_mv(J, a0))
         if not (self.joint_limits and self.redundant):
-            return a
+            return a, qd0
         low, high = self.acceleration_bounds(q, qd)
         held = np.zeros(a.shape, dtype=bool)
         for _ in range(self.model.n):
@@ -495,12 +502,11 @@ class OperationalSpaceCT(Baseline):
             a0_free = np.where(held, 0.0, a0)
             a_free = batch_mv(Jinv_free, rest) + a0_free - batch_mv(Jinv_free, batch_mv(J_free, a0_free))
             a = np.where(held, a_held, a_free)
-        return a
+        return a, qd0
 
     def torques(self, s, state, episode_start):
         J, Jinv, a_task, v = self.task_acceleration(s)
-        a = self.joint_acceleration(s, J, Jinv, a_task)
-        _, qd0 = self.posture(s["q"], s["qd"])
+        a, qd0 = self.joint_acceleration(s, J, Jinv, a_task)
         v = v + qd0 - batch_mv(Jinv, batch_mv(J, qd0))  # friction at the commanded self-motion too
         return self.computed_torque(s["q"], s["qd"], a, v), state
 
@@ -564,8 +570,7 @@ class ForcePositionCT(OperationalSpaceCT):
         a_cart = a - np.einsum("ij,ij->i", normal, a)[:, None] * normal + self.kd * (v_cmd - pd)
         Jd_qd = batch_mv(jacobian_derivative(self.model, q, qd)[:, rows], qd)
         Jinv = self.inverse(J)
-        acc = self.joint_acceleration(s, J, Jinv, a_cart[:, rows] - Jd_qd)
-        _, qd0 = self.posture(q, qd)
+        acc, qd0 = self.joint_acceleration(s, J, Jinv, a_cart[:, rows] - Jd_qd)
         vel = batch_mv(Jinv, v_cmd[:, rows]) + qd0 - batch_mv(Jinv, batch_mv(J, qd0))
         tau = self.computed_torque(q, qd, acc, vel) + np.einsum("bji,bj->bi", J3, h)
         # anti-windup: the integral's force stays within +-FORCE_WINDUP f_d

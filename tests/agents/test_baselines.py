@@ -182,7 +182,7 @@ def test_default_bandwidth_is_the_largest_the_hold_and_the_torque_limits_allow(r
     m = load_robot(robot)
     venv = gym.make_vec("armgym/Reach-v0", num_envs=1, vectorization_mode="vector_entry_point", robot=robot)
     ph = venv.unwrapped.task.physics
-    w = control_bandwidth(m, ph.q_low, ph.q_high, ph.dt)
+    w = control_bandwidth(m, ph.dt)
     Q = np.random.default_rng(0).uniform(ph.q_low, ph.q_high, (256, m.n))
     B = np.diagonal(inertia_matrix(m, Q), axis1=-2, axis2=-1).max(0)
     g = np.abs(gravity_torque(m, Q)).max(0)
