@@ -75,7 +75,9 @@ def test_a_zero_residual_is_the_baseline_on_a_single_env():
 def test_the_residual_moves_each_joint_at_most_scale_from_the_baseline(base, res, scale):
     out = residual_action(base, res, scale)
     assert out.dtype == np.float32 and np.all(np.isfinite(out))
-    assert np.all(np.abs(out.astype(np.float64) - base) <= scale * (1 + 1e-6))
+    # exact up to the float32 rounding of the sum (half an ulp of |base| + scale, float32 eps 1.2e-7)
+    rounding = 1.2e-7 * (np.abs(base.astype(np.float64)) + scale)
+    assert np.all(np.abs(out.astype(np.float64) - base) <= scale * (1 + 1e-6) + rounding)
 
 
 def test_the_wrapper_hands_the_env_the_bounded_sum():
