@@ -234,7 +234,6 @@ class Baseline:
         reach = ph.reach(within_limits=True)
         self.eps, self.lam = SINGULAR * reach, TASK_DAMPING * reach
         self.q_mid = 0.5 * (ph.q_low + ph.q_high)
-        self.q_range = ph.q_high - ph.q_low
 
     def torques(self, s: dict[str, Array], state: Any, episode_start: Array) -> tuple[Array, Any]:
         raise NotImplementedError
@@ -452,7 +451,7 @@ class OperationalSpaceCT(Baseline):
         lo, hi = self.env_model.position_limits[:, 0], self.env_model.position_limits[:, 1]
         # a revolute joint with a full turn of range is unlimited for a controller that sees q mod 2 pi
         self.limited = ~(self.env_model.revolute & (hi - lo >= 2 * np.pi))
-        self.redundant = bool(np.any(self.moving)) and int(self.moving.sum()) > self.task_rank
+        self.redundant = int(self.moving.sum()) > self.task_rank
 
     def task_acceleration(self, s: dict[str, Array]) -> tuple[Array, Array, Array, Array]:
         """(J, J^#, commanded task acceleration minus J_dot qd, the velocity J^# v_cmd the law
@@ -549,7 +548,6 @@ class ForcePositionCT(OperationalSpaceCT):
                 f"{type(self).__name__} reads the surface from the task, one row per env: pass the"
                 f" observations of all {len(normal)} envs (got {N})"
             )
-        k = self.task.physics.contact[:, 7] if len(self.task.physics.contact) == N else np.full(N, 1.0)
         f_d, h = s["desired_force"][:, 0], s["wrench"][:, :3]
         f_n = -np.einsum("ij,ij->i", h, normal)
         integral = np.zeros(N) if state is None else np.array(state, dtype=np.float64)
@@ -565,7 +563,7 @@ class ForcePositionCT(OperationalSpaceCT):
             J, batch_mv(P_t, v)[:, rows], batch_mv(P_t, x_d - s["p"])[:, rows]
         )
         depth = np.einsum("ij,ij->i", point - s["p"], normal)
-        target = (f_d + self.k_i * integral) / k
+        target = (f_d + self.k_i * integral) / self.task.stiffness
         v_cmd = batch_mv(P_t, v_cmd) + ((self.kp / self.kd) * (depth - target))[:, None] * normal
         a_cart = a - np.einsum("ij,ij->i", normal, a)[:, None] * normal + self.kd * (v_cmd - pd)
         Jd_qd = batch_mv(jacobian_derivative(self.model, q, qd)[:, rows], qd)
