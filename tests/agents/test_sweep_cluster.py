@@ -38,12 +38,19 @@ def test_a_lost_worker_node_loses_no_trial(tmp_path):
     }
     out = tmp_path / "s"
     removed = threading.Event()
+    checkpointed: set[str] = set()  # the trials that had a checkpoint when the node went
 
     def remove_worker_when_a_checkpoint_exists():
         deadline = time.time() + 600
-        # both running trials (one per node) have a checkpoint: the one on the worker resumes from it
-        while time.time() < deadline and len({p.parent for p in out.glob("tune/*/checkpoint_*")}) < 2:
+        # every trial started so far (at least two: one per node) has a checkpoint, so the one on the
+        # worker resumes from it (waiting for any two checkpoints raced a trial just started there)
+        while time.time() < deadline:
+            started = {p.name for p in out.glob("tune/*") if p.is_dir()}
+            with_checkpoint = {p.parent.name for p in out.glob("tune/*/checkpoint_*")}
+            if len(started) >= 2 and started <= with_checkpoint:
+                break
             time.sleep(0.1)
+        checkpointed.update(p.parent.name for p in out.glob("tune/*/checkpoint_*"))
         cluster.remove_node(worker)  # the trial running there dies with it
         removed.set()
 
@@ -69,7 +76,11 @@ def test_a_lost_worker_node_loses_no_trial(tmp_path):
     for r in rows:
         curve = json.loads((out / "runs" / r["id"] / "metrics.json").read_text())["curve"]
         assert [c["timesteps"] for c in curve] == [512, 1024, 1536, 2048, 2560, 3072]
-    for error in lost:  # the rerun continued from its checkpoint: its first PPO iteration ends past 128 steps
+    resumed = [e for e in lost if e.parent.name in checkpointed]
+    assert resumed, (lost, checkpointed)
+    for (
+        error
+    ) in resumed:  # the rerun continued from its checkpoint: its first PPO iteration ends past 128 steps
         with open(out / "runs" / error.parent.name / "progress.csv") as fh:
             first = next(csv.DictReader(fh))
         assert int(first["time/total_timesteps"]) > 8 * 16, first
