@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
+import typing
 from collections.abc import Sequence
 
 
@@ -43,6 +45,8 @@ def _render(args: argparse.Namespace) -> int:
 
 
 def _train(args: argparse.Namespace) -> int:
+    from dataclasses import fields
+
     from armgym.agents.training import TrainArgs, train
 
     if args.residual:
@@ -52,24 +56,7 @@ def _train(args: argparse.Namespace) -> int:
             parse_residual(args.residual)
         except ValueError as err:
             raise SystemExit(f"armgym train --residual: {err}") from None
-    run = train(
-        TrainArgs(
-            algo=args.algo,
-            env=args.env,
-            robot=args.robot,
-            config=args.config,
-            timesteps=args.timesteps,
-            n_envs=args.n_envs,
-            seed=args.seed,
-            out=args.out,
-            force=args.force,
-            eval_freq=args.eval_freq,
-            eval_episodes=args.eval_episodes,
-            progress_bar=not args.no_progress,
-            residual=args.residual,
-            residual_scale=args.residual_scale,
-        )
-    )
+    run = train(TrainArgs(**{f.name: getattr(args, f.name) for f in fields(TrainArgs) if f.metadata}))
     print(f"run written: {run}")
     return 0
 
@@ -170,7 +157,29 @@ def _demo(args: argparse.Namespace) -> int:
     return demo_main(args)
 
 
+def add_dataclass_arguments(parser: argparse.ArgumentParser, cls: type) -> None:
+    """One flag per field of the dataclass ``cls`` that has help metadata: ``--field-name`` (or
+    the metadata's ``flag``), typed from the annotation, the field's default; a bool field gets a
+    switch that flips its default."""
+    hints = typing.get_type_hints(cls)
+    for f in dataclasses.fields(cls):
+        if not f.metadata:
+            continue
+        extra = dict(f.metadata)
+        flag = extra.pop("flag", "--" + f.name.replace("_", "-"))
+        kind = hints[f.name]
+        if kind is bool:
+            action = "store_false" if f.default else "store_true"
+            parser.add_argument(flag, dest=f.name, action=action, **extra)
+            continue
+        args = [a for a in typing.get_args(kind) if a is not type(None)]
+        kind = args[0] if args else kind
+        parser.add_argument(flag, dest=f.name, type=kind, default=f.default, **extra)
+
+
 def build_parser() -> argparse.ArgumentParser:
+    from armgym.agents.training import TrainArgs
+
     parser = argparse.ArgumentParser(
         prog="armgym",
         description="Robot-arm RL environments with exact textbook dynamics (Siciliano et al. 2009).",
@@ -218,34 +227,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_render)
 
     p = sub.add_parser("train", help="train an SB3 agent on a native batched env")
-    p.add_argument(
-        "--algo", default="ppo", choices=["ppo", "sac", "td3"], help="default: ppo, the tuned agent"
-    )
-    p.add_argument("--env", default="armgym/Reach-v0")
-    p.add_argument("--robot", default=None)
-    p.add_argument(
-        "--config", default=None, help="hyperparameter YAML (zoo layout); default configs/training/ALGO.yaml"
-    )
-    p.add_argument("--timesteps", type=int, default=50_000)
-    p.add_argument("--n-envs", type=int, default=None)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--out", default=None, help="run folder (default runs/ALGO_ENV_SEED)")
-    p.add_argument("--force", action="store_true", help="overwrite an existing run folder")
-    p.add_argument("--eval-freq", type=int, default=5_000)
-    p.add_argument("--eval-episodes", type=int, default=16)
-    p.add_argument("--no-progress", action="store_true")
-    p.add_argument(
-        "--residual",
-        default=None,
-        metavar="BASELINE[:MODEL_ERROR]",
-        help="learn a residual on an analytic baseline (e.g. osc_ct:0.3); a zero policy is the baseline",
-    )
-    p.add_argument(
-        "--residual-scale",
-        type=float,
-        default=0.25,
-        help="bound of the residual, a fraction of each torque limit",
-    )
+    add_dataclass_arguments(p, TrainArgs)
     p.set_defaults(func=_train)
 
     for cmd, helptext in (

@@ -28,27 +28,47 @@ ALGOS = ("ppo", "sac", "td3")
 RUN_KEYS = {"policy", "n_envs", "normalize", "policy_kwargs", "action_noise_std", "env_kwargs"}
 
 
+def _flag(help: str, **cli: Any) -> Any:
+    """Dataclass field metadata for the command line (``armgym train``'s flags are built from
+    :class:`TrainArgs`): the help text and extra ``add_argument`` keywords (``flag`` renames it)."""
+    return {"help": help, **cli}
+
+
 @dataclass
 class TrainArgs:
-    """Everything a training run needs; the CLI fills it from its flags."""
+    """Everything a training run needs. ``armgym train``'s flags are generated from these fields
+    (the defaults live here only); fields without help text are for Python callers."""
 
-    algo: str = "ppo"
-    env: str = "armgym/Reach-v0"
-    robot: str | None = None
-    config: str | None = None  # a YAML file in the zoo layout; default configs/training/<algo>.yaml
-    timesteps: int = 50_000
-    n_envs: int | None = None
-    seed: int = 0
-    out: str | None = None  # run folder; default runs/<algo>_<env>_<seed>
-    force: bool = False
-    eval_freq: int = 5_000  # env steps between evaluations (0: none)
-    eval_episodes: int = 16
+    algo: str = field(default="ppo", metadata=_flag("default: ppo, the tuned agent", choices=ALGOS))
+    env: str = field(default="armgym/Reach-v0", metadata=_flag("env id"))
+    robot: str | None = field(default=None, metadata=_flag("library robot name or robot YAML path"))
+    config: str | None = field(
+        default=None, metadata=_flag("hyperparameter YAML (zoo layout); default configs/training/ALGO.yaml")
+    )
+    timesteps: int = field(default=50_000, metadata=_flag("env steps in all"))
+    n_envs: int | None = field(default=None, metadata=_flag("parallel envs (default: the config's)"))
+    seed: int = field(default=0, metadata=_flag("seed of the agent and the training envs"))
+    out: str | None = field(default=None, metadata=_flag("run folder (default runs/ALGO_ENV_SEED)"))
+    force: bool = field(default=False, metadata=_flag("overwrite an existing run folder"))
+    eval_freq: int = field(default=5_000, metadata=_flag("env steps between evaluations (0: none)"))
+    eval_episodes: int = field(default=16, metadata=_flag("episodes per evaluation"))
     env_kwargs: dict[str, Any] = field(default_factory=dict)
-    progress_bar: bool = True
+    progress_bar: bool = field(default=True, metadata=_flag("no progress bar", flag="--no-progress"))
     hyperparameters: dict[str, Any] = field(default_factory=dict)  # override the YAML's values
-    resume: str | None = None  # a folder with model.zip (+ vecnormalize.pkl, replay_buffer.pkl): go on
-    residual: str | None = None  # BASELINE[:MODEL_ERROR]: learn a residual on it (armgym.agents.residual)
-    residual_scale: float = 0.25  # the residual's bound, a fraction of each torque limit
+    resume: str | None = field(
+        default=None,
+        metadata=_flag("a run folder with model.zip (+ vecnormalize.pkl, replay_buffer.pkl): go on from it"),
+    )
+    residual: str | None = field(
+        default=None,
+        metadata=_flag(
+            "learn a residual on an analytic baseline (e.g. osc_ct:0.3); a zero policy is the baseline",
+            metavar="BASELINE[:MODEL_ERROR]",
+        ),
+    )
+    residual_scale: float = field(
+        default=0.25, metadata=_flag("bound of the residual, a fraction of each torque limit")
+    )
 
 
 def load_hyperparameters(algo: str, env_id: str, path: str | None = None) -> dict[str, Any]:

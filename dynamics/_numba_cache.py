@@ -1,27 +1,65 @@
-"""Where numba caches armgym's compiled kernels: one directory per machine (node).
+"""Where numba caches armgym's compiled kernels: one directory per machine (node) and per content
+of the kernels' sources.
 
 Imported by :mod:`armgym.dynamics` before numba is. Unless ``NUMBA_CACHE_DIR`` is set, kernels
-are cached under ``$XDG_CACHE_HOME/armgym/numba/<hostname>`` (``~/.cache`` by default), so the
-nodes of a cluster that share a home directory never write the same cache files, and every
-process on one node (a sweep's concurrent trials included) shares its compilations. Numba
-writes cache files under temporary names and renames them, so concurrent writers on one node
-are safe. A cache directory that cannot be created falls back to the temporary directory.
-Setting it here moves the cache of any other numba code in the same process too (set
-``NUMBA_CACHE_DIR`` yourself to choose).
+are cached under ``$XDG_CACHE_HOME/armgym/numba/<hostname>/<key>`` (``~/.cache`` by default):
+
+- ``<hostname>``: the nodes of a cluster that share a home directory never write the same cache
+  files, and every process on one node (a sweep's concurrent trials included) shares its
+  compilations. Numba writes cache files under temporary names and renames them, so concurrent
+  writers on one node are safe.
+- ``<key>``: a hash of the numba version and of the text of every file in
+  :data:`KERNEL_SOURCES`. Numba checks only the stamp (mtime, size) of the file that defines a
+  kernel, so a kernel that reads constants from another module (the packing offsets of
+  :mod:`armgym.dynamics.parameters`) would be loaded stale after that module changed, and would
+  read wrong offsets. A changed source gives a new key, so a fresh directory.
+
+A cache directory that cannot be created falls back to the temporary directory. Setting it here
+moves the cache of any other numba code in the same process too (set ``NUMBA_CACHE_DIR``
+yourself to choose; it is then used as given, without the key).
 """
 
 from __future__ import annotations
 
+import hashlib
 import os
 import socket
 import tempfile
+from collections.abc import Iterable
+from importlib import metadata
 from pathlib import Path
 
+#: the files whose text the compiled kernels depend on (the kernels and every module they import
+#: constants from); a test checks that every armgym module ``fast`` imports is listed
+KERNEL_SOURCES = ("fast.py", "parameters.py")
 
-def node_cache_dir() -> Path:
-    """The per-node cache directory (created), ``NUMBA_CACHE_DIR`` itself when that is set."""
+
+def source_key(paths: Iterable[Path], salt: str = "") -> str:
+    """A short hash of ``salt`` and the bytes of each file in ``paths`` (in the order given)."""
+    digest = hashlib.sha256(salt.encode())
+    for path in paths:
+        data = Path(path).read_bytes()
+        digest.update(len(data).to_bytes(8, "little"))
+        digest.update(data)
+    return digest.hexdigest()[:16]
+
+
+def kernel_key() -> str:
+    """The key of this installation's kernels: numba's version and :data:`KERNEL_SOURCES`."""
+    here = Path(__file__).parent
+    try:
+        numba_version = metadata.version("numba")
+    except metadata.PackageNotFoundError:  # numba is a dependency; the import fails later anyway
+        numba_version = "?"
+    return source_key((here / name for name in KERNEL_SOURCES), salt=f"numba {numba_version}")
+
+
+def node_cache_dir(key: str | None = None) -> Path:
+    """The cache directory for ``key`` (default :func:`kernel_key`) on this node, created;
+    ``NUMBA_CACHE_DIR`` itself when that is set."""
     if os.environ.get("NUMBA_CACHE_DIR"):
         return Path(os.environ["NUMBA_CACHE_DIR"])
+    key = kernel_key() if key is None else key
     host = socket.gethostname() or "localhost"
     roots = [Path(tempfile.gettempdir()) / f"armgym-{os.getuid()}"]
     try:
@@ -29,7 +67,7 @@ def node_cache_dir() -> Path:
     except RuntimeError:  # no HOME and no passwd entry: the temporary directory only
         pass
     for root in roots:
-        path = root / "armgym" / "numba" / host
+        path = root / "armgym" / "numba" / host / key
         try:
             path.mkdir(parents=True, exist_ok=True)
         except OSError:

@@ -30,8 +30,13 @@ REWARD_TYPES = ("dense", "sparse")
 
 class ArmTask:
     """Batched task logic. Subclasses define ``observation_layout``, ``reference``,
-    ``_reset_one``, ``_observe``, ``_reward_terms`` and ``_success``; kwargs not consumed by the
-    task go to :class:`ArmPhysics`."""
+    ``_reset_one``, ``_measure``, ``_observe``, ``_reward_terms`` and ``_success``; kwargs not
+    consumed by the task go to :class:`ArmPhysics`.
+
+    Data flow of a step, explicit: the tool poses give the task's measurements
+    (``_measure(tool)``: a dict of named arrays, e.g. the goal distance), and observation,
+    reward terms, success and the extra info are each computed from them, with no state kept
+    between those calls."""
 
     default_robot: ClassVar[str] = "two_link_planar"
     env_id: ClassVar[str] = ""  # the registered id, for error messages
@@ -88,17 +93,25 @@ class ArmTask:
     def _reset_one(self, i: int, rng: np.random.Generator, options: Mapping[str, Any]) -> None:
         raise NotImplementedError
 
-    def _observe(self, tool: Array) -> Array:
+    def _measure(self, tool: Array) -> dict[str, Array]:
+        """What the task measures at the tool poses ``tool`` (N, 4, 4): named arrays (N, ...)."""
         raise NotImplementedError
 
-    def _reward_terms(self, tool: Array, action: Array) -> dict[str, Array]:
+    def _observe(self, tool: Array, measured: Mapping[str, Array]) -> Array:
         raise NotImplementedError
 
-    def _success(self, tool: Array) -> NDArray[np.bool_]:
+    def _reward_terms(self, measured: Mapping[str, Array], action: Array) -> dict[str, Array]:
+        raise NotImplementedError
+
+    def _success(self, measured: Mapping[str, Array]) -> NDArray[np.bool_]:
         raise NotImplementedError
 
     def _before_step(self) -> None:
         """Hook run before the physics step (e.g. to move a reference)."""
+
+    def _after_step(self, measured: Mapping[str, Array]) -> None:
+        """Hook run once per step with its measurements, before ``_extra_info`` (e.g. to
+        accumulate an episode statistic)."""
 
     # -- shared -------------------------------------------------------------------------------
 
@@ -188,7 +201,8 @@ class ArmTask:
         for k, i in enumerate(idx):
             self._reset_one(i, self.rngs[i], rows[k])
             self.t[i] = 0
-        obs = self._observe(self.physics.tool_poses())
+        tool = self.physics.tool_poses()
+        obs = self._observe(tool, self._measure(tool))
         self.last_obs[list(idx)] = obs[list(idx)]
         return obs
 
@@ -218,12 +232,13 @@ class ArmTask:
         numerical, out_of_range = self.physics.step(self.physics.command(a), self.rngs)
         self.t += 1
         tool = self.physics.tool_poses()
-        obs = self._observe(tool)
-        success = self._success(tool)
+        measured = self._measure(tool)
+        obs = self._observe(tool, measured)
+        success = self._success(measured)
         if self.reward_type == "sparse":
             terms = {"sparse": success - 1.0}
         else:
-            terms = self._reward_terms(tool, a)
+            terms = self._reward_terms(measured, a)
             if self.reward_weights["success"]:
                 terms["success"] = self.reward_weights["success"] * success
         values = list(terms.values())
@@ -243,10 +258,12 @@ class ArmTask:
         info["saturated"] = saturated
         info["numerical_error"] = numerical
         info["out_of_range"] = out_of_range
-        info.update(self._extra_info(tool))
+        self._after_step(measured)
+        info.update(self._extra_info(measured))
         return obs, reward, terminated, truncated, info
 
-    def _extra_info(self, tool: Array) -> dict[str, Array]:
+    def _extra_info(self, measured: Mapping[str, Array]) -> dict[str, Array]:
+        """The step's task-specific ``info`` entries (N,), from its measurements."""
         return {}
 
 

@@ -47,8 +47,6 @@ class ContactTask(ArmTask):
         self.planar = self.model.planar
         self.paths = Paths.empty(num_envs)
         self.physics.contact = np.zeros((num_envs, 10))
-        self.error = np.zeros(num_envs)
-        self.normal_force = np.zeros(num_envs)
 
     def observation_layout(self) -> list[tuple[str, int]]:
         return [
@@ -144,45 +142,49 @@ class ContactTask(ArmTask):
         sign = 1.0 if rng.uniform() < 0.5 else -1.0
         self.paths.set(i, "line", on_surface, sign * u, np.cross(normal, u), size, self.path_period)
 
-    def _reference(self) -> tuple[Array, Array]:
-        return evaluate_with_preview(self.paths, self.t, self.physics.dt, self.preview_steps)
-
-    def _observe(self, tool: Array) -> Array:
+    def _measure(self, tool: Array) -> dict[str, Array]:
         p = tool[:, :3, 3]
-        pos, _ = self._reference()
+        pos, _ = evaluate_with_preview(self.paths, self.t, self.physics.dt, self.preview_steps)
         delta = pos - p[:, None, :]
         normal, point = self.physics.contact[:, 1:4], self.physics.contact[:, 4:7]
-        depth = np.einsum("ij,ij->i", point - p, normal)
-        h = self.physics.wrench  # what the tool exerts on the surface
-        self.normal_force = -np.einsum("ij,ij->i", h[:, :3], normal)  # f_n: the tool presses along -n
+        # f_n: the tool presses along -n; the wrench h is what the tool exerts on the surface
+        normal_force = -np.einsum("ij,ij->i", self.physics.wrench[:, :3], normal)
         tangential = delta[:, 0] - np.einsum("ij,ij->i", delta[:, 0], normal)[:, None] * normal
-        self.error = np.sqrt(np.einsum("ij,ij->i", tangential, tangential))
+        return {
+            "delta": delta,
+            "depth": np.einsum("ij,ij->i", point - p, normal),
+            "normal_force": normal_force,
+            "tracking_error": np.sqrt(np.einsum("ij,ij->i", tangential, tangential)),
+        }
+
+    def _observe(self, tool: Array, measured: Mapping[str, Array]) -> Array:
+        delta = measured["delta"]
         parts = [
             self.physics.joint_features(),
-            p,
+            tool[:, :3, 3],
             delta[:, 0],
             delta[:, 1:].reshape(self.num_envs, -1),
-            depth[:, None],
-            h,
+            measured["depth"][:, None],
+            self.physics.wrench,
             np.full((self.num_envs, 1), self.desired_force),
         ]
         return np.concatenate(parts, axis=-1)
 
-    def _reward_terms(self, tool: Array, action: Array) -> dict[str, Array]:
+    def _reward_terms(self, measured: Mapping[str, Array], action: Array) -> dict[str, Array]:
         w = self.reward_weights
+        force_error = np.abs(measured["normal_force"] - self.desired_force)
         return {
-            "tracking": -w["tracking"] * self.error,
-            "force": -w["force"] * np.abs(self.normal_force - self.desired_force) / self.desired_force,
+            "tracking": -w["tracking"] * measured["tracking_error"],
+            "force": -w["force"] * force_error / self.desired_force,
             "control": -w["control"] * np.einsum("ij,ij->i", action, action),
         }
 
-    def _success(self, tool: Array) -> NDArray[np.bool_]:
-        return (self.error < self.success_tolerance) & (
-            np.abs(self.normal_force - self.desired_force) < 0.2 * self.desired_force
-        )
+    def _success(self, measured: Mapping[str, Array]) -> NDArray[np.bool_]:
+        force_ok = np.abs(measured["normal_force"] - self.desired_force) < 0.2 * self.desired_force
+        return (measured["tracking_error"] < self.success_tolerance) & force_ok
 
-    def _extra_info(self, tool: Array) -> dict[str, Array]:
-        return {"tracking_error": self.error, "normal_force": self.normal_force}
+    def _extra_info(self, measured: Mapping[str, Array]) -> dict[str, Array]:
+        return {"tracking_error": measured["tracking_error"], "normal_force": measured["normal_force"]}
 
     def render_items(self, i: int) -> list[tuple[str, Any]]:
         point = self.physics.contact[i, 4:7]

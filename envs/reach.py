@@ -114,39 +114,43 @@ class ReachTask(ArmTask):
     def _orientation_error(self, tool: Array) -> Array:
         return rotation_log(self.goal_rot @ np.swapaxes(tool[:, :3, :3], -1, -2))
 
-    def _observe(self, tool: Array) -> Array:
-        p = tool[:, :3, 3]
-        delta = self.goal_pos - p
-        self.distance = np.sqrt(np.einsum("ij,ij->i", delta, delta))  # used by reward and success
-        parts = [self.physics.joint_features(), p, delta]
+    def _measure(self, tool: Array) -> dict[str, Array]:
+        delta = self.goal_pos - tool[:, :3, 3]
+        out = {"delta": delta, "distance": np.sqrt(np.einsum("ij,ij->i", delta, delta))}
+        if self.goal_kind == "pose":
+            out["orientation_error"] = self._orientation_error(tool)
+        return out
+
+    def _observe(self, tool: Array, measured: Mapping[str, Array]) -> Array:
+        parts = [self.physics.joint_features(), tool[:, :3, 3], measured["delta"]]
         if self.goal_kind == "pose":
             parts += [
                 matrix_to_quaternion(tool[:, :3, :3]),
                 matrix_to_quaternion(self.goal_rot),
-                self._orientation_error(tool),
+                measured["orientation_error"],
             ]
         return np.concatenate(parts, axis=-1)
 
-    def _reward_terms(self, tool: Array, action: Array) -> dict[str, Array]:
+    def _reward_terms(self, measured: Mapping[str, Array], action: Array) -> dict[str, Array]:
         w = self.reward_weights
         terms = {
-            "distance": self.distance * -w["distance"],
+            "distance": measured["distance"] * -w["distance"],
             "control": np.einsum("ij,ij->i", action, action) * -w["control"],
         }
         if w["velocity"]:
             terms["velocity"] = -w["velocity"] * np.sum((self.physics.qd / self.physics.qd_max) ** 2, axis=-1)
         if self.goal_kind == "pose":
-            terms["orientation"] = -w["orientation"] * np.linalg.norm(self._orientation_error(tool), axis=-1)
+            terms["orientation"] = -w["orientation"] * np.linalg.norm(measured["orientation_error"], axis=-1)
         return terms
 
-    def _success(self, tool: Array) -> NDArray[np.bool_]:
-        ok = self.distance < self.success_tolerance
+    def _success(self, measured: Mapping[str, Array]) -> NDArray[np.bool_]:
+        ok = measured["distance"] < self.success_tolerance
         if self.goal_kind == "pose":
-            ok &= np.linalg.norm(self._orientation_error(tool), axis=-1) < self.orientation_tolerance
+            ok &= np.linalg.norm(measured["orientation_error"], axis=-1) < self.orientation_tolerance
         return ok
 
-    def _extra_info(self, tool: Array) -> dict[str, Array]:
-        return {"distance": self.distance}
+    def _extra_info(self, measured: Mapping[str, Array]) -> dict[str, Array]:
+        return {"distance": measured["distance"]}
 
 
 class ReachEnv(ArmEnv):

@@ -42,7 +42,6 @@ class TrackTask(ArmTask):
         super().__init__(num_envs, **kwargs)
         self.paths = Paths.empty(num_envs)
         self.planar = self.model.planar
-        self.error = np.zeros(num_envs)
         self.sq_error_sum = np.zeros(num_envs)
 
     def observation_layout(self) -> list[tuple[str, int]]:
@@ -101,36 +100,39 @@ class TrackTask(ArmTask):
                 )
         return out
 
-    def _reference(self) -> tuple[Array, Array]:
-        return evaluate_with_preview(self.paths, self.t, self.physics.dt, self.preview_steps)
+    def _measure(self, tool: Array) -> dict[str, Array]:
+        pos, vel = evaluate_with_preview(self.paths, self.t, self.physics.dt, self.preview_steps)
+        delta = pos - tool[:, None, :3, 3]
+        error = np.sqrt(np.einsum("ij,ij->i", delta[:, 0], delta[:, 0]))
+        return {"delta": delta, "reference_velocity": vel[:, 0], "tracking_error": error}
 
-    def _observe(self, tool: Array) -> Array:
-        p = tool[:, :3, 3]
-        pos, vel = self._reference()
-        delta = pos - p[:, None, :]
-        self.error = np.sqrt(np.einsum("ij,ij->i", delta[:, 0], delta[:, 0]))
+    def _observe(self, tool: Array, measured: Mapping[str, Array]) -> Array:
+        delta = measured["delta"]
         parts = [
             self.physics.joint_features(),
-            p,
+            tool[:, :3, 3],
             delta[:, 0],
-            vel[:, 0],
+            measured["reference_velocity"],
             delta[:, 1:].reshape(self.num_envs, -1),
         ]
         return np.concatenate(parts, axis=-1)
 
-    def _reward_terms(self, tool: Array, action: Array) -> dict[str, Array]:
+    def _reward_terms(self, measured: Mapping[str, Array], action: Array) -> dict[str, Array]:
         w = self.reward_weights
         return {
-            "tracking": -w["tracking"] * self.error,
+            "tracking": -w["tracking"] * measured["tracking_error"],
             "control": -w["control"] * np.einsum("ij,ij->i", action, action),
         }
 
-    def _success(self, tool: Array) -> NDArray[np.bool_]:
-        return self.error < self.success_tolerance
+    def _success(self, measured: Mapping[str, Array]) -> NDArray[np.bool_]:
+        return measured["tracking_error"] < self.success_tolerance
 
-    def _extra_info(self, tool: Array) -> dict[str, Array]:
-        self.sq_error_sum += self.error**2
-        return {"tracking_error": self.error, "rms_error": np.sqrt(self.sq_error_sum / np.maximum(self.t, 1))}
+    def _after_step(self, measured: Mapping[str, Array]) -> None:
+        self.sq_error_sum += measured["tracking_error"] ** 2  # the episode's running RMS
+
+    def _extra_info(self, measured: Mapping[str, Array]) -> dict[str, Array]:
+        rms = np.sqrt(self.sq_error_sum / np.maximum(self.t, 1))
+        return {"tracking_error": measured["tracking_error"], "rms_error": rms}
 
     def render_items(self, i: int) -> list[tuple[str, Any]]:
         T = self.paths.period[i]

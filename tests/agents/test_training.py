@@ -290,3 +290,20 @@ def test_training_resumes_from_a_checkpoint_folder_with_its_replay_buffer(tmp_pa
     assert seen.start_steps == 200 and seen.start_buffer == 200 - 2
     policy, _ = load_run(run)
     assert policy.model.num_timesteps == 400
+
+
+def test_train_flags_come_from_train_args_with_its_defaults():
+    from dataclasses import fields
+
+    from armgym.agents.cli import build_parser
+
+    parser = build_parser()
+    defaults = parser.parse_args(["train"])
+    for f in fields(TrainArgs):
+        if f.metadata:
+            assert getattr(defaults, f.name) == f.default, f.name
+    assert not hasattr(defaults, "env_kwargs")  # Python callers only
+    args = parser.parse_args(["train", "--no-progress", "--force", "--n-envs", "3", "--residual-scale", "0.5"])
+    assert (args.progress_bar, args.force, args.n_envs, args.residual_scale) == (False, True, 3, 0.5)
+    with pytest.raises(SystemExit):
+        parser.parse_args(["train", "--algo", "a2c"])

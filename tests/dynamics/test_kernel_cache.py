@@ -1,0 +1,85 @@
+"""The numba cache is keyed by the kernels' sources, so a changed constants module never loads a
+stale kernel (armgym.dynamics._numba_cache)."""
+
+from __future__ import annotations
+
+import ast
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+from armgym.dynamics import _numba_cache
+from armgym.dynamics._numba_cache import KERNEL_SOURCES, kernel_key, source_key
+
+DYNAMICS = Path(_numba_cache.__file__).parent
+
+
+def _armgym_imports(path: Path) -> set[str]:
+    """The armgym.dynamics modules a file imports from."""
+    tree = ast.parse(path.read_text())
+    return {
+        node.module.rsplit(".", 1)[-1]
+        for node in ast.walk(tree)
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("armgym.dynamics.")
+    }
+
+
+def test_every_compiled_module_and_what_it_imports_is_a_kernel_source():
+    compiled = {p.name for p in DYNAMICS.glob("*.py") if "from numba import" in p.read_text()}
+    assert compiled <= set(KERNEL_SOURCES)
+    for name in compiled:
+        for module in _armgym_imports(DYNAMICS / name):
+            assert f"{module}.py" in KERNEL_SOURCES, f"{name} imports {module}, not in KERNEL_SOURCES"
+
+
+def test_the_key_changes_with_any_kernel_source_and_the_cache_dir_carries_it(tmp_path):
+    a, b = tmp_path / "a.py", tmp_path / "b.py"
+    a.write_text("X = 1\n")
+    b.write_text("Y = 2\n")
+    key = source_key([a, b])
+    assert source_key([a, b]) == key
+    b.write_text("Y = 3\n")
+    assert source_key([a, b]) != key
+    assert source_key([a, b], salt="numba 0.1") != source_key([a, b], salt="numba 0.2")
+    assert Path(os.environ["NUMBA_CACHE_DIR"]).name == kernel_key()
+
+
+KERNEL = """\
+from numba import njit
+
+from kpkg.consts import OFFSET
+
+
+@njit(cache=True)
+def read():
+    return OFFSET
+"""
+
+
+def _run(root: Path, cache: Path) -> int:
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache), "PYTHONPATH": str(root)}
+    code = "from kpkg.kern import read; print(read())"
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    return int(out.stdout)
+
+
+def test_a_changed_constants_module_recompiles_under_the_key_and_is_stale_without_it(tmp_path):
+    pkg = tmp_path / "src" / "kpkg"
+    pkg.mkdir(parents=True)
+    (pkg / "__init__.py").write_text("")
+    (pkg / "kern.py").write_text(textwrap.dedent(KERNEL))
+    consts = pkg / "consts.py"
+    sources = [pkg / "kern.py", consts]
+
+    def keyed() -> Path:
+        return tmp_path / "keyed" / source_key(sources)
+
+    consts.write_text("OFFSET = 1\n")
+    assert _run(tmp_path / "src", keyed()) == 1
+    assert _run(tmp_path / "src", tmp_path / "plain") == 1
+    consts.write_text("OFFSET = 2\n")  # the kernel's own file, and so numba's stamp, unchanged
+    assert _run(tmp_path / "src", keyed()) == 2
+    # what the key prevents: numba alone loads the kernel compiled with the old constant
+    assert _run(tmp_path / "src", tmp_path / "plain") == 1
