@@ -89,7 +89,7 @@ def _evaluate(args: argparse.Namespace) -> int:
     if args.command == "benchmark":
         from armgym.agents.report import write_report
 
-        report = write_report(
+        report, table = write_report(
             _policies(args),
             {args.env: kwargs},
             args.out,
@@ -98,7 +98,7 @@ def _evaluate(args: argparse.Namespace) -> int:
             runs={r: r for r in args.runs or []},
             gifs=not args.no_gifs,
         )
-        print(report.read_text().split("\n\n")[1])
+        print(table)
         print(f"report: {report}")
         return 0
     rows = benchmark(_policies(args), {args.env: kwargs}, seeds=args.seeds, episodes=args.episodes)

@@ -3,9 +3,9 @@
 It shows what armgym stands on: the physics agrees with an independent engine (pybullet
 cross-check of every library robot), it is fast (dynamics against Pinocchio and pybullet, envs
 against Reacher-v5), an agent learns on it in minutes (the default agent, PPO on the native
-vector env, trained on Reach and briefly on Track), and learned and classical control compare on
-the same seeded episodes, the controllers with exact and 30 % wrong models (table, error plots,
-tool paths, learning curves and GIFs). Results go to ``runs/demo/``.
+vector env, trained on Reach and briefly on Track and Contact), and learned and classical
+control compare on the same seeded episodes, the controllers with exact and 30 % wrong models
+(tables, error plots, tool paths, learning curves and GIFs). Results go to ``runs/demo/``.
 """
 
 from __future__ import annotations
@@ -14,7 +14,14 @@ import argparse
 from pathlib import Path
 
 #: the demo's training runs: env id -> env steps of the default agent (PPO, configs/training/ppo.yaml)
-TRAINING = {"armgym/Reach-v0": 6_000_000, "armgym/Track-v0": 1_500_000}
+TRAINING = {"armgym/Reach-v0": 6_000_000, "armgym/Track-v0": 1_500_000, "armgym/Contact-v0": 1_500_000}
+#: the controllers benchmarked beside the trained agent on each env, each with the exact model and
+#: a 30 % wrong one (Contact: the force controller, and a motion controller that ignores the force)
+CONTROLLERS = {
+    "armgym/Reach-v0": ("osc_ct", "clik_ct", "pd_gravity"),
+    "armgym/Track-v0": ("osc_ct", "clik_ct", "pd_gravity"),
+    "armgym/Contact-v0": ("force_ct", "osc_ct"),
+}
 
 
 def main(args: argparse.Namespace) -> int:
@@ -58,20 +65,19 @@ def main(args: argparse.Namespace) -> int:
                 eval_freq=max(steps // 20, 1),
             )
         )
-    print("\n== 5/5  benchmark: trained agent vs analytic baselines (exact and 30 % wrong models) ==")
+    print("\n== 5/5  benchmark: trained agents vs analytic baselines (exact and 30 % wrong models) ==")
     from armgym.agents.baselines import BASELINES
     from armgym.agents.report import write_report
 
-    controllers = {}
-    for name in ("osc_ct", "clik_ct", "pd_gravity"):
-        for err in (0.0, 0.3):
-            label = name if err == 0 else f"{name} (model +30%)"
-            controllers[label] = lambda venv, cls=BASELINES[name], err=err: cls(venv, model_error=err)
     tables = []
     for env_id, run in runs.items():
         policy, _ = load_run(run)
-        policies = {"ppo (trained here)": lambda venv, policy=policy: policy.for_env(venv), **controllers}
-        report = write_report(
+        policies = {"ppo (trained here)": lambda venv, policy=policy: policy.for_env(venv)}
+        for name in CONTROLLERS[env_id]:
+            for err in (0.0, 0.3):
+                label = name if err == 0 else f"{name} (model +30%)"
+                policies[label] = lambda venv, cls=BASELINES[name], err=err: cls(venv, model_error=err)
+        _, table = write_report(
             policies,
             {env_id: {}},
             out / "benchmark" / env_id.split("/")[-1],
@@ -79,8 +85,8 @@ def main(args: argparse.Namespace) -> int:
             episodes=16,
             runs={"ppo": run},
         )
-        tables.append(report.read_text().split("\n\n")[1])
-    benchmark_table = "\n".join([tables[0]] + [t.split("\n", 2)[2] for t in tables[1:]])
+        tables.append(table)
+    benchmark_table = "\n\n".join(tables)  # Contact's table has a force column
     print(benchmark_table)
     (out / "report.md").write_text(
         "# armgym demo\n\n## Cross-check against pybullet\n\n"

@@ -123,7 +123,7 @@ def benchmark(
         for name, factory in policies.items():
             per_seed = [evaluate(factory, env_id, kwargs, episodes, 1000 * s) for s in seeds]
             values = {}
-            for k in METRICS:
+            for k in [*METRICS, *(["force_error"] if "force_error" in per_seed[0] else [])]:
                 means = [np.nanmean(r[k]) if np.isfinite(r[k]).any() else np.nan for r in per_seed]
                 values[k] = (
                     float(np.nanmean(means)) if np.isfinite(means).any() else float("nan"),
@@ -134,19 +134,27 @@ def benchmark(
     return rows
 
 
+#: the benchmark table's columns: metric, header, number format
+COLUMNS = (
+    ("success", "success", "{:.2f}"),
+    ("final_error", "final error [m]", "{:.4f}"),
+    ("rms_error", "RMS error [m]", "{:.4f}"),
+    ("force_error", "RMS force error [N]", "{:.2f}"),
+    ("effort", "effort", "{:.3f}"),
+    ("time_to_goal", "time to goal [s]", "{:.2f}"),
+)
+
+
 def format_benchmark(rows: list[BenchmarkRow]) -> str:
-    head = "| env | policy | success | final error [m] | RMS error [m] | effort | time to goal [s] | never |"
-    lines = [head, "|---|---|---:|---:|---:|---:|---:|---:|"]
+    """The rows as a markdown table, mean ± spread across seeds; the force error column only when
+    a row has one (Contact)."""
+    columns = [c for c in COLUMNS if any(c[0] in r.values for r in rows)]
+    head = "| env | policy | " + " | ".join(h for _, h, _ in columns) + " | never |"
+    lines = [head, "|---|---|" + "---:|" * (len(columns) + 1)]
     for r in rows:
         cells = []
-        for k, fmt in (
-            ("success", "{:.2f}"),
-            ("final_error", "{:.4f}"),
-            ("rms_error", "{:.4f}"),
-            ("effort", "{:.3f}"),
-            ("time_to_goal", "{:.2f}"),
-        ):
-            m, s = r.values[k]
+        for k, _, fmt in columns:
+            m, s = r.values.get(k, (np.nan, np.nan))
             cells.append("-" if not np.isfinite(m) else f"{fmt.format(m)} ± {fmt.format(s)}")
         lines.append(f"| {r.env} | {r.policy} | " + " | ".join(cells) + f" | {r.never} |")
     return "\n".join(lines)

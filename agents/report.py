@@ -17,21 +17,19 @@ def rollout(
     factory: PolicyFactory, env_id: str, env_kwargs: dict[str, Any], seed: int = 0, frames: bool = False
 ) -> dict[str, Any]:
     """One seeded episode: time (K,), error (K,), tool path (K, 3), target path (K, 3), frames."""
-    venv = gym.make_vec(env_id, num_envs=1, vectorization_mode="vector_entry_point", **env_kwargs)
-    render_env = gym.make(env_id, render_mode="rgb_array", **env_kwargs) if frames else None
+    mode = "rgb_array" if frames else None
+    venv = gym.make_vec(
+        env_id, num_envs=1, vectorization_mode="vector_entry_point", render_mode=mode, **env_kwargs
+    )
     policy = factory(venv)
     obs, _ = venv.reset(seed=seed)
-    if render_env is not None:
-        render_env.reset(seed=seed)
     task = venv.unwrapped.task
     out: dict[str, list] = {"t": [], "error": [], "tool": [], "target": [], "frames": []}
     state, start, done = None, np.ones(1, dtype=bool), False
     while not done:
         action, state = policy.predict(obs, state, start, deterministic=True)
-        if render_env is not None:
-            render_env.unwrapped.task.physics.q[:] = task.physics.q
-            render_env.unwrapped.task.physics.qd[:] = task.physics.qd
-            out["frames"].append(render_env.render())
+        if frames:
+            out["frames"].append(venv.render()[0])
         obs, _, te, tr, info = venv.step(action)
         done, start = bool(te[0] or tr[0]), te | tr
         err = info.get("distance", info.get("tracking_error"))
@@ -52,8 +50,9 @@ def write_report(
     episodes: int = 16,
     runs: dict[str, Path] | None = None,
     gifs: bool = True,
-) -> Path:
-    """Run the benchmark and write ``out/report.md`` with its table, plots and clips."""
+) -> tuple[Path, str]:
+    """Run the benchmark and write ``out/report.md`` with its table, plots and clips; returns the
+    report's path and its table (markdown)."""
     import imageio.v2 as imageio
     import matplotlib
 
@@ -105,4 +104,4 @@ def write_report(
             plt.close(fig)
             lines.append(f"![learning curve {name}](learning_{safe}.png)")
     (out / "report.md").write_text("\n".join(lines) + "\n")
-    return out / "report.md"
+    return out / "report.md", table

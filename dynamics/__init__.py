@@ -16,6 +16,7 @@ from armgym.dynamics.equations_of_motion import (
 from armgym.dynamics.integrators import StepResult, step, total_energy
 from armgym.dynamics.inverse_kinematics import (
     CLIK_METHODS,
+    ClikOptions,
     ClikResult,
     IKSolution,
     clik,
@@ -86,6 +87,7 @@ from armgym.dynamics.urdf import to_urdf
 __all__ = [
     "CLIK_METHODS",
     "PARAMETER_NAMES",
+    "ClikOptions",
     "ClikResult",
     "DynamicsError",
     "IKSolution",

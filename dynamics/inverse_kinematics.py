@@ -19,7 +19,7 @@ solver                             solutions               robots
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -232,23 +232,69 @@ def orientation_error(R_d: ArrayLike, R_e: ArrayLike, kind: str = "angle_axis") 
 @dataclass(frozen=True)
 class ClikResult:
     """History of a CLIK run for a batch of robots with leading dims (...) (none for one q0):
-    t (K,), q (K, ..., n), qd (K, ..., n), error (K, ..., m) [m, rad]; the flags are bools for a
-    single run and (...) arrays for a batch.
+    t (K,), q (K, ..., n), qd (K, ..., n), error (K, ..., m) [m, rad]; every flag is an array of
+    shape (...) (0-d for one q0, which ``bool()`` and ``if`` read as usual), so the types do not
+    change with the batch size.
     converged: final |error| below ``tol``; stalled: not converged and |J^T e| < 1e-9 |e| at the
     end (the error lies in the null space of J^T: the algorithm is stuck, sec. 3.7.2);
     joint_limit_violation: any q outside the limits; singular_steps: steps where the Jacobian
     was (numerically) singular; representation_singularity: the Euler-angle version stopped
-    because the analytical Jacobian does not exist there."""
+    because the analytical Jacobian does not exist there (the whole batch stops)."""
 
     t: Array
     q: Array
     qd: Array
     error: Array
-    converged: bool
-    stalled: bool
-    joint_limit_violation: bool
-    singular_steps: int
-    representation_singularity: bool = False
+    converged: Mask
+    stalled: Mask
+    joint_limit_violation: Mask
+    singular_steps: NDArray[np.int64]
+    representation_singularity: Mask
+
+
+NULL_SPACE_OBJECTIVES = ("manipulability", "joint_limits", "obstacle")
+
+
+@dataclass(frozen=True)
+class ClikOptions:
+    """How :func:`clik` closes the loop (sec. 3.7); every field is checked when it is built.
+
+    - ``method``: one of :data:`CLIK_METHODS` (see :func:`clik`).
+    - ``orientation``: the orientation error (:data:`ORIENTATION_ERRORS`), or None to control the
+      position rows of the robot's ``task_space`` only.
+    - ``K`` (m,) or scalar [1/s]: the error gain; ``K_D`` [1/s] the velocity gain of
+      ``second_order`` (None: 2 sqrt(K), critical damping).
+    - ``damping``: lambda of ``damped_least_squares``; ``adaptive_damping``: lambda_max, with
+      lambda^2 = lambda_max^2 (1 - (s_min / 0.1)^2) below s_min = 0.1.
+    - ``null_space``: a secondary objective of ``pseudo_inverse`` (:data:`NULL_SPACE_OBJECTIVES`)
+      with gain ``k0`` and, for ``"obstacle"``, the ``obstacle`` point (3,) [m].
+    - ``tol``: the final |error| below which the run counts as converged.
+    """
+
+    method: str = "pseudo_inverse"
+    orientation: str | None = "angle_axis"
+    K: float | ArrayLike = 50.0
+    K_D: float | ArrayLike | None = None
+    damping: float = 0.0
+    adaptive_damping: float | None = None
+    null_space: str | None = None
+    k0: float = 1.0
+    obstacle: ArrayLike | None = None
+    tol: float = 1e-6
+
+    def __post_init__(self) -> None:
+        if self.method not in CLIK_METHODS:
+            raise ValueError(f"method must be one of {CLIK_METHODS}, got {self.method!r}")
+        if self.orientation is not None and self.orientation not in ORIENTATION_ERRORS:
+            raise ValueError(
+                f"orientation must be None or one of {ORIENTATION_ERRORS}, got {self.orientation!r}"
+            )
+        if self.null_space is not None and self.null_space not in NULL_SPACE_OBJECTIVES:
+            raise ValueError(
+                f"null_space must be None or one of {NULL_SPACE_OBJECTIVES}, got {self.null_space!r}"
+            )
+        if self.null_space == "obstacle" and self.obstacle is None:
+            raise ValueError("null_space='obstacle' needs the obstacle point (3,)")
 
 
 def clik(
@@ -256,26 +302,22 @@ def clik(
     q0: ArrayLike,
     x_d,
     xd_d=None,
+    xdd_d=None,
+    *,
     duration: float = 2.0,
     dt: float = 1e-3,
-    method: str = "pseudo_inverse",
-    orientation: str | None = "angle_axis",
-    K: float | ArrayLike = 50.0,
-    K_D: float | ArrayLike | None = None,
-    xdd_d=None,
-    damping: float = 0.0,
-    adaptive_damping: float | None = None,
-    null_space: str | None = None,
-    k0: float = 1.0,
-    obstacle: ArrayLike | None = None,
-    tol: float = 1e-6,
+    options: ClikOptions | None = None,
+    **overrides,
 ) -> ClikResult:
-    """Closed-loop inverse kinematics (sec. 3.7), integrated with Euler steps of ``dt``, for one
-    start q0 (n,) or a batch (..., n) of them (targets may then be (..., 3) / (..., 3, 3)).
+    """Closed-loop inverse kinematics (sec. 3.7), integrated with Euler steps of ``dt`` [s] for
+    ``duration`` [s], for one start q0 (n,) or a batch (..., n) of them (targets may then be
+    (..., 3) / (..., 3, 3)).
 
     x_d(t) -> (p_d (3,), R_d (3, 3)) or p_d (3,) alone when ``orientation`` is None; xd_d(t) ->
-    (v_d (3,), omega_d (3,)) or v_d (3,) (None: a fixed target). The error e = [p_d - p; e_O]
-    drives
+    (v_d (3,), omega_d (3,)) or v_d (3,) (None: a fixed target); xdd_d(t) -> (a_d, alpha_d) or
+    a_d, the task acceleration of ``second_order`` (None: zero). ``options`` (:class:`ClikOptions`)
+    say how the loop is closed; keyword ``overrides`` replace its fields
+    (``clik(m, q0, x_d, method="transpose", K=500.0)``). The error e = [p_d - p; e_O] drives
 
     - ``inverse``: qd = J^-1 (xd_d + K e) (square task Jacobian),
     - ``pseudo_inverse``: qd = J^+ (xd_d + K e) + (I - J^+ J) qd0, with the null-space velocity
@@ -286,15 +328,20 @@ def clik(
       singularity (s_min < eps = 0.1),
     - ``transpose``: qd = J^T K e (eq. 3.78; bounded error for xd_d != 0),
     - ``second_order``: qdd = J^+ (xdd_d + K_D (xd_d - J qd) + K e - J_dot qd) (eq. 3.93 with
-      the geometric Jacobian; K_D defaults to 2 sqrt(K), critical damping), integrated from qd = 0;
-      xdd_d(t) -> (a_d (3,), alpha_d (3,)) or a_d (3,), None for zero.
+      the geometric Jacobian; K_D defaults to 2 sqrt(K), critical damping), integrated from qd = 0.
 
     The task rows are the robot's ``task_space`` when ``orientation`` is None, otherwise all six.
     """
-    if method not in CLIK_METHODS:
-        raise ValueError(f"method must be one of {CLIK_METHODS}, got {method!r}")
-    if orientation is not None and orientation not in ORIENTATION_ERRORS:
-        raise ValueError(f"orientation must be None or one of {ORIENTATION_ERRORS}, got {orientation!r}")
+    known = {f.name for f in fields(ClikOptions)}
+    unknown = sorted(set(overrides) - known)
+    if unknown:
+        raise TypeError(
+            f"clik: unknown option {unknown[0]!r}; ClikOptions fields: {', '.join(sorted(known))}"
+        )
+    opt = replace(options or ClikOptions(), **overrides)
+    method, orientation, K, K_D = opt.method, opt.orientation, opt.K, opt.K_D
+    damping, adaptive_damping = opt.damping, opt.adaptive_damping
+    null_space, k0, obstacle, tol = opt.null_space, opt.k0, opt.obstacle, opt.tol
     if not (dt > 0 and duration > 0):
         raise ValueError(f"dt and duration must be > 0, got {dt}, {duration}")
     q0 = as_float_array(q0, "q0", (model.n,))
@@ -395,20 +442,16 @@ def clik(
     stalled = ~converged & (last_JTe < 1e-9 * final)
     violation = np.any((Q_arr < lo) | (Q_arr > hi), axis=(0, 2))
 
-    def flag(x):
-        x = np.asarray(x).reshape(batch)
-        return bool(x) if not batch else x
-
     return ClikResult(
         t=np.array(T_hist),
         q=Q_arr.reshape((K_done, *batch, n)),
         qd=np.array(QD).reshape((K_done, *batch, n)),
         error=E_arr.reshape((K_done, *batch, m)),
-        converged=flag(converged),
-        stalled=flag(stalled),
-        joint_limit_violation=flag(violation),
-        singular_steps=int(singular.max()) if not batch else singular.reshape(batch),
-        representation_singularity=rep_singular,
+        converged=converged.reshape(batch),
+        stalled=stalled.reshape(batch),
+        joint_limit_violation=violation.reshape(batch),
+        singular_steps=singular.reshape(batch),
+        representation_singularity=np.full(batch, rep_singular),
     )
 
 

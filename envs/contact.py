@@ -21,7 +21,12 @@ class ContactTask(ArmTask):
 
     default_robot = "two_link_planar"
     env_id = "armgym/Contact-v0"
-    reward_weights_default: ClassVar[dict[str, float]] = {"tracking": 1.0, "force": 0.5, "control": 0.01}
+    reward_weights_default: ClassVar[dict[str, float]] = {
+        "tracking": 1.0,
+        "force": 0.5,
+        "control": 0.01,
+        "approach": 0.0,
+    }
 
     def __init__(
         self,
@@ -173,11 +178,15 @@ class ContactTask(ArmTask):
     def _reward_terms(self, measured: Mapping[str, Array], action: Array) -> dict[str, Array]:
         w = self.reward_weights
         force_error = np.abs(measured["normal_force"] - self.desired_force)
-        return {
+        terms = {
             "tracking": -w["tracking"] * measured["tracking_error"],
             "force": -w["force"] * force_error / self.desired_force,
             "control": -w["control"] * np.einsum("ij,ij->i", action, action),
         }
+        if w["approach"]:  # the height above the surface in units of the desired depth f_d / k
+            height = np.maximum(-measured["depth"], 0.0)
+            terms["approach"] = -w["approach"] * height * (self.stiffness / self.desired_force)
+        return terms
 
     def _success(self, measured: Mapping[str, Array]) -> NDArray[np.bool_]:
         force_ok = np.abs(measured["normal_force"] - self.desired_force) < 0.2 * self.desired_force
@@ -221,7 +230,10 @@ class ContactEnv(ArmEnv):
     ## Reward
 
     ``tracking = -w_t |tangential part of r - p|``, ``force = -w_f |f_n - f_d| / f_d``,
-    ``control = -w_u |a|^2`` (defaults 1.0, 0.5, 0.01). Success: tracking error below
+    ``control = -w_u |a|^2`` (defaults 1.0, 0.5, 0.01), and ``approach = -w_a max(0, -delta) k /
+    f_d`` (off by default: the height above the surface in units of the desired depth, a shaping
+    term that leads a tool that has left the surface back to it, where the force term is flat
+    at f_n = 0). Success: tracking error below
     ``success_tolerance`` and |f_n - f_d| < 0.2 f_d. ``info["normal_force"]`` is f_n [N].
 
     ## Starting state

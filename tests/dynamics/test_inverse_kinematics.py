@@ -296,3 +296,37 @@ def test_clik_batch_equals_single_runs(method, rng):
     one = clik(m, q0[1, 2], x_d, xd_d, **kw)
     np.testing.assert_allclose(batch.q[:, 1, 2], one.q, atol=1e-12)
     np.testing.assert_allclose(batch.error[:, 1, 2], one.error, atol=1e-12)
+
+
+def test_clik_result_types_do_not_depend_on_the_batch_size():
+    m = load_robot("two_link_planar")
+    p_d = np.array([1.2, 0.6, 0.0])
+    kw = dict(duration=0.2, dt=1e-2, orientation=None, K=20.0)
+    one = clik(m, np.array([0.3, 0.9]), lambda t: p_d, **kw)
+    many = clik(m, np.tile([0.3, 0.9], (2, 3, 1)), lambda t: p_d, **kw)
+    for name in ("converged", "stalled", "joint_limit_violation", "singular_steps", "representation_singularity"):
+        a, b = getattr(one, name), getattr(many, name)
+        assert isinstance(a, np.ndarray) and isinstance(b, np.ndarray), name
+        assert a.shape == () and b.shape == (2, 3) and a.dtype == b.dtype, name
+        assert np.all(b == a), name  # the same start everywhere
+
+
+def test_clik_options_group_the_loop_settings_and_name_bad_ones():
+    from armgym.dynamics import ClikOptions
+
+    m = load_robot("two_link_planar")
+    p_d = np.array([1.2, 0.6, 0.0])
+    options = ClikOptions(method="transpose", orientation=None, K=100.0)
+    a = clik(m, np.array([0.3, 0.9]), lambda t: p_d, duration=0.2, options=options)
+    b = clik(m, np.array([0.3, 0.9]), lambda t: p_d, duration=0.2, method="transpose", orientation=None, K=100.0)
+    np.testing.assert_array_equal(a.q, b.q)
+    c = clik(m, np.array([0.3, 0.9]), lambda t: p_d, duration=0.2, options=options, K=10.0)  # override
+    assert not np.array_equal(c.q, a.q)
+    with pytest.raises(ValueError, match="method must be one of"):
+        ClikOptions(method="newton")
+    with pytest.raises(ValueError, match="null_space must be None or one of"):
+        ClikOptions(null_space="energy")
+    with pytest.raises(ValueError, match="obstacle point"):
+        ClikOptions(null_space="obstacle")
+    with pytest.raises(TypeError, match="unknown option 'gain'"):
+        clik(m, np.array([0.3, 0.9]), lambda t: p_d, gain=3.0)
