@@ -237,6 +237,29 @@ def test_contact_statics_and_spring_law():
     np.testing.assert_allclose(ph.wrench[0], h, atol=1e-6)
 
 
+@pytest.mark.parametrize("above", [-2e-3, 0.0, 1e-2])
+def test_contact_approach_term_is_the_height_in_desired_depths(above):
+    """Held at rest at a height ``above`` over the surface (negative: pressed into it), the
+    approach term is -w_a max(0, height) k / f_d and the force term -w_f |f_n - f_d| / f_d."""
+    from armgym.dynamics import contact_torque, forward_kinematics, gravity_torque
+
+    k, f_d, w = 5000.0, 20.0, 0.7
+    weights = {"approach": w, "force": 0.5}
+    env = gym.make(
+        "armgym/Contact-v0", robot="puma560", stiffness=k, desired_force=f_d, reward_weights=weights
+    )
+    m = env.unwrapped.model
+    q0 = np.array([0.2, -0.5, 0.3, 0.0, 0.4, 0.0])
+    p0 = forward_kinematics(m, q0)[:3, 3]
+    n = np.array([0.0, 0.0, 1.0])
+    env.reset(seed=0, options={"q0": q0, "surface": np.concatenate([n, p0 - above * n])})
+    f_n = k * max(-above, 0.0)
+    tau = gravity_torque(m, q0) + contact_torque(m, q0, np.concatenate([-f_n * n, np.zeros(3)]))
+    _, _, _, _, info = env.step(tau / m.torque_limits)
+    assert info["reward_approach"] == pytest.approx(-w * max(above, 0.0) * k / f_d, rel=1e-6, abs=1e-9)
+    assert info["reward_force"] == pytest.approx(-0.5 * abs(f_n - f_d) / f_d, rel=1e-6)
+
+
 @pytest.mark.parametrize("suffix", [".gif", ".mp4"])
 def test_render_cli_writes_a_clip(tmp_path, suffix):
     import imageio.v2 as imageio
