@@ -657,36 +657,48 @@ def inertia_matrix_serial(P, n, Q, out, status):
 
 CONTROL_TORQUE, CONTROL_POSITION, CONTROL_VELOCITY = 0, 1, 2
 
+#: the actuation-and-bounds record ``ctrl`` (CTRL_ROWS, n) of the simulation kernels, by row:
+#: PD gains, torque limit, and the bounds |qd| <= CTRL_QD_BOUND, CTRL_Q_LOW <= q <= CTRL_Q_HIGH
+#: beyond which a step fails (STATUS_EXPLODED / STATUS_OUT_OF_RANGE)
+CTRL_KP, CTRL_KD, CTRL_TAU_MAX, CTRL_QD_BOUND, CTRL_Q_LOW, CTRL_Q_HIGH = 0, 1, 2, 3, 4, 5
+CTRL_ROWS = 6
+#: the contact-plane record (PLANE_SIZE,), by column: active flag (1.0 or 0.0), unit normal (3,
+#: out of the surface), a point on it (3) [m], stiffness k [N/m], damping d [N s/m], friction mu
+PLANE_ACTIVE, PLANE_NORMAL, PLANE_POINT = 0, 1, 4
+PLANE_STIFFNESS, PLANE_DAMPING, PLANE_FRICTION = 7, 8, 9
+PLANE_SIZE = 10
+
 
 @njit(inline="always", **_JIT)
 def _actuate(n, q, qd, u, mode, ctrl, tau):
     """Joint torques from the command u: the torque itself, or a PD law at the simulation rate
-    towards a position (mode 1) or velocity (mode 2) target, saturated at ctrl[2] = tau_max.
-    ctrl rows: kp, kd, tau_max."""
+    towards a position (mode 1) or velocity (mode 2) target, saturated at the torque limit
+    (``ctrl`` rows CTRL_KP, CTRL_KD, CTRL_TAU_MAX)."""
     for j in range(n):
         if mode == CONTROL_TORQUE:
             tau[j] = u[j]
         else:
             if mode == CONTROL_POSITION:
-                t = ctrl[0, j] * (u[j] - q[j]) - ctrl[1, j] * qd[j]
+                t = ctrl[CTRL_KP, j] * (u[j] - q[j]) - ctrl[CTRL_KD, j] * qd[j]
             else:
-                t = ctrl[1, j] * (u[j] - qd[j])
-            tau[j] = min(max(t, -ctrl[2, j]), ctrl[2, j])
+                t = ctrl[CTRL_KD, j] * (u[j] - qd[j])
+            tau[j] = min(max(t, -ctrl[CTRL_TAU_MAX, j]), ctrl[CTRL_TAU_MAX, j])
 
 
 @njit(inline="always", **_JIT)
 def _contact_wrench(P, n, q, qd, contact, ws, h):
     """Wrench h (6,) the tool exerts on a compliant plane (what enters as -J^T h).
 
-    contact = [active, n (3), point (3), stiffness k, damping d, friction mu]. Penetration
-    delta = (point - p_e) . n; normal force f_n = max(0, k delta + d (-v_e . n)) while delta > 0;
-    tangential friction mu f_n against the sliding velocity (smoothed below 1 mm/s)."""
+    ``contact``: the plane record (PLANE_* columns). Penetration delta = (point - p_e) . n;
+    normal force f_n = max(0, k delta + d (-v_e . n)) while delta > 0; tangential friction
+    mu f_n against the sliding velocity (smoothed below 1 mm/s)."""
     for c in range(6):
         h[c] = 0.0
     _kinematics(P, n, q, ws[0], ws[1], ws[2], ws[3], ws[4], ws[19])
     pe, S = ws[4], ws[19]
-    n0, n1, n2 = contact[1], contact[2], contact[3]
-    delta = (contact[4] - pe[0]) * n0 + (contact[5] - pe[1]) * n1 + (contact[6] - pe[2]) * n2
+    n0, n1, n2 = contact[PLANE_NORMAL], contact[PLANE_NORMAL + 1], contact[PLANE_NORMAL + 2]
+    x0, x1, x2 = contact[PLANE_POINT], contact[PLANE_POINT + 1], contact[PLANE_POINT + 2]
+    delta = (x0 - pe[0]) * n0 + (x1 - pe[1]) * n1 + (x2 - pe[2]) * n2
     if delta <= 0.0:
         return
     v0 = v1 = v2 = 0.0
@@ -696,12 +708,12 @@ def _contact_wrench(P, n, q, qd, contact, ws, h):
         v1 += (S[j, 4] + c1) * qd[j]
         v2 += (S[j, 5] + c2) * qd[j]
     vn = v0 * n0 + v1 * n1 + v2 * n2
-    fn = contact[7] * delta - contact[8] * vn
+    fn = contact[PLANE_STIFFNESS] * delta - contact[PLANE_DAMPING] * vn
     if fn <= 0.0:
         return
     t0, t1, t2 = v0 - vn * n0, v1 - vn * n1, v2 - vn * n2
     speed = np.sqrt(t0 * t0 + t1 * t1 + t2 * t2 + 1e-6)
-    mu = contact[9]
+    mu = contact[PLANE_FRICTION]
     # force of the surface on the tool, then h = -that
     h[0] = -(fn * n0 - mu * fn * t0 / speed)
     h[1] = -(fn * n1 - mu * fn * t1 / speed)
@@ -714,7 +726,7 @@ def _acceleration(P, n, q, qd, u, mode, ctrl, h_ext, has_h, contact, ws, k, qdd)
     tau, h = k[10], k[11, :6]
     _actuate(n, q, qd, u, mode, ctrl, tau)
     use_h = has_h
-    if contact[0] > 0.5:
+    if contact[PLANE_ACTIVE] > 0.5:
         _contact_wrench(P, n, q, qd, contact, ws, h)
         if has_h:
             for c in range(6):
@@ -851,9 +863,9 @@ def _sim_one(P2, n, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Ho
     st = _step_state(P, n, q, qd, U[i], h, has_h, dt, substeps, method, mode, ctrl, contact, ws, k)
     if st == STATUS_OK:
         for j in range(n):
-            if abs(qd[j]) > ctrl[3, j]:
+            if abs(qd[j]) > ctrl[CTRL_QD_BOUND, j]:
                 st = STATUS_EXPLODED
-            elif q[j] < ctrl[4, j] or q[j] > ctrl[5, j]:
+            elif q[j] < ctrl[CTRL_Q_LOW, j] or q[j] > ctrl[CTRL_Q_HIGH, j]:
                 st = STATUS_OUT_OF_RANGE
     if st != STATUS_OK:  # the state before the step is kept: nothing non-finite leaves the kernel
         for j in range(n):
@@ -861,7 +873,7 @@ def _sim_one(P2, n, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Ho
     if Hout.shape[0] == Q.shape[0]:  # the contact wrench at the end state
         for c in range(6):
             Hout[i, c] = 0.0
-        if contact[0] > 0.5 and st == STATUS_OK:
+        if contact[PLANE_ACTIVE] > 0.5 and st == STATUS_OK:
             _contact_wrench(P, n, q, qd, contact, ws, Hout[i])
     status[i] = st
     return 1 if st != STATUS_OK else 0
@@ -872,11 +884,10 @@ def simulate_batch(P2, n, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, 
     """Integrate a (N, n) batch in place (Q, QD) under commands U (N, n) for substeps * dt.
 
     P2: (1, L) one model for all, or (N, L) one per state (domain randomisation). H: external
-    wrenches (N, 6), or a (1, 6) dummy when has_h is False. mode: see ``_actuate``; ctrl (6, n):
-    kp, kd, tau_max, then the bounds |qd| <= ctrl[3], ctrl[4] <= q <= ctrl[5] beyond which a step
-    fails (STATUS_EXPLODED / STATUS_OUT_OF_RANGE). contact (1, 10) or (N, 10): see
-    ``_contact_wrench``. Hout (N, 6)
-    receives the contact wrench at the end (pass a (0, 6) array to skip). A failed state keeps its
+    wrenches (N, 6), or a (1, 6) dummy when has_h is False. mode: see ``_actuate``; ctrl
+    (CTRL_ROWS, n): the actuation-and-bounds record (CTRL_* rows). contact (1, PLANE_SIZE) or
+    (N, PLANE_SIZE): plane records (PLANE_* columns). Hout (N, 6) receives the contact wrench at
+    the end (pass a (0, 6) array to skip). A failed state keeps its
     value from before the step. Returns the number of failed states (status != 0).
     """
     N = Q.shape[0]

@@ -20,7 +20,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from numpy.typing import NDArray
 
-from armgym.dynamics import fast
+from armgym.dynamics.simulator import all_finite
 from armgym.envs import checks
 from armgym.envs.physics import ArmPhysics
 
@@ -301,7 +301,7 @@ def check_action(action: Any, shape: tuple[int, ...]) -> Array:
         raise ValueError(f"action must be a numeric array of shape {shape}: {err}") from err
     if a.shape != shape:
         raise ValueError(f"action must have shape {shape}, got {a.shape}")
-    if not fast.all_finite(a.reshape(-1)):
+    if not all_finite(a.reshape(-1)):
         raise ValueError("action contains NaN or inf")
     return a
 

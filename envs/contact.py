@@ -51,7 +51,6 @@ class ContactTask(ArmTask):
         super().__init__(num_envs, **kwargs)
         self.planar = self.model.planar
         self.paths = Paths.empty(num_envs)
-        self.physics.contact = np.zeros((num_envs, 10))
 
     def observation_layout(self) -> list[tuple[str, int]]:
         return [
@@ -70,7 +69,7 @@ class ContactTask(ArmTask):
     def surface(self) -> tuple[Array, Array]:
         """The surface of each env: unit normal (N, 3) (pointing out of it, towards the free
         space) and a point on it (N, 3) [m], base frame."""
-        return self.physics.contact[:, 1:4].copy(), self.physics.contact[:, 4:7].copy()
+        return self.physics.sim.surfaces()
 
     def option_shapes(self) -> dict[str, tuple[int, ...]]:
         return {**super().option_shapes(), "surface": (6,)}
@@ -138,10 +137,7 @@ class ContactTask(ArmTask):
             u /= np.linalg.norm(u)
         else:
             point = start  # the tool starts on the surface
-        c = self.physics.contact[i]
-        c[0], c[1:4], c[4:7] = 1.0, normal, point
-        self.physics.wrench[i] = 0.0  # measured at the end of each step; none before the first
-        c[7], c[8], c[9] = self.stiffness, self.damping, self.friction
+        self.physics.sim.set_surface(i, normal, point, self.stiffness, self.damping, self.friction)
         on_surface = start - ((start - point) @ normal) * normal
         size = self.path_size * self.physics.reach(within_limits=True) * rng.uniform(0.5, 1.0)
         sign = 1.0 if rng.uniform() < 0.5 else -1.0
@@ -151,7 +147,7 @@ class ContactTask(ArmTask):
         p = tool[:, :3, 3]
         pos, _ = evaluate_with_preview(self.paths, self.t, self.physics.dt, self.preview_steps)
         delta = pos - p[:, None, :]
-        normal, point = self.physics.contact[:, 1:4], self.physics.contact[:, 4:7]
+        normal, point = self.surface()
         # f_n: the tool presses along -n; the wrench h is what the tool exerts on the surface
         normal_force = -np.einsum("ij,ij->i", self.physics.wrench[:, :3], normal)
         tangential = delta[:, 0] - np.einsum("ij,ij->i", delta[:, 0], normal)[:, None] * normal
@@ -196,7 +192,7 @@ class ContactTask(ArmTask):
         return {"tracking_error": measured["tracking_error"], "normal_force": measured["normal_force"]}
 
     def render_items(self, i: int) -> list[tuple[str, Any]]:
-        point = self.physics.contact[i, 4:7]
+        point = self.surface()[1][i]
         along = self.paths.u[i] * self.physics.reach() * 0.6
         surface = np.stack([point - along, point + along])
         p = (self.physics.tool_poses()[i])[:3, 3]

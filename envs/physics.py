@@ -23,18 +23,13 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from armgym.dynamics import RobotModel, fast, inertia_matrix, load_robot
+from armgym.dynamics import RobotModel, inertia_matrix, load_robot
 from armgym.dynamics.integrators import METHODS
-from armgym.dynamics.parameters import pack
+from armgym.dynamics.simulator import CONTROLS, OK, OUT_OF_RANGE, Simulator
 from armgym.envs import checks
 from armgym.envs.checks import choice
 
 Array = NDArray[np.float64]
-CONTROLS = {
-    "torque": fast.CONTROL_TORQUE,
-    "position": fast.CONTROL_POSITION,
-    "velocity": fast.CONTROL_VELOCITY,
-}
 RANDOMIZABLE = ("mass", "friction")
 #: |qd| beyond this many times the joint's velocity limit counts as a numerical blow-up.
 EXPLOSION_FACTOR = 1e3
@@ -79,9 +74,9 @@ class ArmPhysics:
         self.model: RobotModel = load_robot(robot)
         m = self.model
         self.n, self.num_envs = m.n, int(num_envs)
-        self.control, self.mode = control, CONTROLS[control]
+        self.control = control
         self.sim_dt, self.frame_skip = checks.positive("sim_dt", sim_dt, high=1.0), frame_skip
-        self.integrator, self.method = integrator, METHODS[integrator]
+        self.integrator = integrator
         self.dt = self.sim_dt * self.frame_skip
         std = checks.vector("disturbance_std", disturbance_std, 2, low=0.0, high=1e6)
         self.disturbance_std = std
@@ -99,28 +94,35 @@ class ArmPhysics:
         self._inv_qd_max = 1.0 / self.qd_max
         self._all_revolute = bool(m.revolute.all())
         B_mid = np.diag(inertia_matrix(m, 0.5 * (self.q_low + self.q_high)))
-        self.ctrl = np.zeros((6, self.n))
-        self.ctrl[0] = B_mid * 10.0**2 if kp is None else checks.vector("kp", kp, self.n, low=0.0, high=1e12)
-        if kd is not None:
-            self.ctrl[1] = checks.vector("kd", kd, self.n, low=0.0, high=1e12)
+        if kp is None:
+            kp = B_mid * 10.0**2
         else:
-            self.ctrl[1] = B_mid * (2 * 10.0 if control == "position" else 20.0)
-        self.ctrl[2] = self.tau_max
-        base = pack(self.model)
-        self.P = np.array(base[None] if not self.randomize else np.repeat(base[None], self.num_envs, 0))
-        self.contact = np.zeros((1, 10))  # no surface; the Contact task sets (N, 10) planes
-        self.q = np.zeros((self.num_envs, self.n))
-        self.qd = np.zeros((self.num_envs, self.n))
-        self.wrench = np.zeros((self.num_envs, 6))  # contact wrench at the end of the last step
-        self._status = np.zeros(self.num_envs, dtype=np.int64)
+            kp = checks.vector("kp", kp, self.n, low=0.0, high=1e12)
+        if kd is not None:
+            kd = checks.vector("kd", kd, self.n, low=0.0, high=1e12)
+        else:
+            kd = B_mid * (2 * 10.0 if control == "position" else 20.0)
         # prismatic joints are not stopped by their limits in the model; far beyond them the
         # episode ends (``out_of_range``) so that observations stay inside their declared bounds
         span = self.q_high - self.q_low
         self.q_bound_low = np.where(m.revolute, -np.inf, self.q_low - 10 * span)
         self.q_bound_high = np.where(m.revolute, np.inf, self.q_high + 10 * span)
-        self.ctrl[3] = EXPLOSION_FACTOR * self.qd_max
-        self.ctrl[4], self.ctrl[5] = self.q_bound_low, self.q_bound_high
-        self._no_h = np.zeros((1, 6))
+        self.sim = Simulator(
+            m,
+            self.num_envs,
+            self.sim_dt,
+            frame_skip,
+            integrator,
+            control,
+            kp=kp,
+            kd=kd,
+            tau_max=self.tau_max,
+            qd_bound=EXPLOSION_FACTOR * self.qd_max,
+            q_bounds=(self.q_bound_low, self.q_bound_high),
+            per_env_models=bool(self.randomize),
+        )
+        self.q, self.qd = self.sim.q, self.sim.qd  # the simulator's state arrays (not copies)
+        self.wrench = self.sim.wrench  # contact wrench at the end of the last step
         self._all_ok = np.zeros(self.num_envs, dtype=bool)
         self._all_ok.setflags(write=False)
 
@@ -153,9 +155,9 @@ class ArmPhysics:
 
     def command(self, action: Array) -> Array:
         """Commands (N, n) from actions (N, n) already clipped to [-1, 1]."""
-        if self.mode == fast.CONTROL_TORQUE:
+        if self.control == "torque":
             return action * self.tau_max
-        if self.mode == fast.CONTROL_POSITION:
+        if self.control == "position":
             return 0.5 * (self.q_low + self.q_high) + action * 0.5 * (self.q_high - self.q_low)
         return action * self.qd_max
 
@@ -167,7 +169,7 @@ class ArmPhysics:
             draws = rng.uniform(-1, 1, (self.n, 2))  # per link: mass, friction
             s_m = 1.0 + draws[:, 0] * self.randomize.get("mass", 0.0)
             s_f = 1.0 + draws[:, 1] * self.randomize.get("friction", 0.0)
-            self.P[i] = pack(self.model.scaled(mass=s_m, friction=s_f))
+            self.sim.set_model(i, self.model.scaled(mass=s_m, friction=s_f))
 
     # ------------------------------------------------------------------ stepping
 
@@ -177,36 +179,17 @@ class ArmPhysics:
         Returns two bool (N,) arrays: ``numerical`` (non-finite or exploding state, B not positive
         definite) and ``out_of_range`` (a prismatic joint far beyond its limits). Robots with
         either keep their state from before the step."""
-        has_h = self._disturbed
-        if has_h:
+        H = None
+        if self._disturbed:
             H = np.zeros((self.num_envs, 6))
             for i, rng in enumerate(rngs):
                 H[i, :3] = -rng.normal(size=3) * self.disturbance_std[0]
                 H[i, 3:] = -rng.normal(size=3) * self.disturbance_std[1]
-        else:
-            H = self._no_h
-        kernel = fast.pick(fast.simulate_batch, fast.simulate_serial, self.num_envs)
-        if not kernel(
-            self.P,
-            self.n,
-            self.q,
-            self.qd,
-            command,
-            H,
-            has_h,
-            self.sim_dt,
-            self.frame_skip,
-            self.method,
-            self.mode,
-            self.ctrl,
-            self.contact,
-            self.wrench,
-            self._status,
-        ):
+        if self.sim.step(command, H):
             return self._all_ok, self._all_ok
-        st = self._status
-        out_of_range = st == fast.STATUS_OUT_OF_RANGE
-        return (st != fast.STATUS_OK) & ~out_of_range, out_of_range
+        st = self.sim.status
+        out_of_range = st == OUT_OF_RANGE
+        return (st != OK) & ~out_of_range, out_of_range
 
     def reach(self, within_limits: bool = False) -> float:
         """An upper bound [m] on the distance of the tool point from the base-frame origin: over
@@ -246,9 +229,7 @@ class ArmPhysics:
 
     def tool_poses(self) -> Array:
         """Tool poses (N, 4, 4) at the current state (a fresh array)."""
-        out = np.empty((self.num_envs, 4, 4))
-        fast.tool_poses(self.P, self.n, self.q, out)
-        return out
+        return self.sim.tool_poses()
 
     def joint_features(self) -> Array:
         """(cos q, sin q) for revolute joints, q for prismatic ones, and qd / qd_max: (N, 2 n_R + n_P + n)."""

@@ -141,7 +141,7 @@ def test_position_control_settles_where_pd_balances_gravity():
     ph = env.task.physics
     q, target = ph.q[0], ph.command(a[None])[0]
     np.testing.assert_allclose(ph.qd[0], 0.0, atol=1e-6)
-    np.testing.assert_allclose(ph.ctrl[0] * (target - q), gravity_torque(ph.model, q), rtol=1e-6)
+    np.testing.assert_allclose(ph.sim.gains[0] * (target - q), gravity_torque(ph.model, q), rtol=1e-6)
     assert np.abs(target - q).max() > 0.01  # the gravity offset is really there
 
 

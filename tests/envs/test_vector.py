@@ -60,7 +60,7 @@ def test_vector_env_keeps_other_envs_running_after_a_numerical_failure():
     ref = ReachVectorEnv(num_envs=N, robot="puma560")
     venv.reset(seed=0)
     # past anything a reset option accepts (the velocity limits): a fault injected into the state
-    venv.task.physics.qd[1] = 0.999 * venv.task.physics.ctrl[3]
+    venv.task.physics.qd[1] = 0.999 * venv.task.physics.sim.qd_bound
     with pytest.raises(ValueError, match="velocity limit"):
         ReachVectorEnv(num_envs=N, robot="puma560").reset(options={"qd0": 1e200 * np.ones((N, 6))})
     ref.reset(seed=0)

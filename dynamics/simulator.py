@@ -1,0 +1,237 @@
+"""A batch of robots stepped together by the compiled integrator: the one object that owns the
+packed model(s), the actuation gains, the contact planes, the state bounds and the scratch of
+:mod:`armgym.dynamics.fast`, so that nothing above it indexes a kernel array.
+
+Per integration step of ``sim_dt`` (``substeps`` of them per :meth:`Simulator.step`), with the
+command u held:
+
+- actuation (``control``): ``"torque"``: tau = u; ``"position"``: tau = sat(K_P (u - q) - K_D qd);
+  ``"velocity"``: tau = sat(K_D (u - qd)), saturated at tau_max;
+- contact: against a compliant plane (normal n, point x, stiffness k, damping d, friction mu)
+  with penetration delta = (x - p) . n > 0 the surface pushes with f_n = max(0, k delta - d v . n)
+  along n plus mu f_n against the sliding velocity; the wrench the tool exerts, h = -that, enters
+  as -J^T h (Siciliano et al. 2009, eq. 7.42) beside the external wrench given to the step;
+- direct dynamics with Coulomb stick-slip (:func:`armgym.dynamics.forward_dynamics`) and the
+  integrator (:mod:`armgym.dynamics.integrators`).
+
+:func:`actuation_torque` and :func:`contact_wrench` are the same laws written with numpy, one state
+at a time, for reading and for the tests that check the kernels against them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from armgym.dynamics import fast
+from armgym.dynamics.integrators import METHODS
+from armgym.dynamics.jacobians import geometric_jacobian
+from armgym.dynamics.kinematics import forward_kinematics
+from armgym.dynamics.parameters import pack
+from armgym.dynamics.robot import RobotModel
+
+Array = NDArray[np.float64]
+CONTROLS = {
+    "torque": fast.CONTROL_TORQUE,
+    "position": fast.CONTROL_POSITION,
+    "velocity": fast.CONTROL_VELOCITY,
+}
+#: status of a state after :meth:`Simulator.step` (one per robot)
+OK, NOT_PD, NONFINITE, EXPLODED, OUT_OF_RANGE = (
+    fast.STATUS_OK,
+    fast.STATUS_NOT_PD,
+    fast.STATUS_NONFINITE,
+    fast.STATUS_EXPLODED,
+    fast.STATUS_OUT_OF_RANGE,
+)
+#: compiled check of a 1-D float64 array: True when every entry is finite (cheaper per call than
+#: ``np.isfinite(a).all()`` on the small arrays of a single env step)
+all_finite = fast.all_finite
+#: the plane's friction acts against v / sqrt(|v|^2 + FRICTION_SMOOTHING) for a sliding velocity v:
+#: smoothed below about 1 mm/s [m^2/s^2]
+FRICTION_SMOOTHING = 1e-6
+
+
+class Simulator:
+    """``num_envs`` robots of ``model``, state ``q``, ``qd`` (N, n) stepped in place.
+
+    Args:
+        model: the robot.
+        num_envs: N.
+        sim_dt: integration step [s]; substeps: integration steps per :meth:`step`.
+        integrator: ``"semi_implicit_euler"`` or ``"rk4"``.
+        control: ``"torque"``, ``"position"`` or ``"velocity"`` (module docstring).
+        kp, kd: PD gains (n,) of the position / velocity laws; tau_max (n,): the torque limit they
+            saturate at (default the model's torque limits).
+        qd_bound (n,): |qd| beyond it ends a step as ``EXPLODED``; q_bounds ((n,), (n,)): q beyond
+            them ends it as ``OUT_OF_RANGE`` (defaults: none).
+        per_env_models: one packed model per robot (:meth:`set_model`), for domain randomisation.
+
+    Each robot has a contact plane, off until :meth:`set_surface` places it.
+
+    A robot whose step fails keeps its state from before the step; ``status`` (N,) says why.
+    """
+
+    def __init__(
+        self,
+        model: RobotModel,
+        num_envs: int,
+        sim_dt: float,
+        substeps: int = 1,
+        integrator: str = "semi_implicit_euler",
+        control: str = "torque",
+        kp: ArrayLike | None = None,
+        kd: ArrayLike | None = None,
+        tau_max: ArrayLike | None = None,
+        qd_bound: ArrayLike | None = None,
+        q_bounds: tuple[ArrayLike, ArrayLike] | None = None,
+        per_env_models: bool = False,
+    ) -> None:
+        if control not in CONTROLS:
+            raise ValueError(f"control must be one of {tuple(CONTROLS)}, got {control!r}")
+        if integrator not in METHODS:
+            raise ValueError(f"integrator must be one of {tuple(METHODS)}, got {integrator!r}")
+        n = model.n
+        self.model, self.n, self.num_envs = model, n, int(num_envs)
+        self.sim_dt, self.substeps = float(sim_dt), int(substeps)
+        self.control, self._mode = control, CONTROLS[control]
+        self.integrator, self._method = integrator, METHODS[integrator]
+        ctrl = np.zeros((fast.CTRL_ROWS, n))
+        ctrl[fast.CTRL_KP] = 0.0 if kp is None else kp
+        ctrl[fast.CTRL_KD] = 0.0 if kd is None else kd
+        ctrl[fast.CTRL_TAU_MAX] = model.torque_limits if tau_max is None else tau_max
+        ctrl[fast.CTRL_QD_BOUND] = np.inf if qd_bound is None else qd_bound
+        low, high = (-np.inf, np.inf) if q_bounds is None else q_bounds
+        ctrl[fast.CTRL_Q_LOW], ctrl[fast.CTRL_Q_HIGH] = low, high
+        self._ctrl = ctrl
+        base = pack(model)
+        self._P = np.array(np.repeat(base[None], self.num_envs, 0) if per_env_models else base[None])
+        self._plane = np.zeros((self.num_envs, fast.PLANE_SIZE))
+        self.q = np.zeros((self.num_envs, n))
+        self.qd = np.zeros((self.num_envs, n))
+        self.wrench = np.zeros((self.num_envs, 6))  # what each tool exerts on its plane, last step
+        self.status = np.zeros(self.num_envs, dtype=np.int64)
+        self._no_h = np.zeros((1, 6))
+
+    # ---------------------------------------------------------------- what it owns, by name
+
+    @property
+    def gains(self) -> tuple[Array, Array, Array]:
+        """(K_P, K_D, tau_max), each (n,) (read-only views)."""
+        views = tuple(self._ctrl[r] for r in (fast.CTRL_KP, fast.CTRL_KD, fast.CTRL_TAU_MAX))
+        for v in views:
+            v.flags.writeable = False
+        return views
+
+    @property
+    def qd_bound(self) -> Array:
+        """|qd| (n,) beyond which a step ends as ``EXPLODED`` (a copy)."""
+        return self._ctrl[fast.CTRL_QD_BOUND].copy()
+
+    def set_model(self, i: int, model: RobotModel) -> None:
+        """Robot i's model from now on (``per_env_models`` only; same joints as ``model``)."""
+        if self._P.shape[0] != self.num_envs:
+            raise ValueError("set_model needs Simulator(..., per_env_models=True)")
+        if model.n != self.n:
+            raise ValueError(f"set_model: the model has {model.n} joints, the simulator {self.n}")
+        self._P[i] = pack(model)
+
+    def set_surface(
+        self, i: int, normal: ArrayLike, point: ArrayLike, stiffness: float, damping: float, friction: float
+    ) -> None:
+        """Robot i's contact plane: unit ``normal`` (3,) out of the surface, a ``point`` (3,) [m]
+        on it, ``stiffness`` [N/m], ``damping`` [N s/m], ``friction`` mu."""
+        c = self._plane[i]
+        c[fast.PLANE_ACTIVE] = 1.0
+        c[fast.PLANE_NORMAL : fast.PLANE_NORMAL + 3] = normal
+        c[fast.PLANE_POINT : fast.PLANE_POINT + 3] = point
+        c[fast.PLANE_STIFFNESS], c[fast.PLANE_DAMPING], c[fast.PLANE_FRICTION] = stiffness, damping, friction
+        self.wrench[i] = 0.0  # measured at the end of each step; none before the first
+
+    def surfaces(self) -> tuple[Array, Array]:
+        """Each robot's plane: unit normals (N, 3) and points (N, 3) [m] (copies; zeros where none)."""
+        c = self._plane
+        return c[:, fast.PLANE_NORMAL : fast.PLANE_NORMAL + 3].copy(), c[
+            :, fast.PLANE_POINT : fast.PLANE_POINT + 3
+        ].copy()
+
+    # ---------------------------------------------------------------- stepping
+
+    def step(self, u: Array, h: Array | None = None) -> bool:
+        """Advance every robot by ``substeps`` x ``sim_dt`` under commands ``u`` (N, n) (torques
+        [N m, N] or PD targets, by ``control``) and external tool wrenches ``h`` (N, 6) (what the
+        tool exerts, [N, N m]; None for none). Returns True when every robot stepped (``status``
+        all ``OK``)."""
+        has_h = h is not None
+        kernel = fast.pick(fast.simulate_batch, fast.simulate_serial, self.num_envs)
+        bad = kernel(
+            self._P,
+            self.n,
+            self.q,
+            self.qd,
+            u,
+            h if has_h else self._no_h,
+            has_h,
+            self.sim_dt,
+            self.substeps,
+            self._method,
+            self._mode,
+            self._ctrl,
+            self._plane,
+            self.wrench,
+            self.status,
+        )
+        return not bad
+
+    def tool_poses(self) -> Array:
+        """Tool poses (N, 4, 4) at the current state (a fresh array)."""
+        out = np.empty((self.num_envs, 4, 4))
+        fast.tool_poses(self._P, self.n, self.q, out)
+        return out
+
+
+def actuation_torque(
+    control: str, q: Array, qd: Array, u: Array, kp: Array, kd: Array, tau_max: Array
+) -> Array:
+    """The actuation law of the simulation, numpy, one state: joint torques (n,) from the command
+    ``u`` (n,) at (q, qd) (module docstring; the kernel twin is ``fast._actuate``)."""
+    if control == "torque":
+        return np.array(u, float)
+    if control == "position":
+        tau = kp * (u - q) - kd * qd
+    elif control == "velocity":
+        tau = kd * (u - qd)
+    else:
+        raise ValueError(f"control must be one of {tuple(CONTROLS)}, got {control!r}")
+    return np.clip(tau, -tau_max, tau_max)
+
+
+def contact_wrench(
+    model: RobotModel,
+    q: Array,
+    qd: Array,
+    normal: Array,
+    point: Array,
+    stiffness: float,
+    damping: float,
+    friction: float,
+) -> Array:
+    """The plane's contact law, numpy, one state: the wrench h (6,) the tool exerts on the plane
+    [N, N m] (module docstring; the kernel twin is ``fast._contact_wrench``). Zero off the plane
+    and when the damping would pull the tool in (f_n <= 0)."""
+    T = forward_kinematics(model, q)
+    p = T[:3, 3]
+    delta = float((point - p) @ normal)
+    h = np.zeros(6)
+    if delta <= 0.0:
+        return h
+    J = geometric_jacobian(model, q)
+    v = J[:3] @ qd  # the tool point's velocity
+    v_n = float(v @ normal)
+    f_n = stiffness * delta - damping * v_n
+    if f_n <= 0.0:
+        return h
+    sliding = v - v_n * normal
+    speed = np.sqrt(sliding @ sliding + FRICTION_SMOOTHING)
+    h[:3] = -(f_n * normal - friction * f_n * sliding / speed)
+    return h

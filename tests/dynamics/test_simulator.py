@@ -1,0 +1,116 @@
+"""The Simulator owns the kernels' records by name; its numpy twins of the actuation and contact
+laws equal the compiled ones."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from armgym.dynamics import fast, forward_kinematics, library_robots, load_robot
+from armgym.dynamics.simulator import (
+    CONTROLS,
+    EXPLODED,
+    OK,
+    OUT_OF_RANGE,
+    Simulator,
+    actuation_torque,
+    contact_wrench,
+)
+from tests.conftest import random_q
+
+
+@pytest.mark.parametrize("control", list(CONTROLS))
+def test_actuation_twin_equals_the_kernel(control, rng):
+    n = 7
+    kp, kd, tau_max = rng.uniform(1, 500, n), rng.uniform(1, 50, n), rng.uniform(5, 80, n)
+    ctrl = np.zeros((fast.CTRL_ROWS, n))
+    ctrl[fast.CTRL_KP], ctrl[fast.CTRL_KD], ctrl[fast.CTRL_TAU_MAX] = kp, kd, tau_max
+    saturated = 0
+    for _ in range(50):
+        q, qd, u = rng.normal(size=n), 3 * rng.normal(size=n), 2 * rng.normal(size=n)
+        tau = np.zeros(n)
+        fast._actuate(n, q, qd, u, CONTROLS[control], ctrl, tau)
+        # equal to round-off: the kernel fuses multiply-adds
+        np.testing.assert_allclose(
+            tau, actuation_torque(control, q, qd, u, kp, kd, tau_max), rtol=1e-13, atol=1e-12
+        )
+        saturated += int(np.sum(np.abs(tau) == tau_max))
+    assert (saturated > 0) == (control != "torque")  # the PD laws saturate in these draws
+
+
+@pytest.mark.parametrize("robot", library_robots())
+def test_contact_twin_equals_the_kernel(robot, rng):
+    m = load_robot(robot)
+    ws = fast._workspace(m.n)
+    from armgym.dynamics.parameters import pack
+
+    P = pack(m)
+    hits = 0
+    for q in random_q(m, rng, (30,)):
+        qd = rng.normal(size=m.n)
+        p = forward_kinematics(m, q)[:3, 3]
+        normal = rng.normal(size=3)
+        normal /= np.linalg.norm(normal)
+        point = p + rng.uniform(-0.01, 0.02) * normal  # in contact about two times in three
+        k, d, mu = rng.uniform(1e3, 1e4), rng.uniform(0, 200), rng.uniform(0, 0.5)
+        plane = np.zeros(fast.PLANE_SIZE)
+        plane[fast.PLANE_ACTIVE] = 1.0
+        plane[fast.PLANE_NORMAL : fast.PLANE_NORMAL + 3] = normal
+        plane[fast.PLANE_POINT : fast.PLANE_POINT + 3] = point
+        plane[fast.PLANE_STIFFNESS], plane[fast.PLANE_DAMPING], plane[fast.PLANE_FRICTION] = k, d, mu
+        h = np.zeros(6)
+        fast._contact_wrench(P, m.n, q, qd, plane, ws, h)
+        twin = contact_wrench(m, q, qd, normal, point, k, d, mu)
+        np.testing.assert_allclose(h, twin, rtol=1e-12, atol=1e-9)
+        hits += bool(np.any(twin))
+    assert 5 <= hits <= 29  # both branches seen
+
+
+def test_simulator_surface_and_bounds_by_name():
+    m = load_robot("two_link_planar")
+    sim = Simulator(
+        m, 3, sim_dt=0.005, substeps=2, qd_bound=np.full(2, 5.0), q_bounds=(-np.ones(2), np.ones(2))
+    )
+    normals, points = sim.surfaces()
+    assert not normals.any() and not points.any()  # no plane until one is set
+    p = forward_kinematics(m, np.zeros(2))[:3, 3]
+    sim.set_surface(1, [0.0, 1.0, 0.0], p + [0.0, 0.004, 0.0], 5000.0, 0.0, 0.0)
+    normals, points = sim.surfaces()
+    np.testing.assert_array_equal(normals[1], [0.0, 1.0, 0.0])
+    sim.q[2, 0] = 1.5  # beyond q_bounds
+    sim.qd[0] = [0.0, 0.0]
+    assert not sim.step(np.zeros((3, 2)))
+    assert sim.status[2] == OUT_OF_RANGE and sim.status[1] == OK
+    # robot 1 presses 4 mm into a 5000 N/m plane: 20 N along -n on the surface, at the end of the step
+    assert sim.wrench[1, 1] == pytest.approx(
+        -5000.0 * (0.004 - (forward_kinematics(m, sim.q[1])[1, 3] - p[1]))
+    )
+    assert not sim.wrench[0].any()
+    sim.qd[0] = [6.0, 0.0]
+    sim.step(np.zeros((3, 2)))
+    assert sim.status[0] == EXPLODED
+    kp, kd, tau_max = sim.gains
+    np.testing.assert_array_equal(tau_max, m.torque_limits)
+    with pytest.raises(ValueError, match="read-only"):
+        kp[0] = 1.0
+    with pytest.raises(ValueError, match="per_env_models"):
+        sim.set_model(0, m)
+    with pytest.raises(ValueError, match="control must be one of"):
+        Simulator(m, 1, sim_dt=0.01, control="force")
+
+
+def test_envs_and_agents_reach_the_kernels_only_through_the_simulator():
+    import ast
+    from pathlib import Path
+
+    import armgym.envs
+
+    root = Path(armgym.envs.__file__).parent.parent
+    for folder in ("envs", "agents", "benchmarks"):
+        for path in (root / folder).glob("*.py"):
+            for node in ast.walk(ast.parse(path.read_text())):
+                if isinstance(node, ast.ImportFrom) and node.module:
+                    names = {a.name for a in node.names}
+                    assert node.module != "armgym.dynamics.fast", path.name
+                    assert not (node.module == "armgym.dynamics" and "fast" in names), path.name
+                    assert not (node.module == "armgym.dynamics.parameters" and "pack" in names), path.name
