@@ -77,7 +77,7 @@ def main(args: argparse.Namespace) -> int:
             for err in (0.0, 0.3):
                 label = name if err == 0 else f"{name} (model +30%)"
                 policies[label] = lambda venv, cls=BASELINES[name], err=err: cls(venv, model_error=err)
-        _, table = write_report(
+        _, bench_table = write_report(
             policies,
             {env_id: {}},
             out / "benchmark" / env_id.split("/")[-1],
@@ -85,7 +85,7 @@ def main(args: argparse.Namespace) -> int:
             episodes=16,
             runs={"ppo": run},
         )
-        tables.append(table)
+        tables.append(bench_table)
     benchmark_table = "\n\n".join(tables)  # Contact's table has a force column
     print(benchmark_table)
     (out / "report.md").write_text(

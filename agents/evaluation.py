@@ -148,13 +148,14 @@ COLUMNS = (
 def format_benchmark(rows: list[BenchmarkRow]) -> str:
     """The rows as a markdown table, mean ± spread across seeds; the force error column only when
     a row has one (Contact)."""
+    from armgym.benchmarks.tables import markdown_table
+
     columns = [c for c in COLUMNS if any(c[0] in r.values for r in rows)]
-    head = "| env | policy | " + " | ".join(h for _, h, _ in columns) + " | never |"
-    lines = [head, "|---|---|" + "---:|" * (len(columns) + 1)]
+    table = []
     for r in rows:
         cells = []
         for k, _, fmt in columns:
             m, s = r.values.get(k, (np.nan, np.nan))
             cells.append("-" if not np.isfinite(m) else f"{fmt.format(m)} ± {fmt.format(s)}")
-        lines.append(f"| {r.env} | {r.policy} | " + " | ".join(cells) + f" | {r.never} |")
-    return "\n".join(lines)
+        table.append([r.env, r.policy, *cells, r.never])
+    return markdown_table(["env", "policy", *(h for _, h, _ in columns), "never"], table, left=2)

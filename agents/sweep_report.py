@@ -31,6 +31,7 @@ import yaml
 from armgym.agents.evaluation import METRIC_GOALS
 from armgym.agents.sweep import read_trials_csv
 from armgym.agents.sweep_config import Sweep, parse_sweep
+from armgym.benchmarks.tables import markdown_table
 
 REPORT_METRICS = ("success", "final_error", "rms_error", "effort", "time_to_goal")
 
@@ -224,7 +225,7 @@ def write_sweep_report(folder: str | Path) -> tuple[Path, SweepStatistics]:
             for g in st.groups
             if g.env == env_id
         ]
-        lines += ["", markdown_table(header, table)]
+        lines += ["", markdown_table(header, table, left=2)]
         improvements = [
             [i.robot, i.learned, i.baseline, str(i.probability)] for i in st.improvements if i.env == env_id
         ]
@@ -232,7 +233,7 @@ def write_sweep_report(folder: str | Path) -> tuple[Path, SweepStatistics]:
             lines += ["", f"Probability that the learned agent beats the baseline on `{headline}`:", ""]
             lines.append(
                 markdown_table(
-                    ["robot", "learned", "baseline", "P(learned > baseline) [95% CI]"], improvements
+                    ["robot", "learned", "baseline", "P(learned > baseline) [95% CI]"], improvements, left=2
                 )
             )
         png = _profile_plot(plt, groups, env_id, headline, sweep, folder)
@@ -351,11 +352,3 @@ def _save(plt, fig, ax, title: str, path: Path) -> Path:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
-
-
-def markdown_table(header: list[str], rows: list[list[str]]) -> str:
-    """A GitHub markdown table; columns after the first two right-aligned."""
-    align = ["---" if i < 2 else "---:" for i in range(len(header))]
-    lines = ["| " + " | ".join(header) + " |", "|" + "|".join(align) + "|"]
-    lines += ["| " + " | ".join(r) + " |" for r in rows]
-    return "\n".join(lines)

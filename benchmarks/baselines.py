@@ -16,6 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
+from armgym.benchmarks.tables import markdown_table
+
 TASKS = {
     "armgym/Reach-v0": ("pd_gravity", "clik_pd", "clik_ct", "osc_ct"),
     "armgym/Track-v0": ("pd_gravity", "clik_pd", "clik_ct", "osc_ct"),
@@ -87,18 +89,12 @@ def format_tables(rows: Sequence[Row]) -> str:
         else:
             what = "success / median RMS tracking error [m] / median RMS normal-force error [N]"
             cell = lambda m: f"{m['success']:.2f} / {m['rms_error']:.4f} / {m['force_error']:.2f}"  # noqa: E731
-        head = (
-            "| robot | "
-            + " | ".join(f"{law} {'exact' if e == 0 else f'{e:+.0%} model'}" for law, e in cols)
-            + " |"
-        )
-        lines = [f"**{env}** — {what}", "", head, "|---|" + "---:|" * len(cols)]
+        header = ["robot", *(f"{law} {'exact' if e == 0 else f'{e:+.0%} model'}" for law, e in cols)]
+        table = []
         for robot in dict.fromkeys(r.robot for r in sub):
             by = {(r.law, r.model_error): r.metrics for r in sub if r.robot == robot}
-            lines.append(
-                f"| {robot} | " + " | ".join("n/a" if by[c] is None else cell(by[c]) for c in cols) + " |"
-            )
-        out.append("\n".join(lines))
+            table.append([robot, *("n/a" if by[c] is None else cell(by[c]) for c in cols)])
+        out.append(f"**{env}** — {what}\n\n" + markdown_table(header, table))
     return "\n\n".join(out)
 
 

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from armgym.benchmarks.tables import markdown_table
 from armgym.dynamics import (
     RobotModel,
     forward_dynamics,
@@ -254,18 +255,13 @@ def crosscheck(
 
 
 def format_table(rows: list[CheckRow]) -> str:
-    cols = (
-        f"{'robot':32s} | {'quantity':16s} | {'max abs err':>11s} | {'max rel err':>11s} | {'tolerance':>9s}"
-    )
-    head = f"| {cols} | pass |"
-    sep = "|" + "|".join("-" * (len(c) + 0) for c in head.split("|")[1:-1]) + "|"
-    lines = [head, sep]
-    for r in rows:
-        lines.append(
-            f"| {r.robot:32s} | {r.quantity:16s} | {r.max_abs:11.2e} | {r.max_rel:11.2e} | "
-            f"{r.tolerance:9.0e} | {'yes' if r.passed else 'NO':4s} |"
-        )
-    return "\n".join(lines)
+    cells = [
+        [r.robot, r.quantity, f"{r.max_abs:.2e}", f"{r.max_rel:.2e}", f"{r.tolerance:.0e}"]
+        + ["yes" if r.passed else "NO"]
+        for r in rows
+    ]
+    header = ["robot", "quantity", "max abs err", "max rel err", "tolerance", "pass"]
+    return markdown_table(header, cells, left=2)
 
 
 def main(args: argparse.Namespace) -> int:

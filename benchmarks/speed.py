@@ -14,13 +14,14 @@ import argparse
 import csv
 import os
 import tempfile
-import time
+import timeit
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from armgym.benchmarks.tables import markdown_table
 from armgym.dynamics import (
     RobotModel,
     coriolis_matrix,
@@ -47,23 +48,18 @@ class Timing:
 
 
 def _rate(fn: Callable[[], object], batch: int, seconds: float) -> float:
-    """States per second of ``fn`` (which handles ``batch`` states), best of 3 timed rounds."""
+    """States per second of ``fn`` (which handles ``batch`` states): :mod:`timeit` (garbage
+    collection off while timing, for every implementation alike), rounds of about
+    ``seconds / 3`` each, the best of 3."""
     fn()  # warm up (compilation, caches)
+    timer = timeit.Timer(fn)
     calls, elapsed = 1, 0.0
-    while True:  # find a round length of about seconds / 3
-        t0 = time.perf_counter()
-        for _ in range(calls):
-            fn()
-        elapsed = time.perf_counter() - t0
+    while True:  # find a round length of about seconds / 3 (timeit's autorange, with our target)
+        elapsed = timer.timeit(calls)
         if elapsed > seconds / 3 or calls > 1e6:
             break
         calls *= 2
-    best = elapsed
-    for _ in range(2):
-        t0 = time.perf_counter()
-        for _ in range(calls):
-            fn()
-        best = min(best, time.perf_counter() - t0)
+    best = min([elapsed, *timer.repeat(repeat=2, number=calls)])
     return calls * batch / best
 
 
@@ -221,19 +217,17 @@ def compare(timings: list[Timing]) -> list[dict[str, object]]:
 
 
 def format_rows(rows: list[dict[str, object]]) -> str:
-    head = (
-        "| robot | operation | batch | armgym states/s | armgym µs/call | best peer | peer states/s | ratio |"
-    )
-    lines = [head, "|---|---|---:|---:|---:|---|---:|---:|"]
+    header = ["robot", "operation", "batch", "armgym states/s", "armgym µs/call", "best peer"]
+    header += ["peer states/s", "ratio"]
+    cells = []
     for r in rows:
-        peer = r.get("best peer", "-")
         ps = f"{r['peer states/s']:,.0f}" if "peer states/s" in r else "-"
         ratio = f"{r['ratio']:.2f}x" if "ratio" in r else "-"
-        lines.append(
-            f"| {r['robot']} | {r['operation']} | {r['batch']} | {r['armgym states/s']:,.0f} | "
-            f"{r['armgym us/call']:.2f} | {peer} | {ps} | {ratio} |"
+        cells.append(
+            [r["robot"], r["operation"], r["batch"], f"{r['armgym states/s']:,.0f}"]
+            + [f"{r['armgym us/call']:.2f}", r.get("best peer", "-"), ps, ratio]
         )
-    return "\n".join(lines)
+    return markdown_table(header, cells, left=2)
 
 
 def run(

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
+from armgym.benchmarks.tables import markdown_table
+
 
 @dataclass(frozen=True)
 class EnvTiming:
@@ -120,10 +122,8 @@ def run(seconds: float = 2.0, vector_sizes: tuple[int, ...] = (16, 256, 4096)) -
 
 
 def format_table(rows: list[EnvTiming]) -> str:
-    lines = ["| env | setting | envs | env steps/s |", "|---|---|---:|---:|"]
-    for r in rows:
-        lines.append(f"| {r.env} | {r.setting} | {r.num_envs} | {r.steps_per_s:,.0f} |")
-    return "\n".join(lines)
+    cells = [[r.env, r.setting, r.num_envs, f"{r.steps_per_s:,.0f}"] for r in rows]
+    return markdown_table(["env", "setting", "envs", "env steps/s"], cells, left=2)
 
 
 def target_report(rows: list[EnvTiming]) -> str:

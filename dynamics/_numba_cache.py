@@ -10,8 +10,8 @@ are cached under ``$XDG_CACHE_HOME/armgym/numba/<hostname>/<key>`` (``~/.cache``
   writers on one node are safe.
 - ``<key>``: a hash of the numba version and of the text of every file in
   :data:`KERNEL_SOURCES`. Numba checks only the stamp (mtime, size) of the file that defines a
-  kernel, so a kernel that reads constants from another module (the packing offsets of
-  :mod:`armgym.dynamics.parameters`) would be loaded stale after that module changed, and would
+  kernel, so a kernel that reads constants from another module (the named layouts of
+  :mod:`armgym.dynamics.layout`) would be loaded stale after that module changed, and would
   read wrong offsets. A changed source gives a new key, so a fresh directory.
 
 A cache directory that cannot be created falls back to the temporary directory. Setting it here
@@ -31,7 +31,7 @@ from pathlib import Path
 
 #: the files whose text the compiled kernels depend on (the kernels and every module they import
 #: constants from); a test checks that every armgym module ``fast`` imports is listed
-KERNEL_SOURCES = ("fast.py", "parameters.py")
+KERNEL_SOURCES = ("fast.py", "layout.py")
 
 
 def source_key(paths: Iterable[Path], salt: str = "") -> str:

@@ -12,7 +12,8 @@ carried by body j-1, adds its axial inertia Im z_j z_j^T to that body, the spin 
 d/dt(Im kr qd_j z_j) to its force, and kr Im (z_j . omegadot_{j-1} + kr qdd_j) to tau_j
 (Siciliano et al. 2009, eq. 7.107-7.111).
 
-Model parameters arrive as one flat array (``parameters.pack``) to keep the call overhead small.
+Model parameters arrive as one flat array (``parameters.pack``) to keep the call overhead small;
+its layout and those of the simulation's records are named in :mod:`armgym.dynamics.layout`.
 """
 
 from __future__ import annotations
@@ -20,7 +21,15 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from armgym.dynamics.parameters import (
+from armgym.dynamics.layout import (
+    CONTROL_POSITION,
+    CONTROL_TORQUE,
+    CTRL_KD,
+    CTRL_KP,
+    CTRL_Q_HIGH,
+    CTRL_Q_LOW,
+    CTRL_QD_BOUND,
+    CTRL_TAU_MAX,
     G_BASE,
     G_GRAV,
     G_SIZE,
@@ -40,6 +49,12 @@ from armgym.dynamics.parameters import (
     J_SA,
     J_SIZE,
     J_THETA,
+    PLANE_ACTIVE,
+    PLANE_DAMPING,
+    PLANE_FRICTION,
+    PLANE_NORMAL,
+    PLANE_POINT,
+    PLANE_STIFFNESS,
 )
 
 STATUS_OK = 0
@@ -653,20 +668,6 @@ def inertia_matrix_serial(P, n, Q, out, status):
     for i in range(Q.shape[0]):
         bad += _crba_one(P, n, Q, out, status, i, ws)
     return bad
-
-
-CONTROL_TORQUE, CONTROL_POSITION, CONTROL_VELOCITY = 0, 1, 2
-
-#: the actuation-and-bounds record ``ctrl`` (CTRL_ROWS, n) of the simulation kernels, by row:
-#: PD gains, torque limit, and the bounds |qd| <= CTRL_QD_BOUND, CTRL_Q_LOW <= q <= CTRL_Q_HIGH
-#: beyond which a step fails (STATUS_EXPLODED / STATUS_OUT_OF_RANGE)
-CTRL_KP, CTRL_KD, CTRL_TAU_MAX, CTRL_QD_BOUND, CTRL_Q_LOW, CTRL_Q_HIGH = 0, 1, 2, 3, 4, 5
-CTRL_ROWS = 6
-#: the contact-plane record (PLANE_SIZE,), by column: active flag (1.0 or 0.0), unit normal (3,
-#: out of the surface), a point on it (3) [m], stiffness k [N/m], damping d [N s/m], friction mu
-PLANE_ACTIVE, PLANE_NORMAL, PLANE_POINT = 0, 1, 4
-PLANE_STIFFNESS, PLANE_DAMPING, PLANE_FRICTION = 7, 8, 9
-PLANE_SIZE = 10
 
 
 @njit(inline="always", **_JIT)

@@ -17,6 +17,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from armgym.dynamics import fast
+from armgym.dynamics import layout as L
+from armgym.dynamics._validate import positive
 from armgym.dynamics.equations_of_motion import _batch, packed, raise_for_status
 from armgym.dynamics.robot import RobotModel
 
@@ -26,13 +28,13 @@ METHODS = {"semi_implicit_euler": 0, "rk4": 1}
 
 
 def _free_control(n: int) -> Array:
-    """Controller rows for plain torque input: no gains, no bounds on the state."""
-    ctrl = np.zeros((6, n))
-    ctrl[3], ctrl[4], ctrl[5] = np.inf, -np.inf, np.inf
+    """The actuation-and-bounds record for plain torque input: no gains, no bounds on the state."""
+    ctrl = np.zeros((L.CTRL_ROWS, n))
+    ctrl[L.CTRL_QD_BOUND], ctrl[L.CTRL_Q_LOW], ctrl[L.CTRL_Q_HIGH] = np.inf, -np.inf, np.inf
     return ctrl
 
 
-_NO_CONTACT = np.zeros((1, 10))
+_NO_CONTACT = np.zeros((1, L.PLANE_SIZE))
 _NO_HOUT = np.zeros((0, 6))
 
 
@@ -61,8 +63,7 @@ def step(
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {sorted(METHODS)}, got {method!r}")
-    if not (isinstance(dt, int | float) and np.isfinite(dt) and dt > 0):
-        raise ValueError(f"dt must be a positive finite number of seconds, got {dt!r}")
+    dt = positive("dt", dt)
     if isinstance(substeps, bool) or not isinstance(substeps, int | np.integer) or substeps < 1:
         raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
     n = model.n

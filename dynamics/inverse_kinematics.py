@@ -24,7 +24,7 @@ from dataclasses import dataclass, fields, replace
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from armgym.dynamics._validate import as_float_array
+from armgym.dynamics._validate import as_float_array, number, positive
 from armgym.dynamics.jacobians import geometric_jacobian
 from armgym.dynamics.kinematics import forward_kinematics, link_frames
 from armgym.dynamics.robot import RobotModel
@@ -295,6 +295,21 @@ class ClikOptions:
             )
         if self.null_space == "obstacle" and self.obstacle is None:
             raise ValueError("null_space='obstacle' needs the obstacle point (3,)")
+        for name in ("K", "K_D"):
+            gain = getattr(self, name)
+            if gain is not None:
+                g = as_float_array(gain, name)
+                if g.ndim > 1 or not np.all(g > 0):
+                    raise ValueError(
+                        f"{name} must be a positive number or a vector (m,) of them, got {gain!r}"
+                    )
+        number("damping", self.damping, 0.0)
+        if self.adaptive_damping is not None:
+            positive("adaptive_damping", self.adaptive_damping)
+        number("k0", self.k0)
+        positive("tol", self.tol)
+        if self.obstacle is not None:
+            as_float_array(self.obstacle, "obstacle", (3,))
 
 
 def clik(
@@ -302,8 +317,8 @@ def clik(
     q0: ArrayLike,
     x_d,
     xd_d=None,
-    xdd_d=None,
     *,
+    xdd_d=None,
     duration: float = 2.0,
     dt: float = 1e-3,
     options: ClikOptions | None = None,
@@ -342,8 +357,7 @@ def clik(
     method, orientation, K, K_D = opt.method, opt.orientation, opt.K, opt.K_D
     damping, adaptive_damping = opt.damping, opt.adaptive_damping
     null_space, k0, obstacle, tol = opt.null_space, opt.k0, opt.obstacle, opt.tol
-    if not (dt > 0 and duration > 0):
-        raise ValueError(f"dt and duration must be > 0, got {dt}, {duration}")
+    dt, duration = positive("dt", dt), positive("duration", duration)
     q0 = as_float_array(q0, "q0", (model.n,))
     batch = q0.shape[:-1]
     q = q0.reshape(-1, model.n).copy()

@@ -1,6 +1,6 @@
 """Dynamic parameters pi of a robot, the linear parametrisation tau = Y(q, qd, qdd) pi
 (Siciliano et al. 2009, sec. 7.2.1), and the packing of a model into the flat array the compiled
-kernels read.
+kernels read (its layout: :mod:`armgym.dynamics.layout`).
 
 Per joint i (13 parameters, in this order):
 
@@ -25,6 +25,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from armgym.dynamics import layout as L
 from armgym.dynamics.robot import RobotModel
 
 Array = NDArray[np.float64]
@@ -32,17 +33,11 @@ Array = NDArray[np.float64]
 PARAMETERS_PER_JOINT = 13
 PARAMETER_NAMES = ("m", "mcx", "mcy", "mcz", "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz", "Im", "Fv", "Fs")
 
-# flat layout read by armgym.dynamics.fast: global block then one block per joint
-G_BASE, G_TOOL, G_GRAV, G_SIZE = 0, 12, 24, 27
-# per joint: DH a, cos/sin alpha, 1 for modified DH (Rot_x Trans_x before the joint, else after it)
-J_A, J_CA, J_SA, J_MOD, J_THETA, J_D, J_REV = 0, 1, 2, 3, 4, 5, 6
-J_M, J_H, J_I, J_IM, J_KR, J_FV, J_FS = 7, 8, 11, 20, 21, 22, 23
-J_SIZE = 24
 
-
-def _inertia_about_origin(m: float, com: Array, I_com: Array) -> Array:
-    """Parallel-axis theorem: inertia about the frame origin of a body with com ``com``."""
-    return I_com + m * (np.dot(com, com) * np.eye(3) - np.outer(com, com))
+def parallel_axis(m: float, c: Array) -> Array:
+    """Parallel-axis (Steiner) term m (|c|^2 I - c c^T) (3, 3): what a mass m at c [m] adds to an
+    inertia about the origin, over the inertia about its centre of mass."""
+    return m * (np.dot(c, c) * np.eye(3) - np.outer(c, c))
 
 
 def dynamic_parameters(model: RobotModel) -> Array:
@@ -54,13 +49,13 @@ def dynamic_parameters(model: RobotModel) -> Array:
     pi = np.zeros((n, PARAMETERS_PER_JOINT))
     for i, link in enumerate(model.links):
         m, c, I = link.mass, np.asarray(link.com, float), np.asarray(link.inertia, float)
-        Ibar = _inertia_about_origin(m, c, I)
+        Ibar = I + parallel_axis(m, c)  # about the frame origin
         h = m * c
         if i + 1 < n:  # rotor i+1 rides on link i, at joint i+1's origin (pre_{i+1} in frame i)
             mm = model.links[i + 1].motor_mass
             pm = model.pre[i + 1][:3, 3]
             m, h = m + mm, h + mm * pm
-            Ibar = Ibar + mm * (np.dot(pm, pm) * np.eye(3) - np.outer(pm, pm))
+            Ibar = Ibar + parallel_axis(mm, pm)
         pi[i, 0] = m
         pi[i, 1:4] = h
         pi[i, 4:10] = [Ibar[0, 0], Ibar[1, 1], Ibar[2, 2], Ibar[0, 1], Ibar[0, 2], Ibar[1, 2]]
@@ -71,32 +66,32 @@ def dynamic_parameters(model: RobotModel) -> Array:
 
 
 def pack(model: RobotModel, params: Array | None = None, gravity: Array | None = None) -> Array:
-    """Flat float64 array of the model for the compiled kernels (layout constants above).
+    """Flat float64 array of the model for the compiled kernels (layout: :mod:`armgym.dynamics.layout`).
 
     ``params`` (13 n,) overrides :func:`dynamic_parameters` (used to build regressor columns);
     ``gravity`` (3,) overrides ``model.gravity``.
     """
     n = model.n
     pi = (dynamic_parameters(model) if params is None else np.asarray(params, float)).reshape(n, -1)
-    P = np.zeros(G_SIZE + J_SIZE * n)
-    P[G_BASE : G_BASE + 12] = model.base[:3, :].reshape(-1)
-    P[G_TOOL : G_TOOL + 12] = model.tool[:3, :].reshape(-1)
-    P[G_GRAV : G_GRAV + 3] = model.gravity if gravity is None else gravity
+    P = np.zeros(L.G_SIZE + L.J_SIZE * n)
+    P[L.G_BASE : L.G_BASE + 12] = model.base[:3, :].reshape(-1)
+    P[L.G_TOOL : L.G_TOOL + 12] = model.tool[:3, :].reshape(-1)
+    P[L.G_GRAV : L.G_GRAV + 3] = model.gravity if gravity is None else gravity
     for i in range(n):
-        o = G_SIZE + J_SIZE * i
+        o = L.G_SIZE + L.J_SIZE * i
         link = model.links[i]
-        P[o + J_A], P[o + J_CA], P[o + J_SA] = link.a, np.cos(link.alpha), np.sin(link.alpha)
-        P[o + J_MOD] = 1.0 if model.convention == "modified" else 0.0
-        P[o + J_THETA] = model.theta0[i]
-        P[o + J_D] = model.d0[i]
-        P[o + J_REV] = 1.0 if model.revolute[i] else 0.0
-        P[o + J_M] = pi[i, 0]
-        P[o + J_H : o + J_H + 3] = pi[i, 1:4]
+        P[o + L.J_A], P[o + L.J_CA], P[o + L.J_SA] = link.a, np.cos(link.alpha), np.sin(link.alpha)
+        P[o + L.J_MOD] = 1.0 if model.convention == "modified" else 0.0
+        P[o + L.J_THETA] = model.theta0[i]
+        P[o + L.J_D] = model.d0[i]
+        P[o + L.J_REV] = 1.0 if model.revolute[i] else 0.0
+        P[o + L.J_M] = pi[i, 0]
+        P[o + L.J_H : o + L.J_H + 3] = pi[i, 1:4]
         ixx, iyy, izz, ixy, ixz, iyz = pi[i, 4:10]
-        P[o + J_I : o + J_I + 9] = [ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz]
-        P[o + J_IM] = pi[i, 10]
-        P[o + J_KR] = model.gear_ratio[i]
-        P[o + J_FV] = pi[i, 11]
-        P[o + J_FS] = pi[i, 12]
+        P[o + L.J_I : o + L.J_I + 9] = [ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz]
+        P[o + L.J_IM] = pi[i, 10]
+        P[o + L.J_KR] = model.gear_ratio[i]
+        P[o + L.J_FV] = pi[i, 11]
+        P[o + L.J_FS] = pi[i, 12]
     P.setflags(write=False)
     return P

@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from armgym.dynamics import fast
+from armgym.dynamics import layout as L
 from armgym.dynamics.integrators import METHODS
 from armgym.dynamics.jacobians import geometric_jacobian
 from armgym.dynamics.kinematics import forward_kinematics
@@ -32,9 +33,9 @@ from armgym.dynamics.robot import RobotModel
 
 Array = NDArray[np.float64]
 CONTROLS = {
-    "torque": fast.CONTROL_TORQUE,
-    "position": fast.CONTROL_POSITION,
-    "velocity": fast.CONTROL_VELOCITY,
+    "torque": L.CONTROL_TORQUE,
+    "position": L.CONTROL_POSITION,
+    "velocity": L.CONTROL_VELOCITY,
 }
 #: status of a state after :meth:`Simulator.step` (one per robot)
 OK, NOT_PD, NONFINITE, EXPLODED, OUT_OF_RANGE = (
@@ -96,17 +97,18 @@ class Simulator:
         self.sim_dt, self.substeps = float(sim_dt), int(substeps)
         self.control, self._mode = control, CONTROLS[control]
         self.integrator, self._method = integrator, METHODS[integrator]
-        ctrl = np.zeros((fast.CTRL_ROWS, n))
-        ctrl[fast.CTRL_KP] = 0.0 if kp is None else kp
-        ctrl[fast.CTRL_KD] = 0.0 if kd is None else kd
-        ctrl[fast.CTRL_TAU_MAX] = model.torque_limits if tau_max is None else tau_max
-        ctrl[fast.CTRL_QD_BOUND] = np.inf if qd_bound is None else qd_bound
+        ctrl = np.zeros((L.CTRL_ROWS, n))
+        ctrl[L.CTRL_KP] = 0.0 if kp is None else kp
+        ctrl[L.CTRL_KD] = 0.0 if kd is None else kd
+        ctrl[L.CTRL_TAU_MAX] = model.torque_limits if tau_max is None else tau_max
+        ctrl[L.CTRL_QD_BOUND] = np.inf if qd_bound is None else qd_bound
         low, high = (-np.inf, np.inf) if q_bounds is None else q_bounds
-        ctrl[fast.CTRL_Q_LOW], ctrl[fast.CTRL_Q_HIGH] = low, high
+        ctrl[L.CTRL_Q_LOW], ctrl[L.CTRL_Q_HIGH] = low, high
         self._ctrl = ctrl
         base = pack(model)
+        self.per_env_models = bool(per_env_models)
         self._P = np.array(np.repeat(base[None], self.num_envs, 0) if per_env_models else base[None])
-        self._plane = np.zeros((self.num_envs, fast.PLANE_SIZE))
+        self._plane = np.zeros((self.num_envs, L.PLANE_SIZE))
         self.q = np.zeros((self.num_envs, n))
         self.qd = np.zeros((self.num_envs, n))
         self.wrench = np.zeros((self.num_envs, 6))  # what each tool exerts on its plane, last step
@@ -118,7 +120,7 @@ class Simulator:
     @property
     def gains(self) -> tuple[Array, Array, Array]:
         """(K_P, K_D, tau_max), each (n,) (read-only views)."""
-        views = tuple(self._ctrl[r] for r in (fast.CTRL_KP, fast.CTRL_KD, fast.CTRL_TAU_MAX))
+        views = tuple(self._ctrl[r] for r in (L.CTRL_KP, L.CTRL_KD, L.CTRL_TAU_MAX))
         for v in views:
             v.flags.writeable = False
         return views
@@ -126,11 +128,11 @@ class Simulator:
     @property
     def qd_bound(self) -> Array:
         """|qd| (n,) beyond which a step ends as ``EXPLODED`` (a copy)."""
-        return self._ctrl[fast.CTRL_QD_BOUND].copy()
+        return self._ctrl[L.CTRL_QD_BOUND].copy()
 
     def set_model(self, i: int, model: RobotModel) -> None:
         """Robot i's model from now on (``per_env_models`` only; same joints as ``model``)."""
-        if self._P.shape[0] != self.num_envs:
+        if not self.per_env_models:
             raise ValueError("set_model needs Simulator(..., per_env_models=True)")
         if model.n != self.n:
             raise ValueError(f"set_model: the model has {model.n} joints, the simulator {self.n}")
@@ -142,17 +144,17 @@ class Simulator:
         """Robot i's contact plane: unit ``normal`` (3,) out of the surface, a ``point`` (3,) [m]
         on it, ``stiffness`` [N/m], ``damping`` [N s/m], ``friction`` mu."""
         c = self._plane[i]
-        c[fast.PLANE_ACTIVE] = 1.0
-        c[fast.PLANE_NORMAL : fast.PLANE_NORMAL + 3] = normal
-        c[fast.PLANE_POINT : fast.PLANE_POINT + 3] = point
-        c[fast.PLANE_STIFFNESS], c[fast.PLANE_DAMPING], c[fast.PLANE_FRICTION] = stiffness, damping, friction
+        c[L.PLANE_ACTIVE] = 1.0
+        c[L.PLANE_NORMAL : L.PLANE_NORMAL + 3] = normal
+        c[L.PLANE_POINT : L.PLANE_POINT + 3] = point
+        c[L.PLANE_STIFFNESS], c[L.PLANE_DAMPING], c[L.PLANE_FRICTION] = stiffness, damping, friction
         self.wrench[i] = 0.0  # measured at the end of each step; none before the first
 
     def surfaces(self) -> tuple[Array, Array]:
         """Each robot's plane: unit normals (N, 3) and points (N, 3) [m] (copies; zeros where none)."""
         c = self._plane
-        return c[:, fast.PLANE_NORMAL : fast.PLANE_NORMAL + 3].copy(), c[
-            :, fast.PLANE_POINT : fast.PLANE_POINT + 3
+        return c[:, L.PLANE_NORMAL : L.PLANE_NORMAL + 3].copy(), c[
+            :, L.PLANE_POINT : L.PLANE_POINT + 3
         ].copy()
 
     # ---------------------------------------------------------------- stepping

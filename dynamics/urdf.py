@@ -14,26 +14,27 @@ named in a comment: compare against ``model.without_rotor_inertia()``. Friction 
 
 from __future__ import annotations
 
-from xml.sax.saxutils import escape, quoteattr
+import re
+import xml.etree.ElementTree as ET
 
 import numpy as np
 from numpy.typing import NDArray
 
-from armgym.dynamics.parameters import PARAMETERS_PER_JOINT, dynamic_parameters
+from armgym.dynamics.parameters import PARAMETERS_PER_JOINT, dynamic_parameters, parallel_axis
 from armgym.dynamics.robot import RobotModel
 from armgym.dynamics.rotations import matrix_to_rpy
 
 Array = NDArray[np.float64]
 
 
-# an explicit zero inertial: without one, URDF readers such as pybullet assume a 1 kg body
-_MASSLESS = '<inertial><mass value="0"/><inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>'
+def _num(v: float) -> str:
+    return f"{v:.17g}"
 
 
-def _origin(T: Array) -> str:
-    xyz = " ".join(f"{v:.17g}" for v in T[:3, 3])
-    rpy = " ".join(f"{v:.17g}" for v in matrix_to_rpy(T[:3, :3]))
-    return f'<origin xyz="{xyz}" rpy="{rpy}"/>'
+def _origin(parent: ET.Element, T: Array) -> None:
+    xyz = " ".join(_num(v) for v in T[:3, 3])
+    rpy = " ".join(_num(v) for v in matrix_to_rpy(T[:3, :3]))
+    ET.SubElement(parent, "origin", xyz=xyz, rpy=rpy)
 
 
 def _joint_motion_at_zero(theta: float, d: float) -> Array:
@@ -41,54 +42,73 @@ def _joint_motion_at_zero(theta: float, d: float) -> Array:
     return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, d], [0, 0, 0, 1.0]])
 
 
-def _inertial(mass: float, h: Array, Ibar: Array, frame: Array) -> str:
+def _inertial(link: ET.Element, mass: float, h: Array, Ibar: Array, frame: Array) -> None:
     """<inertial> of a body with mass, first moment h and inertia Ibar about ``frame``'s origin
-    (both in ``frame`` axes), written in the URDF link whose frame ``frame`` is expressed in."""
+    (both in ``frame`` axes), written in the URDF link whose frame ``frame`` is expressed in. A
+    massless body gets an explicit zero inertial: without one, URDF readers such as pybullet
+    assume a 1 kg body."""
     com = h / mass if mass > 0 else np.zeros(3)
-    Ic = Ibar - mass * (np.dot(com, com) * np.eye(3) - np.outer(com, com))
+    Ic = Ibar - parallel_axis(mass, com)
     T = frame.copy()
     T[:3, 3] = frame[:3, :3] @ com + frame[:3, 3]
-    attrs = "ixx iyy izz ixy ixz iyz".split()
-    vals = [Ic[0, 0], Ic[1, 1], Ic[2, 2], Ic[0, 1], Ic[0, 2], Ic[1, 2]]
-    inertia = " ".join(f'{a}="{v:.17g}"' for a, v in zip(attrs, vals, strict=True))
-    return f'    <inertial>{_origin(T)}<mass value="{mass:.17g}"/><inertia {inertia}/></inertial>\n'
+    inertial = ET.SubElement(link, "inertial")
+    _origin(inertial, T)
+    ET.SubElement(inertial, "mass", value=_num(mass))
+    values = {
+        "ixx": Ic[0, 0],
+        "iyy": Ic[1, 1],
+        "izz": Ic[2, 2],
+        "ixy": Ic[0, 1],
+        "ixz": Ic[0, 2],
+        "iyz": Ic[1, 2],
+    }
+    ET.SubElement(inertial, "inertia", {k: _num(v) for k, v in values.items()})
 
 
 def to_urdf(model: RobotModel) -> str:
     """URDF text of ``model``: links ``base``, ``link1``..``linkN``, ``tool``; joints ``joint1``..``jointN``
-    (revolute or prismatic, with position, velocity and effort limits) and ``tool_joint`` (fixed)."""
+    (revolute or prismatic, with position, velocity and effort limits) and ``tool_joint`` (fixed).
+    Built with :mod:`xml.etree.ElementTree` (attribute values escaped by it; "--" runs in the
+    comments, which XML forbids, collapsed)."""
     n = model.n
     pi = dynamic_parameters(model).reshape(n, PARAMETERS_PER_JOINT)
-    name = quoteattr(model.name)
-    out = ['<?xml version="1.0"?>\n', f"<robot name={name}>\n"]
-    source = escape(model.source).replace("--", "-")
-    out.append(f"  <!-- armgym export of {escape(model.name)}; source: {source} -->\n")
+    robot = ET.Element("robot", name=model.name)
+
+    def comment(text: str) -> ET.Comment:  # ElementTree writes comments as given; "--" is invalid
+        return ET.Comment(re.sub(r"-{2,}", "-", text))
+
+    robot.append(comment(f" armgym export of {model.name}; source: {model.source} "))
     if np.any(model.motor_inertia > 0):
-        out.append("  <!-- rotor spin inertias (I_m k_r) are not expressible in URDF and are omitted -->\n")
-    out.append(f'  <link name="base">{_MASSLESS}</link>\n')
+        robot.append(comment(" rotor spin inertias (I_m k_r) are not expressible in URDF and are omitted "))
+    zero = np.zeros(3)
+    _inertial(ET.SubElement(robot, "link", name="base"), 0.0, zero, np.zeros((3, 3)), np.eye(4))
     prev_post = model.base
     for i, link in enumerate(model.links):
         origin = prev_post @ model.pre[i] @ _joint_motion_at_zero(link.theta, link.d)
         kind = "revolute" if model.revolute[i] else "prismatic"
         lo, hi = model.position_limits[i]
-        parent = "base" if i == 0 else f"link{i}"
-        out.append(f'  <joint name="joint{i + 1}" type="{kind}">\n')
-        out.append(f'    <parent link="{parent}"/><child link="link{i + 1}"/>\n')
-        out.append(f'    {_origin(origin)}<axis xyz="0 0 1"/>\n')
-        out.append(
-            f'    <limit lower="{lo:.17g}" upper="{hi:.17g}" effort="{model.torque_limits[i]:.17g}"'
-            f' velocity="{model.velocity_limits[i]:.17g}"/>\n'
-        )
-        out.append('    <dynamics damping="0" friction="0"/>\n  </joint>\n')
+        joint = ET.SubElement(robot, "joint", name=f"joint{i + 1}", type=kind)
+        ET.SubElement(joint, "parent", link="base" if i == 0 else f"link{i}")
+        ET.SubElement(joint, "child", link=f"link{i + 1}")
+        _origin(joint, origin)
+        ET.SubElement(joint, "axis", xyz="0 0 1")
+        limits = {
+            "lower": lo,
+            "upper": hi,
+            "effort": model.torque_limits[i],
+            "velocity": model.velocity_limits[i],
+        }
+        ET.SubElement(joint, "limit", {k: _num(v) for k, v in limits.items()})
+        ET.SubElement(joint, "dynamics", damping="0", friction="0")
         m, h = pi[i, 0], pi[i, 1:4]
         ixx, iyy, izz, ixy, ixz, iyz = pi[i, 4:10]
         Ibar = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-        out.append(f'  <link name="link{i + 1}">\n')
-        out.append(_inertial(m, h, Ibar, model.post[i]))
-        out.append("  </link>\n")
+        _inertial(ET.SubElement(robot, "link", name=f"link{i + 1}"), m, h, Ibar, model.post[i])
         prev_post = model.post[i]
-    out.append('  <joint name="tool_joint" type="fixed">\n')
-    out.append(f'    <parent link="link{n}"/><child link="tool"/>\n')
-    out.append(f"    {_origin(prev_post @ model.tool)}\n  </joint>\n")
-    out.append(f'  <link name="tool">{_MASSLESS}</link>\n</robot>\n')
-    return "".join(out)
+    joint = ET.SubElement(robot, "joint", name="tool_joint", type="fixed")
+    ET.SubElement(joint, "parent", link=f"link{n}")
+    ET.SubElement(joint, "child", link="tool")
+    _origin(joint, prev_post @ model.tool)
+    _inertial(ET.SubElement(robot, "link", name="tool"), 0.0, zero, np.zeros((3, 3)), np.eye(4))
+    ET.indent(robot)
+    return '<?xml version="1.0"?>\n' + ET.tostring(robot, encoding="unicode") + "\n"

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from armgym.envs.checks import positive
+
 Array = NDArray[np.float64]
 KINDS = ("circle", "figure_eight", "line")
 
@@ -55,8 +57,7 @@ class Paths:
     ) -> None:
         if kind not in KINDS:
             raise ValueError(f"path kind must be one of {KINDS}, got {kind!r}")
-        if not (size > 0 and period > 0):
-            raise ValueError(f"path size and period must be > 0, got {size}, {period}")
+        size, period = positive("path size", size), positive("path period", period)
         self.kind[i] = KINDS.index(kind)
         self.start[i], self.u[i], self.v[i] = start, u, v
         self.size[i], self.period[i], self.phase[i] = size, period, phase

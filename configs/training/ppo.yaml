@@ -56,3 +56,22 @@ armgym/Track-v0:
   sde_sample_freq: 8
   target_kl: 0.02
   policy_kwargs: {net_arch: [128, 128], log_std_init: -2.0}
+# Contact (two-link arm, f_d = 20 N) with the same setting, measured on the benchmark's 64
+# held-out episodes: 3 M steps from scratch reach no success; the agent learns to lift the tool
+# off the surface (RMS force error 20.0 N = f_d, the force term is flat there). With the
+# `approach` shaping term (0.5) and a success bonus of 2 it stays in contact but presses too
+# hard (median RMS force error 70 N, tracking 0.19 m). `force_ct` holds 3.8 N. The demo trains
+# this setting for its budget and reports what it gets; the residual agent on `force_ct` is
+# the one that learns here (README, "Residual RL").
+armgym/Contact-v0:
+  n_envs: 512
+  n_steps: 32
+  batch_size: 4096
+  n_epochs: 10
+  learning_rate: 0.001
+  gamma: 0.99
+  use_sde: true
+  sde_sample_freq: 8
+  target_kl: 0.02
+  policy_kwargs: {net_arch: [128, 128], log_std_init: -2.0}
+  env_kwargs: {reward_weights: {approach: 0.5, success: 2.0}}

@@ -14,7 +14,18 @@ default:
   gradient_steps: 1
   normalize: true
   policy_kwargs: {net_arch: [256, 256]}
+# Two-link Reach within 10 minutes on this 2-core machine (the wall clock is the budget; SB3's
+# gradient steps bound it). Measured on the benchmark's 64 held-out episodes, seed 0: 16 envs
+# feeding the buffer, 2 gradient steps per vector step (8 env steps per gradient step), 128 x 128
+# networks and the success bonus reach 0.81 after 10 min (586 k env steps, mean final error
+# 0.033 m; held-out success while training 0.44 at 0.3 M steps, 1.0 at 0.4 M, 0.88 at 0.5 M): at
+# the 0.8 target, not past it with margin. The same with gSDE (sde_sample_freq 8, log std -3),
+# which PPO needed here: 0.22 after 10 min (291 k steps: each step costs twice as much).
 armgym/Reach-v0:
-  n_envs: 8
+  n_envs: 16
+  gradient_steps: 2
+  learning_starts: 5000
+  policy_kwargs: {net_arch: [128, 128]}
+  env_kwargs: {reward_weights: {success: 2.0}}
 armgym/Track-v0:
   gamma: 0.95

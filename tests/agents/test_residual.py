@@ -128,3 +128,32 @@ def test_a_residual_run_trains_saves_and_loads_as_baseline_plus_residual(tmp_pat
         obs, _, _, _, info = wrapped.step(res)
         err.append(info["tracking_error"])
     np.testing.assert_allclose(a["final_error"], err[-1], rtol=0, atol=0)
+
+
+@pytest.mark.slow
+def test_residual_on_a_wrong_model_recovers_the_exact_model_success(tmp_path):
+    """#15: PPO learning a residual on CLIK + PD with a 30 % wrong model, 0.5 M steps (the residual
+    sweep's budget, about 1.5 min here), succeeds on the held-out episodes at least as often as
+    the controller with the exact model, and more often than the wrong-model controller."""
+    from armgym.agents.baselines import BASELINES
+    from armgym.agents.evaluation import evaluate
+    from armgym.agents.training import TrainArgs, load_run, train
+
+    env = "armgym/Reach-v0"
+    run = train(
+        TrainArgs(
+            env=env,
+            timesteps=500_000,
+            residual="clik_pd:0.3",
+            out=str(tmp_path / "run"),
+            progress_bar=False,
+            eval_freq=0,
+        )
+    )
+    policy, _ = load_run(run)
+    clik_pd = BASELINES["clik_pd"]
+    learned = evaluate(lambda venv: policy.for_env(venv), env, episodes=64, seed=1_000_000)
+    exact = evaluate(lambda venv: clik_pd(venv), env, episodes=64, seed=1_000_000)
+    wrong = evaluate(lambda venv: clik_pd(venv, model_error=0.3), env, episodes=64, seed=1_000_000)
+    assert learned["success"].mean() >= exact["success"].mean()
+    assert learned["success"].mean() > wrong["success"].mean()

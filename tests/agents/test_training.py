@@ -303,7 +303,9 @@ def test_train_flags_come_from_train_args_with_its_defaults():
         if f.metadata:
             assert getattr(defaults, f.name) == f.default, f.name
     assert not hasattr(defaults, "env_kwargs")  # Python callers only
-    args = parser.parse_args(["train", "--no-progress", "--force", "--n-envs", "3", "--residual-scale", "0.5"])
+    args = parser.parse_args(
+        ["train", "--no-progress", "--force", "--n-envs", "3", "--residual-scale", "0.5"]
+    )
     assert (args.progress_bar, args.force, args.n_envs, args.residual_scale) == (False, True, 3, 0.5)
     with pytest.raises(SystemExit):
         parser.parse_args(["train", "--algo", "a2c"])

@@ -304,7 +304,13 @@ def test_clik_result_types_do_not_depend_on_the_batch_size():
     kw = dict(duration=0.2, dt=1e-2, orientation=None, K=20.0)
     one = clik(m, np.array([0.3, 0.9]), lambda t: p_d, **kw)
     many = clik(m, np.tile([0.3, 0.9], (2, 3, 1)), lambda t: p_d, **kw)
-    for name in ("converged", "stalled", "joint_limit_violation", "singular_steps", "representation_singularity"):
+    for name in (
+        "converged",
+        "stalled",
+        "joint_limit_violation",
+        "singular_steps",
+        "representation_singularity",
+    ):
         a, b = getattr(one, name), getattr(many, name)
         assert isinstance(a, np.ndarray) and isinstance(b, np.ndarray), name
         assert a.shape == () and b.shape == (2, 3) and a.dtype == b.dtype, name
@@ -318,7 +324,9 @@ def test_clik_options_group_the_loop_settings_and_name_bad_ones():
     p_d = np.array([1.2, 0.6, 0.0])
     options = ClikOptions(method="transpose", orientation=None, K=100.0)
     a = clik(m, np.array([0.3, 0.9]), lambda t: p_d, duration=0.2, options=options)
-    b = clik(m, np.array([0.3, 0.9]), lambda t: p_d, duration=0.2, method="transpose", orientation=None, K=100.0)
+    b = clik(
+        m, np.array([0.3, 0.9]), lambda t: p_d, duration=0.2, method="transpose", orientation=None, K=100.0
+    )
     np.testing.assert_array_equal(a.q, b.q)
     c = clik(m, np.array([0.3, 0.9]), lambda t: p_d, duration=0.2, options=options, K=10.0)  # override
     assert not np.array_equal(c.q, a.q)
@@ -328,5 +336,11 @@ def test_clik_options_group_the_loop_settings_and_name_bad_ones():
         ClikOptions(null_space="energy")
     with pytest.raises(ValueError, match="obstacle point"):
         ClikOptions(null_space="obstacle")
+    with pytest.raises(ValueError, match="K must be a positive"):
+        ClikOptions(K=[10.0, -1.0])
+    with pytest.raises(ValueError, match="tol must be"):
+        ClikOptions(tol=0.0)
+    with pytest.raises(ValueError, match="damping must be"):
+        clik(m, np.array([0.3, 0.9]), lambda t: p_d, damping=-1e-3)
     with pytest.raises(TypeError, match="unknown option 'gain'"):
         clik(m, np.array([0.3, 0.9]), lambda t: p_d, gain=3.0)

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from armgym.dynamics import fast, forward_kinematics, library_robots, load_robot
+from armgym.dynamics import layout as L
 from armgym.dynamics.simulator import (
     CONTROLS,
     EXPLODED,
@@ -23,8 +24,8 @@ from tests.conftest import random_q
 def test_actuation_twin_equals_the_kernel(control, rng):
     n = 7
     kp, kd, tau_max = rng.uniform(1, 500, n), rng.uniform(1, 50, n), rng.uniform(5, 80, n)
-    ctrl = np.zeros((fast.CTRL_ROWS, n))
-    ctrl[fast.CTRL_KP], ctrl[fast.CTRL_KD], ctrl[fast.CTRL_TAU_MAX] = kp, kd, tau_max
+    ctrl = np.zeros((L.CTRL_ROWS, n))
+    ctrl[L.CTRL_KP], ctrl[L.CTRL_KD], ctrl[L.CTRL_TAU_MAX] = kp, kd, tau_max
     saturated = 0
     for _ in range(50):
         q, qd, u = rng.normal(size=n), 3 * rng.normal(size=n), 2 * rng.normal(size=n)
@@ -53,11 +54,11 @@ def test_contact_twin_equals_the_kernel(robot, rng):
         normal /= np.linalg.norm(normal)
         point = p + rng.uniform(-0.01, 0.02) * normal  # in contact about two times in three
         k, d, mu = rng.uniform(1e3, 1e4), rng.uniform(0, 200), rng.uniform(0, 0.5)
-        plane = np.zeros(fast.PLANE_SIZE)
-        plane[fast.PLANE_ACTIVE] = 1.0
-        plane[fast.PLANE_NORMAL : fast.PLANE_NORMAL + 3] = normal
-        plane[fast.PLANE_POINT : fast.PLANE_POINT + 3] = point
-        plane[fast.PLANE_STIFFNESS], plane[fast.PLANE_DAMPING], plane[fast.PLANE_FRICTION] = k, d, mu
+        plane = np.zeros(L.PLANE_SIZE)
+        plane[L.PLANE_ACTIVE] = 1.0
+        plane[L.PLANE_NORMAL : L.PLANE_NORMAL + 3] = normal
+        plane[L.PLANE_POINT : L.PLANE_POINT + 3] = point
+        plane[L.PLANE_STIFFNESS], plane[L.PLANE_DAMPING], plane[L.PLANE_FRICTION] = k, d, mu
         h = np.zeros(6)
         fast._contact_wrench(P, m.n, q, qd, plane, ws, h)
         twin = contact_wrench(m, q, qd, normal, point, k, d, mu)
