@@ -23,20 +23,27 @@ Array = NDArray[np.float64]
 REPRESENTATION_SINGULAR_TOL = 1e-9
 
 
+def position_columns(model: RobotModel, z: Array, p: Array, point: Array, moved_by: int) -> Array:
+    """J_P (..., 3, n) of a point (..., 3) moved by joints 1..``moved_by``, from the joint axes z
+    and origins p (..., n, 3) (the upper rows of eq. 3.30: z_{j-1} x (point - p_{j-1}) for a
+    revolute joint, z_{j-1} for a prismatic one); the columns of later joints are zero."""
+    J = np.zeros(point.shape[:-1] + (3, model.n))
+    for j in range(moved_by):
+        J[..., :, j] = np.cross(z[..., j, :], point - p[..., j, :]) if model.revolute[j] else z[..., j, :]
+    return J
+
+
 def point_jacobian(model: RobotModel, frames: Array, point: Array, body: int) -> Array:
     """Jacobian (..., 6, n) of a point (..., 3) fixed to link ``body`` (1..n), from ``frames``.
 
     Columns of joints beyond ``body`` are zero. Used for the tool point and link centres of mass.
     """
     z, p = joint_axes(model, frames)
-    n = model.n
-    J = np.zeros(frames.shape[:-3] + (6, n))
+    J = np.zeros(frames.shape[:-3] + (6, model.n))
+    J[..., :3, :] = position_columns(model, z, p, point, body)
     for j in range(body):
         if model.revolute[j]:
-            J[..., :3, j] = np.cross(z[..., j, :], point - p[..., j, :])
             J[..., 3:, j] = z[..., j, :]
-        else:
-            J[..., :3, j] = z[..., j, :]
     return J
 
 

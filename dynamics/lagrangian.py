@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from armgym.dynamics._validate import as_float_array, finite_result
+from armgym.dynamics.jacobians import position_columns
 from armgym.dynamics.kinematics import joint_axes, joint_positions, link_frames
 from armgym.dynamics.robot import RobotModel
 from armgym.dynamics.rotations import skew
@@ -60,19 +61,11 @@ def _bodies(model: RobotModel, frames: Array) -> list[_Body]:
     return bodies
 
 
-def _point_columns(model: RobotModel, z: Array, p: Array, point: Array, moved_by: int) -> Array:
-    """J_P (..., 3, n) of a point moved by joints 0..moved_by-1."""
-    J = np.zeros(point.shape[:-1] + (3, model.n))
-    for j in range(moved_by):
-        J[..., :, j] = np.cross(z[..., j, :], point - p[..., j, :]) if model.revolute[j] else z[..., j, :]
-    return J
-
-
 def _body_jacobians(model: RobotModel, z: Array, p: Array, body: _Body) -> tuple[Array, Array, Array, Array]:
     """J_P, J_O (..., 3, n) of a body and their derivatives dJ_P, dJ_O (..., 3, n, n) [.., j, k]."""
     n = model.n
     batch = z.shape[:-2]
-    Jp = _point_columns(model, z, p, body.com, body.moved_by)
+    Jp = position_columns(model, z, p, body.com, body.moved_by)
     Jo = np.zeros(batch + (3, n))
     dJp = np.zeros(batch + (3, n, n))
     dJo = np.zeros(batch + (3, n, n))
@@ -170,7 +163,7 @@ def _gravity_lagrangian(model: RobotModel, q: Array) -> Array:
     for body in _bodies(model, frames):
         if body.mass == 0.0 or body.moved_by == 0:
             continue
-        Jp = _point_columns(model, z, p, body.com, body.moved_by)
+        Jp = position_columns(model, z, p, body.com, body.moved_by)
         g -= body.mass * np.einsum("...ij,i->...j", Jp, model.gravity)
     return g
 
@@ -191,7 +184,7 @@ def kinetic_energy(model: RobotModel, q: ArrayLike, qd: ArrayLike) -> Array:
     z, p = joint_axes(model, frames)
     T = np.zeros(q.shape[:-1])
     for body in _bodies(model, frames):
-        Jp, Jo = _point_columns(model, z, p, body.com, body.moved_by), np.zeros(q.shape[:-1] + (3, model.n))
+        Jp, Jo = position_columns(model, z, p, body.com, body.moved_by), np.zeros(q.shape[:-1] + (3, model.n))
         for j in range(body.moved_by):
             if model.revolute[j]:
                 Jo[..., :, j] = z[..., j, :]
