@@ -155,6 +155,7 @@ class ContactTask(ArmTask):
             "delta": delta,
             "depth": np.einsum("ij,ij->i", point - p, normal),
             "normal_force": normal_force,
+            "force_error": np.abs(normal_force - self.desired_force),  # |f_n - f_d| [N]
             "tracking_error": np.sqrt(np.einsum("ij,ij->i", tangential, tangential)),
         }
 
@@ -173,10 +174,9 @@ class ContactTask(ArmTask):
 
     def _reward_terms(self, measured: Mapping[str, Array], action: Array) -> dict[str, Array]:
         w = self.reward_weights
-        force_error = np.abs(measured["normal_force"] - self.desired_force)
         terms = {
             "tracking": -w["tracking"] * measured["tracking_error"],
-            "force": -w["force"] * force_error / self.desired_force,
+            "force": -w["force"] * measured["force_error"] / self.desired_force,
             "control": -w["control"] * np.einsum("ij,ij->i", action, action),
         }
         if w["approach"]:  # the height above the surface in units of the desired depth f_d / k
@@ -185,7 +185,7 @@ class ContactTask(ArmTask):
         return terms
 
     def _success(self, measured: Mapping[str, Array]) -> NDArray[np.bool_]:
-        force_ok = np.abs(measured["normal_force"] - self.desired_force) < 0.2 * self.desired_force
+        force_ok = measured["force_error"] < 0.2 * self.desired_force
         return (measured["tracking_error"] < self.success_tolerance) & force_ok
 
     def _extra_info(self, measured: Mapping[str, Array]) -> dict[str, Array]:
