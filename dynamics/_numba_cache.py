@@ -29,9 +29,13 @@ from collections.abc import Iterable
 from importlib import metadata
 from pathlib import Path
 
-#: the files whose text the compiled kernels depend on (the kernels and every module they import
-#: constants from); a test checks that every armgym module ``fast`` imports is listed
-KERNEL_SOURCES = ("fast.py", "layout.py")
+#: the files (relative to ``armgym/dynamics``) whose text the compiled kernels depend on: every
+#: module of ``kernels`` and the layouts they import constants from; a test checks that every
+#: armgym module a compiled module imports is listed
+KERNEL_SOURCES = (
+    "layout.py",
+    *sorted(f"kernels/{p.name}" for p in (Path(__file__).parent / "kernels").glob("*.py")),
+)
 
 
 def source_key(paths: Iterable[Path], salt: str = "") -> str:

@@ -1,5 +1,5 @@
 """The equations of motion B(q) qdd + C(q, qd) qd + F_v qd + F_s sgn(qd) + g(q) = tau - J^T(q) h,
-solved both ways, batched, on the compiled path (:mod:`armgym.dynamics.fast`).
+solved both ways, batched, on the compiled path (:mod:`armgym.dynamics.kernels`).
 
 ``method="lagrangian"`` selects the readable reference of :mod:`armgym.dynamics.lagrangian` where
 one exists. Inputs are validated here: wrong shapes or non-finite values raise ``ValueError``
@@ -7,7 +7,7 @@ naming the argument.
 
 Friction sign convention: sgn(0) = 0 in :func:`friction_torque` and :func:`inverse_dynamics`. In
 :func:`forward_dynamics` a joint with Coulomb friction and qd exactly 0 sticks while the static
-friction needed to hold it is within F_s (stick-slip, see ``fast._forward_dynamics``).
+friction needed to hold it is within F_s (stick-slip, see ``kernels.forward.forward_dynamics``).
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from functools import lru_cache
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from armgym.dynamics import fast
+from armgym.dynamics import kernels
 from armgym.dynamics._validate import DynamicsError, as_float_array
 from armgym.dynamics.lagrangian import lagrangian_terms
 from armgym.dynamics.parameters import pack
@@ -62,7 +62,7 @@ def _batch(
                 raise TypeError(f"{name} must be an array of shape (..., {size}), got None")
             arrays.append(None)
         elif type(x) is np.ndarray and x.dtype == np.float64 and x.ndim >= 1 and x.shape[-1] == size:
-            if check_finite and not fast.all_finite(x.reshape(-1)):
+            if check_finite and not kernels.all_finite(x.reshape(-1)):
                 raise ValueError(f"{name} contains NaN or inf")
             arrays.append(x)
         else:
@@ -97,9 +97,9 @@ def raise_for_status(status: NDArray[np.int64], batch: tuple[int, ...], names: t
         return
     code = int(status[bad[0]])
     where = f"batch index {np.unravel_index(bad[0], batch) if batch else ()}"
-    if code >= fast.STATUS_BAD_INPUT:
-        raise ValueError(f"{names[code - fast.STATUS_BAD_INPUT]} contains NaN or inf (first at {where})")
-    kind = "inertia matrix not positive definite" if code == fast.STATUS_NOT_PD else "non-finite result"
+    if code >= kernels.STATUS_BAD_INPUT:
+        raise ValueError(f"{names[code - kernels.STATUS_BAD_INPUT]} contains NaN or inf (first at {where})")
+    kind = "inertia matrix not positive definite" if code == kernels.STATUS_NOT_PD else "non-finite result"
     raise DynamicsError(f"dynamics failed for {bad.size} state(s), first at {where}: {kind}")
 
 
@@ -141,8 +141,8 @@ def inverse_dynamics(
     N = len(Q)
     out = np.empty((N, n))
     status = np.empty(N, dtype=np.int64)
-    kernel = fast.pick(fast.inverse_dynamics_batch, fast.inverse_dynamics_serial, N)
-    if kernel(packed(model), n, Q, QD, QDD, H, h is not None, True, 1.0, out, status):
+    kernel = kernels.INVERSE_DYNAMICS.pick(N)
+    if kernel(0, N, n, packed(model), Q, QD, QDD, H, h is not None, True, 1.0, out, status):
         raise_for_status(status, batch, names)
     return out.reshape(batch + (n,))
 
@@ -164,8 +164,8 @@ def forward_dynamics(
     N = len(Q)
     out = np.empty((N, n))
     status = np.empty(N, dtype=np.int64)
-    kernel = fast.pick(fast.forward_dynamics_batch, fast.forward_dynamics_serial, N)
-    if kernel(packed(model), n, Q, QD, TAU, H, h is not None, out, status):
+    kernel = kernels.FORWARD_DYNAMICS.pick(N)
+    if kernel(0, N, n, packed(model), Q, QD, TAU, H, h is not None, out, status):
         raise_for_status(status, batch, names)
     return out.reshape(batch + (n,))
 
@@ -187,7 +187,7 @@ def inertia_matrix(model: RobotModel, q: ArrayLike, method: str = "crba") -> Arr
     N = len(Q)
     out = np.empty((N, n, n))
     status = np.empty(N, dtype=np.int64)
-    if fast.pick(fast.inertia_matrix_batch, fast.inertia_matrix_serial, N)(packed(model), n, Q, out, status):
+    if kernels.INERTIA_MATRIX.pick(N)(0, N, n, packed(model), Q, out, status):
         raise_for_status(status, batch, ("q",))
     return out.reshape(batch + (n, n))
 
@@ -197,11 +197,9 @@ def _velocity_terms(model: RobotModel, q: ArrayLike, qd: ArrayLike, gravity: flo
     batch, (Q, QD) = _batch(model, (q, "q", n), (qd, "qd", n))
     out = np.empty_like(Q)
     status = np.empty(len(Q), dtype=np.int64)
-    kernel = fast.pick(fast.inverse_dynamics_batch, fast.inverse_dynamics_serial, len(Q))
-    zeros = np.zeros_like(Q)
-    if kernel(
-        packed(model), n, Q, np.ascontiguousarray(QD), zeros, _NO_WRENCH, False, False, gravity, out, status
-    ):
+    N, QD, zeros = len(Q), np.ascontiguousarray(QD), np.zeros_like(Q)
+    args = (Q, QD, zeros, _NO_WRENCH, False, False, gravity, out, status)
+    if kernels.INVERSE_DYNAMICS.pick(N)(0, N, n, packed(model), *args):
         raise_for_status(status, batch, ("q", "qd"))
     return out.reshape(batch + (n,))
 

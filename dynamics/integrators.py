@@ -6,7 +6,7 @@ takes ``substeps`` steps of ``dt``. Coulomb friction: a joint whose velocity wou
 step is stopped at 0 and the stick-slip test of forward dynamics decides the next step.
 
 Numerical failure is detected per batch element: the element's ``ok`` is False and its
-``status`` says why (``fast.STATUS_NOT_PD`` or ``fast.STATUS_NONFINITE``); other elements go on.
+``status`` says why (``kernels.STATUS_NOT_PD`` or ``kernels.STATUS_NONFINITE``); other elements go on.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from armgym.dynamics import fast
+from armgym.dynamics import kernels
 from armgym.dynamics import layout as L
 from armgym.dynamics._validate import positive
 from armgym.dynamics.equations_of_motion import _batch, packed, raise_for_status
@@ -73,19 +73,19 @@ def step(
     )
     Q, QD = Q.copy(), QD.copy()
     status = np.empty(len(Q), dtype=np.int64)
-    kernel = fast.pick(fast.simulate_batch, fast.simulate_serial, len(Q))
+    N = len(Q)
     P2 = packed(model)[None]
     args = (
         float(dt),
         int(substeps),
         METHODS[method],
-        fast.CONTROL_TORQUE,
+        L.CONTROL_TORQUE,
         _free_control(n),
         _NO_CONTACT,
         _NO_HOUT,
     )
-    if kernel(P2, n, Q, QD, TAU, H, h is not None, *args, status):
-        bad_input = status >= fast.STATUS_BAD_INPUT
+    if kernels.SIMULATE.pick(N)(0, N, n, P2, Q, QD, TAU, H, h is not None, *args, status):
+        bad_input = status >= kernels.STATUS_BAD_INPUT
         if bad_input.any():  # bad arguments are the caller's error; numerical failures are reported
             raise_for_status(np.where(bad_input, status, 0), batch, names)
     return StepResult(

@@ -1,6 +1,6 @@
 """The Lagrangian dynamic model written as in the textbook (Siciliano et al. 2009, sec. 7.1-7.3),
 batched with numpy. This is the readable reference: the compiled Newton-Euler/CRBA path in
-:mod:`armgym.dynamics.fast` is tested equal to it.
+:mod:`armgym.dynamics.kernels` is tested equal to it.
 
 Augmented link i = link i + rotor i+1 it carries. Kinetic energy (eq. 7.32):
 

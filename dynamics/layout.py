@@ -1,7 +1,7 @@
-"""The named layouts of the arrays the compiled kernels (:mod:`armgym.dynamics.fast`) read.
+"""The named layouts of the arrays the compiled kernels (:mod:`armgym.dynamics.kernels`) read.
 
-The only module besides ``fast`` whose text the kernels depend on (numba freezes these constants
-into them), so the numba cache is keyed by both (:mod:`armgym.dynamics._numba_cache`).
+The only module outside ``kernels`` whose text the kernels depend on (numba freezes these
+constants into them), so the numba cache is keyed by it too (:mod:`armgym.dynamics._numba_cache`).
 
 - The packed model (``parameters.pack``), one flat float64 array: a global block, then one block
   of ``J_SIZE`` per joint.

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from armgym.dynamics import fast
+from armgym.dynamics import kernels
 from armgym.dynamics._validate import DynamicsError, as_float_array
 from armgym.dynamics.equations_of_motion import _batch, raise_for_status
 from armgym.dynamics.parameters import PARAMETERS_PER_JOINT, pack
@@ -29,12 +29,11 @@ def regressor(model: RobotModel, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) ->
     Y = np.empty((len(Q), n, p))
     out = np.empty_like(Q)
     status = np.empty(len(Q), dtype=np.int64)
+    kernel = kernels.INVERSE_DYNAMICS.pick(len(Q))
     for k in range(p):
         e = np.zeros(p)
         e[k] = 1.0
-        if fast.inverse_dynamics_batch(
-            pack(model, params=e), n, Q, QD, QDD, H, False, True, 1.0, out, status
-        ):
+        if kernel(0, len(Q), n, pack(model, params=e), Q, QD, QDD, H, False, True, 1.0, out, status):
             raise_for_status(status, batch, ("q", "qd", "qdd"))
         Y[:, :, k] = out
     return Y.reshape(batch + (n, p))

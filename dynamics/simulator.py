@@ -1,6 +1,6 @@
 """A batch of robots stepped together by the compiled integrator: the one object that owns the
 packed model(s), the actuation gains, the contact planes, the state bounds and the scratch of
-:mod:`armgym.dynamics.fast`, so that nothing above it indexes a kernel array.
+:mod:`armgym.dynamics.kernels`, so that nothing above it indexes a kernel array.
 
 Per integration step of ``sim_dt`` (``substeps`` of them per :meth:`Simulator.step`), with the
 command u held:
@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from armgym.dynamics import fast
+from armgym.dynamics import kernels
 from armgym.dynamics import layout as L
 from armgym.dynamics.integrators import METHODS
 from armgym.dynamics.jacobians import geometric_jacobian
@@ -39,15 +39,15 @@ CONTROLS = {
 }
 #: status of a state after :meth:`Simulator.step` (one per robot)
 OK, NOT_PD, NONFINITE, EXPLODED, OUT_OF_RANGE = (
-    fast.STATUS_OK,
-    fast.STATUS_NOT_PD,
-    fast.STATUS_NONFINITE,
-    fast.STATUS_EXPLODED,
-    fast.STATUS_OUT_OF_RANGE,
+    kernels.STATUS_OK,
+    kernels.STATUS_NOT_PD,
+    kernels.STATUS_NONFINITE,
+    kernels.STATUS_EXPLODED,
+    kernels.STATUS_OUT_OF_RANGE,
 )
 #: compiled check of a 1-D float64 array: True when every entry is finite (cheaper per call than
 #: ``np.isfinite(a).all()`` on the small arrays of a single env step)
-all_finite = fast.all_finite
+all_finite = kernels.all_finite
 #: the plane's friction acts against v / sqrt(|v|^2 + FRICTION_SMOOTHING) for a sliding velocity v:
 #: smoothed below about 1 mm/s [m^2/s^2]
 FRICTION_SMOOTHING = 1e-6
@@ -165,10 +165,11 @@ class Simulator:
         tool exerts, [N, N m]; None for none). Returns True when every robot stepped (``status``
         all ``OK``)."""
         has_h = h is not None
-        kernel = fast.pick(fast.simulate_batch, fast.simulate_serial, self.num_envs)
-        bad = kernel(
-            self._P,
+        bad = kernels.SIMULATE.pick(self.num_envs)(
+            0,
+            self.num_envs,
             self.n,
+            self._P,
             self.q,
             self.qd,
             u,
@@ -188,7 +189,7 @@ class Simulator:
     def tool_poses(self) -> Array:
         """Tool poses (N, 4, 4) at the current state (a fresh array)."""
         out = np.empty((self.num_envs, 4, 4))
-        fast.tool_poses(self._P, self.n, self.q, out)
+        kernels.tool_poses(self._P, self.n, self.q, out)
         return out
 
 
@@ -196,7 +197,7 @@ def actuation_torque(
     control: str, q: Array, qd: Array, u: Array, kp: Array, kd: Array, tau_max: Array
 ) -> Array:
     """The actuation law of the simulation, numpy, one state: joint torques (n,) from the command
-    ``u`` (n,) at (q, qd) (module docstring; the kernel twin is ``fast._actuate``)."""
+    ``u`` (n,) at (q, qd) (module docstring; the kernel twin is ``kernels.simulation.actuate``)."""
     if control == "torque":
         return np.array(u, float)
     if control == "position":
@@ -219,7 +220,7 @@ def contact_wrench(
     friction: float,
 ) -> Array:
     """The plane's contact law, numpy, one state: the wrench h (6,) the tool exerts on the plane
-    [N, N m] (module docstring; the kernel twin is ``fast._contact_wrench``). Zero off the plane
+    [N, N m] (module docstring; the kernel twin is ``kernels.simulation.contact_wrench``). Zero off the plane
     and when the damping would pull the tool in (f_n <= 0)."""
     T = forward_kinematics(model, q)
     p = T[:3, 3]

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from armgym.dynamics import forward_dynamics, load_robot, step, total_energy
-from armgym.dynamics.fast import STATUS_NONFINITE
+from armgym.dynamics.kernels import STATUS_NONFINITE
 from tests.conftest import random_q
 from tests.dynamics.test_dynamics import pendulum
 

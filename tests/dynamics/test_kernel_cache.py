@@ -17,21 +17,24 @@ DYNAMICS = Path(_numba_cache.__file__).parent
 
 
 def _armgym_imports(path: Path) -> set[str]:
-    """The armgym.dynamics modules a file imports from."""
+    """The armgym.dynamics modules a file imports from, as paths relative to armgym/dynamics."""
     tree = ast.parse(path.read_text())
     return {
-        node.module.rsplit(".", 1)[-1]
+        node.module.removeprefix("armgym.dynamics.").replace(".", "/") + ".py"
         for node in ast.walk(tree)
         if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("armgym.dynamics.")
     }
 
 
 def test_every_compiled_module_and_what_it_imports_is_a_kernel_source():
-    compiled = {p.name for p in DYNAMICS.glob("*.py") if "from numba import" in p.read_text()}
+    compiled = {
+        str(p.relative_to(DYNAMICS)) for p in DYNAMICS.rglob("*.py") if "from numba import" in p.read_text()
+    }
+    assert {"kernels/drivers.py", "kernels/kinematics.py"} <= compiled
     assert compiled <= set(KERNEL_SOURCES)
     for name in compiled:
         for module in _armgym_imports(DYNAMICS / name):
-            assert f"{module}.py" in KERNEL_SOURCES, f"{name} imports {module}, not in KERNEL_SOURCES"
+            assert module in KERNEL_SOURCES, f"{name} imports {module}, not in KERNEL_SOURCES"
 
 
 def test_the_key_changes_with_any_kernel_source_and_the_cache_dir_carries_it(tmp_path):

@@ -6,11 +6,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from armgym.dynamics import fast, forward_kinematics, library_robots, load_robot
+from armgym.dynamics import forward_kinematics, library_robots, load_robot
 from armgym.dynamics import layout as L
+from armgym.dynamics.kernels import common, simulation
 from armgym.dynamics.simulator import (
     CONTROLS,
     EXPLODED,
+    NONFINITE,
     OK,
     OUT_OF_RANGE,
     Simulator,
@@ -30,7 +32,7 @@ def test_actuation_twin_equals_the_kernel(control, rng):
     for _ in range(50):
         q, qd, u = rng.normal(size=n), 3 * rng.normal(size=n), 2 * rng.normal(size=n)
         tau = np.zeros(n)
-        fast._actuate(n, q, qd, u, CONTROLS[control], ctrl, tau)
+        simulation.actuate(n, q, qd, u, CONTROLS[control], ctrl, tau)
         # equal to round-off: the kernel fuses multiply-adds
         np.testing.assert_allclose(
             tau, actuation_torque(control, q, qd, u, kp, kd, tau_max), rtol=1e-13, atol=1e-12
@@ -42,7 +44,7 @@ def test_actuation_twin_equals_the_kernel(control, rng):
 @pytest.mark.parametrize("robot", library_robots())
 def test_contact_twin_equals_the_kernel(robot, rng):
     m = load_robot(robot)
-    ws = fast._workspace(m.n)
+    ws = common.workspace(m.n)
     from armgym.dynamics.parameters import pack
 
     P = pack(m)
@@ -60,7 +62,7 @@ def test_contact_twin_equals_the_kernel(robot, rng):
         plane[L.PLANE_POINT : L.PLANE_POINT + 3] = point
         plane[L.PLANE_STIFFNESS], plane[L.PLANE_DAMPING], plane[L.PLANE_FRICTION] = k, d, mu
         h = np.zeros(6)
-        fast._contact_wrench(P, m.n, q, qd, plane, ws, h)
+        simulation.contact_wrench(P, m.n, q, qd, plane, ws, h)
         twin = contact_wrench(m, q, qd, normal, point, k, d, mu)
         np.testing.assert_allclose(h, twin, rtol=1e-12, atol=1e-9)
         hits += bool(np.any(twin))
@@ -112,6 +114,27 @@ def test_envs_and_agents_reach_the_kernels_only_through_the_simulator():
             for node in ast.walk(ast.parse(path.read_text())):
                 if isinstance(node, ast.ImportFrom) and node.module:
                     names = {a.name for a in node.names}
-                    assert node.module != "armgym.dynamics.fast", path.name
-                    assert not (node.module == "armgym.dynamics" and "fast" in names), path.name
+                    assert not node.module.startswith("armgym.dynamics.kernels"), path.name
+                    assert not (node.module == "armgym.dynamics" and "kernels" in names), path.name
                     assert not (node.module == "armgym.dynamics.parameters" and "pack" in names), path.name
+
+
+@pytest.mark.parametrize("integrator", ["semi_implicit_euler", "rk4"])
+@pytest.mark.parametrize("num_envs", [4, 70])  # the serial and the threaded driver
+def test_a_failed_step_keeps_the_state_from_before_it(integrator, num_envs):
+    m = load_robot("panda")
+    sim = Simulator(m, num_envs, sim_dt=0.002, substeps=5, integrator=integrator, qd_bound=np.full(m.n, 3.0))
+    rng = np.random.default_rng(0)
+    sim.q[:] = random_q(m, rng, (num_envs,))
+    sim.qd[:] = 0.1
+    q0, qd0 = sim.q.copy(), sim.qd.copy()
+    u = np.zeros((num_envs, m.n))
+    u[1::2, 2] = 1e6  # every other robot spins past the velocity bound within the step
+    assert not sim.step(u)
+    failed = sim.status != OK
+    np.testing.assert_array_equal(failed, np.arange(num_envs) % 2 == 1)
+    # past the bound at the end of the step, or (RK4's stages) not finite within it
+    assert np.all(np.isin(sim.status[failed], [EXPLODED, NONFINITE]))
+    np.testing.assert_array_equal(sim.q[failed], q0[failed])
+    np.testing.assert_array_equal(sim.qd[failed], qd0[failed])
+    assert np.all(np.abs(sim.q[~failed] - q0[~failed]).max(-1) > 0)  # the others moved

@@ -1,0 +1,54 @@
+"""armgym's compiled (numba) kernels, split by idea; the public functions of
+:mod:`armgym.dynamics.equations_of_motion`, :mod:`~armgym.dynamics.integrators` and the
+:class:`~armgym.dynamics.simulator.Simulator` are their only callers.
+
+| module | what |
+|---|---|
+| ``common`` | numba options, status codes, the named :data:`~common.Workspace`, vector helpers |
+| ``kinematics`` | DH frames, joint axes and motion subspaces, body inertias (base frame) |
+| ``newton_euler`` | recursive Newton-Euler, composite-rigid-body B(q), J^T h (rotors included) |
+| ``forward`` | Cholesky solve and Coulomb stick-slip forward dynamics |
+| ``simulation`` | actuation, contact plane, Euler/RK4 substeps, reversal impulse, tool poses |
+| ``drivers`` | the batch drivers (parallel and serial) built from per-state functions |
+
+Models arrive as one flat array (``parameters.pack``) to keep the call overhead small; its layout
+and those of the simulation's records are named in :mod:`armgym.dynamics.layout`. The numba
+cache is keyed by the text of every file here and of ``layout.py``
+(:mod:`armgym.dynamics._numba_cache`).
+"""
+
+from armgym.dynamics.kernels.common import (
+    STATUS_BAD_INPUT,
+    STATUS_EXPLODED,
+    STATUS_NONFINITE,
+    STATUS_NOT_PD,
+    STATUS_OK,
+    STATUS_OUT_OF_RANGE,
+    all_finite,
+)
+from armgym.dynamics.kernels.drivers import (
+    FORWARD_DYNAMICS,
+    INERTIA_MATRIX,
+    INVERSE_DYNAMICS,
+    PARALLEL_MIN_BATCH,
+    SIMULATE,
+    Drivers,
+)
+from armgym.dynamics.kernels.simulation import tool_poses
+
+__all__ = [
+    "FORWARD_DYNAMICS",
+    "INERTIA_MATRIX",
+    "INVERSE_DYNAMICS",
+    "PARALLEL_MIN_BATCH",
+    "SIMULATE",
+    "STATUS_BAD_INPUT",
+    "STATUS_EXPLODED",
+    "STATUS_NONFINITE",
+    "STATUS_NOT_PD",
+    "STATUS_OK",
+    "STATUS_OUT_OF_RANGE",
+    "Drivers",
+    "all_finite",
+    "tool_poses",
+]

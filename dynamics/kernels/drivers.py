@@ -1,0 +1,144 @@
+"""The batch drivers: one kernel per operation over a batch of states, on one thread or on all.
+
+Each operation is written once, as a per-state function ``<op>_state(i, ws, n, ...) -> 0 or 1``:
+it checks state i's inputs (status ``STATUS_BAD_INPUT`` + the argument's index for a non-finite
+one), computes into the output arrays with the scratch ``ws``, writes ``status[i]`` and returns
+1 if the state failed. :func:`batched` makes its two drivers, ``(lo, hi, n, ...)`` over the
+states lo..hi-1, which return the number that failed (the caller scans nothing in the common
+case). Where an optional wrench is off (``has_h`` False), ``H`` is a (1, 6) dummy.
+"""
+
+from __future__ import annotations
+
+import inspect
+from collections.abc import Callable
+from typing import NamedTuple
+
+from numba import njit, prange
+
+from armgym.dynamics.kernels.common import (
+    JIT,
+    STATUS_BAD_INPUT,
+    STATUS_NONFINITE,
+    STATUS_OK,
+    all_finite,
+    input_status,
+    workspace,
+)
+from armgym.dynamics.kernels.forward import forward_dynamics
+from armgym.dynamics.kernels.kinematics import body_inertias, frames
+from armgym.dynamics.kernels.newton_euler import crba, inverse_dynamics
+from armgym.dynamics.kernels.simulation import simulate_state
+
+#: batches at least this large run on threads (64 chunks at most); smaller ones on one
+PARALLEL_MIN_BATCH = 64
+
+
+class Drivers(NamedTuple):
+    """The serial and parallel drivers of one operation, both ``(lo, hi, n, *args) -> failures``
+    over the states lo..hi-1 (``0, N`` for a whole batch)."""
+
+    serial: Callable
+    parallel: Callable
+
+    def pick(self, N: int) -> Callable:
+        """The parallel driver for batches of at least PARALLEL_MIN_BATCH states, else the serial one."""
+        return self.parallel if N >= PARALLEL_MIN_BATCH else self.serial
+
+
+# The two loops, written once and specialised per operation by `batched`, with the per-state
+# function's own parameters spelled out: numba inlines a function only when it is called with
+# explicit arguments (not *args), and the per-state code must be inlined into the prange loop
+# for numba to compile the threaded loop as fast as it did when each driver was written by hand
+# (measured: calling a separately compiled serial driver per chunk made forward dynamics of 4096
+# two-link states 1.9x slower). Compiled against this file's name, so numba caches them here.
+_LOOPS = """
+def {name}_serial(lo, hi, n, {args}):
+    ws = workspace(n)
+    bad = 0
+    for i in range(lo, hi):
+        bad += state(i, ws, n, {args})
+    return bad
+
+
+def {name}_parallel(lo, hi, n, {args}):
+    nchunk = min(hi - lo, 64)
+    size = (hi - lo + nchunk - 1) // nchunk
+    bad = 0
+    for c in prange(nchunk):
+        ws = workspace(n)
+        for i in range(lo + c * size, min(hi, lo + (c + 1) * size)):
+            bad += state(i, ws, n, {args})
+    return bad
+"""
+
+
+def batched(state) -> Drivers:
+    """The serial and parallel drivers of the per-state function ``state(i, ws, n, ...)``
+    (module docstring), each thread allocating one :data:`~common.Workspace`; cached by numba as
+    ``<op>_serial`` and ``<op>_parallel``."""
+    params = list(inspect.signature(state.py_func).parameters)
+    if params[:3] != ["i", "ws", "n"]:
+        raise TypeError(f"a per-state function takes (i, ws, n, ...), got {params}")
+    name = state.py_func.__name__.removesuffix("_state")
+    namespace = {"__name__": __name__, "prange": prange, "state": state, "workspace": workspace}
+    source = _LOOPS.format(name=name, args=", ".join(params[3:]))
+    exec(compile(source, __file__, "exec"), namespace)
+    serial, parallel = namespace[f"{name}_serial"], namespace[f"{name}_parallel"]
+    for f, where in ((serial, "one thread"), (parallel, "numba's threads (up to 64 chunks)")):
+        f.__doc__ = f"``{state.py_func.__name__}`` for the states lo..hi-1, on {where}."
+    return Drivers(njit(**JIT)(serial), njit(parallel=True, **JIT)(parallel))
+
+
+@njit(inline="always", **JIT)
+def forward_dynamics_state(i, ws, n, P, Q, QD, TAU, H, has_h, out, status):
+    h = H[i] if has_h else H[0]
+    q, qd, tau = Q[i], QD[i], TAU[i]
+    st = input_status(q, qd, tau, h, has_h)
+    if st == STATUS_OK:
+        st = forward_dynamics(P, n, q, qd, tau, h, has_h, ws, out[i])
+    status[i] = st
+    return 1 if st != STATUS_OK else 0
+
+
+@njit(inline="always", **JIT)
+def inverse_dynamics_state(i, ws, n, P, Q, QD, QDD, H, has_h, with_friction, gravity_scale, out, status):
+    h = H[i] if has_h else H[0]
+    st = input_status(Q[i], QD[i], QDD[i], h, has_h)
+    if st == STATUS_OK:
+        inverse_dynamics(P, n, Q[i], QD[i], QDD[i], h, has_h, with_friction, gravity_scale, ws, out[i])
+        if not all_finite(out[i]):
+            st = STATUS_NONFINITE
+    status[i] = st
+    return 1 if st != STATUS_OK else 0
+
+
+@njit(inline="always", **JIT)
+def inertia_matrix_state(i, ws, n, P, Q, out, status):
+    if not all_finite(Q[i]):
+        status[i] = STATUS_BAD_INPUT
+        return 1
+    frames(P, n, Q[i], ws)
+    body_inertias(P, n, ws)
+    crba(P, n, ws, out[i])
+    status[i] = STATUS_OK
+    return 0
+
+
+#: ``(lo, hi, n, P, Q, QD, TAU, H, has_h, out, status)``: out[i] = qdd of state i
+#: (``forward.forward_dynamics``)
+FORWARD_DYNAMICS = batched(forward_dynamics_state)
+#: ``(lo, hi, n, P, Q, QD, QDD, H, has_h, with_friction, gravity_scale, out, status)``: out[i] =
+#: tau of state i by recursive Newton-Euler (``newton_euler.inverse_dynamics``)
+INVERSE_DYNAMICS = batched(inverse_dynamics_state)
+#: ``(lo, hi, n, P, Q, out, status)``: out[i] = B(q_i) (n, n) by composite rigid bodies
+INERTIA_MATRIX = batched(inertia_matrix_state)
+#: ``(lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, contact, Hout,
+#: status)``: integrate the states in place (Q, QD) under commands U (N, n) for substeps * dt
+#: seconds. P2: (1, L) one packed model for all, or (N, L) one per state (domain randomisation).
+#: H: external wrenches (N, 6), or a (1, 6) dummy when has_h is False. method 0: semi-implicit
+#: Euler, 1: RK4. mode: CONTROL_* (``simulation.actuate``); ctrl (CTRL_ROWS, n): the
+#: actuation-and-bounds record (CTRL_* rows). contact (1, PLANE_SIZE) or (N, PLANE_SIZE): plane
+#: records (PLANE_* columns). Hout (N, 6) receives the contact wrench at the end (a (0, 6) array
+#: skips it). A failed state keeps its value from before the step.
+SIMULATE = batched(simulate_state)

@@ -1,0 +1,165 @@
+"""Direct kinematics and body inertias in the base frame: what every other kernel starts from.
+
+The compiled twin of :mod:`armgym.dynamics.kinematics` (DH link transforms, eq. 2.52; standard
+and modified DH) and of the parallel-axis terms of :mod:`armgym.dynamics.parameters`. Rotor j,
+carried by body j-1, adds its axial inertia Im z_j z_j^T to that body (eq. 7.107).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from armgym.dynamics.kernels.common import JIT, cross, dot3
+from armgym.dynamics.layout import (
+    G_BASE,
+    G_SIZE,
+    G_TOOL,
+    J_A,
+    J_CA,
+    J_D,
+    J_H,
+    J_I,
+    J_IM,
+    J_M,
+    J_MOD,
+    J_REV,
+    J_SA,
+    J_SIZE,
+    J_THETA,
+)
+
+
+@njit(inline="always", **JIT)
+def frames(P, n, q, ws):
+    """Link rotations/origins, joint axes/origins, joint motion subspaces and the tool point,
+    all in the base frame, into ``ws`` (R, o, z, p, S, pe). The frame before joint j (the base,
+    then link j-1) is carried in scalars (r<row><col>, o<row>) and each result is stored once,
+    never read back."""
+    R, o, z, p, pe, S = ws.R, ws.o, ws.z, ws.p, ws.pe, ws.S
+    r00, r01, r02, o0 = P[G_BASE], P[G_BASE + 1], P[G_BASE + 2], P[G_BASE + 3]
+    r10, r11, r12, o1 = P[G_BASE + 4], P[G_BASE + 5], P[G_BASE + 6], P[G_BASE + 7]
+    r20, r21, r22, o2 = P[G_BASE + 8], P[G_BASE + 9], P[G_BASE + 10], P[G_BASE + 11]
+    for j in range(n):
+        b = G_SIZE + J_SIZE * j
+        a, ca, sa = P[b + J_A], P[b + J_CA], P[b + J_SA]
+        revolute = P[b + J_REV] > 0.5
+        if revolute:
+            th = P[b + J_THETA] + q[j]
+            d = P[b + J_D]
+        else:
+            th = P[b + J_THETA]
+            d = P[b + J_D] + q[j]
+        ct, st = np.cos(th), np.sin(th)
+        if P[b + J_MOD] > 0.5:
+            # joint frame = C Rot_x(alpha) Trans_x(a); link frame = joint frame Rot_z(th) Trans_z(d)
+            p0, p1, p2 = o0 + a * r00, o1 + a * r10, o2 + a * r20
+            y0, y1, y2 = ca * r01 + sa * r02, ca * r11 + sa * r12, ca * r21 + sa * r22
+            z0, z1, z2 = ca * r02 - sa * r01, ca * r12 - sa * r11, ca * r22 - sa * r21
+            r00, r01, r02 = ct * r00 + st * y0, ct * y0 - st * r00, z0
+            r10, r11, r12 = ct * r10 + st * y1, ct * y1 - st * r10, z1
+            r20, r21, r22 = ct * r20 + st * y2, ct * y2 - st * r20, z2
+            o0, o1, o2 = p0 + d * z0, p1 + d * z1, p2 + d * z2
+        else:
+            # joint frame = C; link frame = C Rot_z(th) Trans_z(d) Trans_x(a) Rot_x(alpha)
+            p0, p1, p2 = o0, o1, o2
+            z0, z1, z2 = r02, r12, r22
+            x0, x1, x2 = ct * r00 + st * r01, ct * r10 + st * r11, ct * r20 + st * r21
+            y0, y1, y2 = ct * r01 - st * r00, ct * r11 - st * r10, ct * r21 - st * r20
+            r00, r01, r02 = x0, ca * y0 + sa * z0, ca * z0 - sa * y0
+            r10, r11, r12 = x1, ca * y1 + sa * z1, ca * z1 - sa * y1
+            r20, r21, r22 = x2, ca * y2 + sa * z2, ca * z2 - sa * y2
+            o0, o1, o2 = o0 + d * z0 + a * x0, o1 + d * z1 + a * x1, o2 + d * z2 + a * x2
+        p[j, 0], p[j, 1], p[j, 2] = p0, p1, p2
+        z[j, 0], z[j, 1], z[j, 2] = z0, z1, z2
+        R[j, 0, 0], R[j, 0, 1], R[j, 0, 2] = r00, r01, r02
+        R[j, 1, 0], R[j, 1, 1], R[j, 1, 2] = r10, r11, r12
+        R[j, 2, 0], R[j, 2, 1], R[j, 2, 2] = r20, r21, r22
+        o[j, 0], o[j, 1], o[j, 2] = o0, o1, o2
+        if revolute:
+            v0, v1, v2 = cross(p0, p1, p2, z0, z1, z2)
+            S[j, 0], S[j, 1], S[j, 2], S[j, 3], S[j, 4], S[j, 5] = z0, z1, z2, v0, v1, v2
+        else:
+            S[j, 0], S[j, 1], S[j, 2], S[j, 3], S[j, 4], S[j, 5] = 0.0, 0.0, 0.0, z0, z1, z2
+    tx, ty, tz = P[G_TOOL + 3], P[G_TOOL + 7], P[G_TOOL + 11]
+    pe[0] = r00 * tx + r01 * ty + r02 * tz + o0
+    pe[1] = r10 * tx + r11 * ty + r12 * tz + o1
+    pe[2] = r20 * tx + r21 * ty + r22 * tz + o2
+
+
+@njit(inline="always", **JIT)
+def body_inertias(P, n, ws):
+    """Spatial inertia about the base origin of every augmented body, into ``ws.inertia``: m, h,
+    IO (xx yy zz xy xz yz). Expects :func:`frames` to have filled ``ws`` for this q."""
+    R, o, z, Ib = ws.R, ws.o, ws.z, ws.inertia
+    for j in range(n):
+        b = G_SIZE + J_SIZE * j
+        m = P[b + J_M]
+        a00, a01, a02 = R[j, 0, 0], R[j, 0, 1], R[j, 0, 2]
+        a10, a11, a12 = R[j, 1, 0], R[j, 1, 1], R[j, 1, 2]
+        a20, a21, a22 = R[j, 2, 0], R[j, 2, 1], R[j, 2, 2]
+        # h' = R h_local (first moment about the link origin)
+        hx, hy, hz = P[b + J_H], P[b + J_H + 1], P[b + J_H + 2]
+        hp0, hp1, hp2 = (
+            dot3(a00, a01, a02, hx, hy, hz),
+            dot3(a10, a11, a12, hx, hy, hz),
+            dot3(a20, a21, a22, hx, hy, hz),
+        )
+        # W = R Ibar R^T, row by row: t = (row r of R) Ibar, W[r, c] = t . (row c of R)
+        i00, i01, i02 = P[b + J_I], P[b + J_I + 1], P[b + J_I + 2]
+        i10, i11, i12 = P[b + J_I + 3], P[b + J_I + 4], P[b + J_I + 5]
+        i20, i21, i22 = P[b + J_I + 6], P[b + J_I + 7], P[b + J_I + 8]
+        t0, t1, t2 = (
+            dot3(a00, a01, a02, i00, i10, i20),
+            dot3(a00, a01, a02, i01, i11, i21),
+            dot3(a00, a01, a02, i02, i12, i22),
+        )
+        W00, W01, W02 = (
+            dot3(t0, t1, t2, a00, a01, a02),
+            dot3(t0, t1, t2, a10, a11, a12),
+            dot3(t0, t1, t2, a20, a21, a22),
+        )
+        t0, t1, t2 = (
+            dot3(a10, a11, a12, i00, i10, i20),
+            dot3(a10, a11, a12, i01, i11, i21),
+            dot3(a10, a11, a12, i02, i12, i22),
+        )
+        W11, W12 = dot3(t0, t1, t2, a10, a11, a12), dot3(t0, t1, t2, a20, a21, a22)
+        t0, t1, t2 = (
+            dot3(a20, a21, a22, i00, i10, i20),
+            dot3(a20, a21, a22, i01, i11, i21),
+            dot3(a20, a21, a22, i02, i12, i22),
+        )
+        W22 = dot3(t0, t1, t2, a20, a21, a22)
+        o0, o1, o2 = o[j, 0], o[j, 1], o[j, 2]
+        # IO = Ibar_w - (S(h')S(o) + S(o)S(h')) - m S(o)^2, with S(a)S(b) = b a^T - (a.b) I
+        ho = hp0 * o0 + hp1 * o1 + hp2 * o2
+        oo = o0 * o0 + o1 * o1 + o2 * o2
+        Ixx = W00 + 2 * ho - 2 * hp0 * o0 + m * (oo - o0 * o0)
+        Iyy = W11 + 2 * ho - 2 * hp1 * o1 + m * (oo - o1 * o1)
+        Izz = W22 + 2 * ho - 2 * hp2 * o2 + m * (oo - o2 * o2)
+        Ixy = W01 - (hp0 * o1 + o0 * hp1) - m * o0 * o1
+        Ixz = W02 - (hp0 * o2 + o0 * hp2) - m * o0 * o2
+        Iyz = W12 - (hp1 * o2 + o1 * hp2) - m * o1 * o2
+        if j + 1 < n:  # rotor j+1 rides on body j: axial inertia Im z z^T
+            bn = G_SIZE + J_SIZE * (j + 1)
+            Im = P[bn + J_IM]
+            z0, z1, z2 = z[j + 1, 0], z[j + 1, 1], z[j + 1, 2]
+            Ixx += Im * z0 * z0
+            Iyy += Im * z1 * z1
+            Izz += Im * z2 * z2
+            Ixy += Im * z0 * z1
+            Ixz += Im * z0 * z2
+            Iyz += Im * z1 * z2
+        Ib[j, 0] = m
+        Ib[j, 1] = hp0 + m * o0
+        Ib[j, 2] = hp1 + m * o1
+        Ib[j, 3] = hp2 + m * o2
+        Ib[j, 4], Ib[j, 5], Ib[j, 6] = Ixx, Iyy, Izz
+        Ib[j, 7], Ib[j, 8], Ib[j, 9] = Ixy, Ixz, Iyz
+
+
+@njit(inline="always", **JIT)
+def motion_subspace(S, j):
+    """Joint j's spatial axis s = (s_w, s_v) about the base origin, from :func:`frames`."""
+    return S[j, 0], S[j, 1], S[j, 2], S[j, 3], S[j, 4], S[j, 5]

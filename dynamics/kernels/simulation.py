@@ -1,0 +1,294 @@
+"""The environments' simulation: actuation (torque or PD at the simulation rate), a compliant
+contact plane, semi-implicit Euler or RK4 substeps, and the impulse that stops a Coulomb joint
+whose velocity would reverse within a step.
+
+The readable twins of the actuation and contact laws are
+:func:`armgym.dynamics.simulator.actuation_torque` and :func:`~armgym.dynamics.simulator.contact_wrench`
+(tested equal to these kernels).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from armgym.dynamics.kernels.common import (
+    JIT,
+    STATUS_EXPLODED,
+    STATUS_NONFINITE,
+    STATUS_NOT_PD,
+    STATUS_OK,
+    STATUS_OUT_OF_RANGE,
+    cross,
+    input_status,
+    workspace,
+)
+from armgym.dynamics.kernels.forward import cholesky_solve, forward_dynamics
+from armgym.dynamics.kernels.kinematics import body_inertias, frames
+from armgym.dynamics.kernels.newton_euler import crba
+from armgym.dynamics.layout import (
+    CONTROL_POSITION,
+    CONTROL_TORQUE,
+    CTRL_KD,
+    CTRL_KP,
+    CTRL_Q_HIGH,
+    CTRL_Q_LOW,
+    CTRL_QD_BOUND,
+    CTRL_TAU_MAX,
+    G_SIZE,
+    G_TOOL,
+    J_FS,
+    J_SIZE,
+    PLANE_ACTIVE,
+    PLANE_DAMPING,
+    PLANE_FRICTION,
+    PLANE_NORMAL,
+    PLANE_POINT,
+    PLANE_STIFFNESS,
+)
+
+#: rows of ``Workspace.steps`` (14, max(n, 6)), the integrator's scratch vectors
+QDD = 0  # acceleration of the current stage
+QS, QDS = 1, 2  # RK4 stage position and velocity
+DQ, DQD = 3, 4  # RK4: derivatives of q and qd at the last stage
+QD_BEFORE = 5  # velocity before the substep (reversal test)
+Q0, QD0 = 6, 7  # RK4: the state at the start of the substep
+DQ_ACC, DQD_ACC = 8, 9  # RK4: weighted sums of the stage derivatives
+TAU = 10  # joint torques of the actuation
+WRENCH = 11  # (first 6 entries) wrench on the tool: contact plus external
+Q_SAVED, QD_SAVED = 12, 13  # the state before the step, restored if the step fails
+
+
+@njit(inline="always", **JIT)
+def actuate(n, q, qd, u, mode, ctrl, tau):
+    """Joint torques from the command u: the torque itself, or a PD law at the simulation rate
+    towards a position (mode 1) or velocity (mode 2) target, saturated at the torque limit
+    (``ctrl`` rows CTRL_KP, CTRL_KD, CTRL_TAU_MAX)."""
+    for j in range(n):
+        if mode == CONTROL_TORQUE:
+            tau[j] = u[j]
+        else:
+            if mode == CONTROL_POSITION:
+                t = ctrl[CTRL_KP, j] * (u[j] - q[j]) - ctrl[CTRL_KD, j] * qd[j]
+            else:
+                t = ctrl[CTRL_KD, j] * (u[j] - qd[j])
+            tau[j] = min(max(t, -ctrl[CTRL_TAU_MAX, j]), ctrl[CTRL_TAU_MAX, j])
+
+
+@njit(inline="always", **JIT)
+def contact_wrench(P, n, q, qd, contact, ws, h):
+    """Wrench h (6,) the tool exerts on a compliant plane (what enters as -J^T h).
+
+    ``contact``: the plane record (PLANE_* columns). Penetration delta = (point - p_e) . n;
+    normal force f_n = max(0, k delta + d (-v_e . n)) while delta > 0; tangential friction
+    mu f_n against the sliding velocity (smoothed below 1 mm/s)."""
+    for c in range(6):
+        h[c] = 0.0
+    frames(P, n, q, ws)
+    pe, S = ws.pe, ws.S
+    n0, n1, n2 = contact[PLANE_NORMAL], contact[PLANE_NORMAL + 1], contact[PLANE_NORMAL + 2]
+    x0, x1, x2 = contact[PLANE_POINT], contact[PLANE_POINT + 1], contact[PLANE_POINT + 2]
+    delta = (x0 - pe[0]) * n0 + (x1 - pe[1]) * n1 + (x2 - pe[2]) * n2
+    if delta <= 0.0:
+        return
+    v0 = v1 = v2 = 0.0
+    for j in range(n):
+        c0, c1, c2 = cross(S[j, 0], S[j, 1], S[j, 2], pe[0], pe[1], pe[2])
+        v0 += (S[j, 3] + c0) * qd[j]
+        v1 += (S[j, 4] + c1) * qd[j]
+        v2 += (S[j, 5] + c2) * qd[j]
+    vn = v0 * n0 + v1 * n1 + v2 * n2
+    fn = contact[PLANE_STIFFNESS] * delta - contact[PLANE_DAMPING] * vn
+    if fn <= 0.0:
+        return
+    t0, t1, t2 = v0 - vn * n0, v1 - vn * n1, v2 - vn * n2
+    speed = np.sqrt(t0 * t0 + t1 * t1 + t2 * t2 + 1e-6)
+    mu = contact[PLANE_FRICTION]
+    # force of the surface on the tool, then h = -that
+    h[0] = -(fn * n0 - mu * fn * t0 / speed)
+    h[1] = -(fn * n1 - mu * fn * t1 / speed)
+    h[2] = -(fn * n2 - mu * fn * t2 / speed)
+
+
+@njit(inline="always", **JIT)
+def acceleration(P, n, q, qd, u, mode, ctrl, h_ext, has_h, contact, ws, k, qdd):
+    """qdd at (q, qd) under the command u, the external wrench and the contact plane."""
+    tau, h = k[TAU], k[WRENCH, :6]
+    actuate(n, q, qd, u, mode, ctrl, tau)
+    use_h = has_h
+    if contact[PLANE_ACTIVE] > 0.5:
+        contact_wrench(P, n, q, qd, contact, ws, h)
+        if has_h:
+            for c in range(6):
+                h[c] += h_ext[c]
+        use_h = True
+    elif has_h:
+        for c in range(6):
+            h[c] = h_ext[c]
+    return forward_dynamics(P, n, q, qd, tau, h, use_h, ws, qdd)
+
+
+@njit(**JIT)
+def step_state(P, n, q, qd, u, h_ext, has_h, dt, substeps, method, mode, ctrl, contact, ws):
+    """Advance one state by ``substeps`` steps of ``dt``; returns a status code.
+
+    method 0: semi-implicit Euler (qd += dt qdd; q += dt qd); method 1: classic RK4. The command
+    is held over the step; torques, PD feedback and contact forces are evaluated at every stage.
+    A joint with Coulomb friction whose velocity would reverse within a step is stopped at 0
+    instead; the stick-slip test of the next step decides whether it stays.
+    """
+    k = ws.steps
+    qdd = k[QDD]
+    for _ in range(substeps):
+        for j in range(n):
+            k[QD_BEFORE, j] = qd[j]  # velocity before the step
+        if method == 0:
+            st = acceleration(P, n, q, qd, u, mode, ctrl, h_ext, has_h, contact, ws, k, qdd)
+            if st != STATUS_OK:
+                return st
+            for j in range(n):
+                qd[j] += dt * qdd[j]
+            if any_reversal(P, n, qd, k[QD_BEFORE]) and not stop_reversals(P, n, q, qd, k[QD_BEFORE], ws):
+                return STATUS_NOT_PD
+            for j in range(n):
+                q[j] += dt * qd[j]
+        else:
+            q0, qd0 = k[Q0], k[QD0]
+            for j in range(n):
+                q0[j], qd0[j] = q[j], qd[j]
+            dq_acc, dqd_acc = k[DQ_ACC], k[DQD_ACC]
+            for j in range(n):
+                dq_acc[j] = 0.0
+                dqd_acc[j] = 0.0
+            qs, qds = k[QS], k[QDS]
+            for stage in range(4):
+                c = 0.0 if stage == 0 else (0.5 if stage < 3 else 1.0)
+                if stage == 0:
+                    for j in range(n):
+                        qs[j], qds[j] = q0[j], qd0[j]
+                else:
+                    for j in range(n):
+                        qs[j] = q0[j] + c * dt * k[DQ, j]
+                        qds[j] = qd0[j] + c * dt * k[DQD, j]
+                st = acceleration(P, n, qs, qds, u, mode, ctrl, h_ext, has_h, contact, ws, k, qdd)
+                if st != STATUS_OK:
+                    return st
+                w = 1.0 if stage in (0, 3) else 2.0
+                for j in range(n):
+                    k[DQ, j] = qds[j]  # derivative of q at this stage
+                    k[DQD, j] = qdd[j]  # derivative of qd at this stage
+                    dq_acc[j] += w * qds[j]
+                    dqd_acc[j] += w * qdd[j]
+            for j in range(n):
+                q[j] = q0[j] + dt / 6.0 * dq_acc[j]
+                qd[j] = qd0[j] + dt / 6.0 * dqd_acc[j]
+            if any_reversal(P, n, qd, k[QD_BEFORE]) and not stop_reversals(P, n, q, qd, k[QD_BEFORE], ws):
+                return STATUS_NOT_PD
+        for j in range(n):
+            if not (np.isfinite(q[j]) and np.isfinite(qd[j])):
+                return STATUS_NONFINITE
+    return STATUS_OK
+
+
+@njit(inline="always", **JIT)
+def any_reversal(P, n, qd, qd_before):
+    for j in range(n):
+        if P[G_SIZE + J_SIZE * j + J_FS] > 0.0 and qd[j] * qd_before[j] < 0.0:
+            return True
+    return False
+
+
+@njit(**JIT)
+def stop_reversals(P, n, q, qd, qd_before, ws):
+    """Stop the Coulomb joints whose velocity reversed during the step, by the joint-space impulse
+    that zeroes exactly their velocities: qd+ = qd - B^-1 E (E^T B^-1 E)^-1 E^T qd. It removes
+    1/2 qd_S^T (E^T B^-1 E)^-1 qd_S >= 0 of kinetic energy and no other joint is jerked more
+    than the inertial coupling requires."""
+    idx2 = ws.idx2
+    k = 0
+    for j in range(n):
+        if P[G_SIZE + J_SIZE * j + J_FS] > 0.0 and qd[j] * qd_before[j] < 0.0:
+            idx2[k] = j
+            k += 1
+    if k == 0:
+        return True
+    B, L = ws.B, ws.L
+    X, A, e, y = ws.X, ws.A, ws.e, ws.x
+    frames(P, n, q, ws)
+    body_inertias(P, n, ws)
+    crba(P, n, ws, B)
+    for c in range(k):
+        for j in range(n):
+            e[j] = 0.0
+        e[idx2[c]] = 1.0
+        if not cholesky_solve(B, n, e, L, y):
+            return False
+        for j in range(n):
+            X[j, c] = y[j]
+    for r in range(k):
+        for c in range(k):
+            A[r, c] = X[idx2[r], c]
+        e[r] = qd[idx2[r]]
+    if not cholesky_solve(A, k, e, L, y):
+        return False
+    for j in range(n):
+        for c in range(k):
+            qd[j] -= X[j, c] * y[c]
+    for r in range(k):
+        qd[idx2[r]] = 0.0
+    return True
+
+
+@njit(inline="always", **JIT)
+def simulate_state(i, ws, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status):
+    """Advance state i of the batch (``drivers.SIMULATE``); 1 if it failed (its status is not
+    STATUS_OK), else 0."""
+    saved = ws.steps  # rows Q_SAVED, QD_SAVED: indexed, not viewed (numba's parfor compilation of
+    # this inlined code mishandled row views here: a failed step restored the wrong values)
+    P = P2[i] if P2.shape[0] > 1 else P2[0]
+    contact = C2[i] if C2.shape[0] > 1 else C2[0]
+    h = H[i] if has_h else H[0]
+    q, qd = Q[i], QD[i]
+    st = input_status(q, qd, U[i], h, has_h)
+    if st != STATUS_OK:
+        status[i] = st
+        return 1
+    for j in range(n):
+        saved[Q_SAVED, j], saved[QD_SAVED, j] = q[j], qd[j]
+    st = step_state(P, n, q, qd, U[i], h, has_h, dt, substeps, method, mode, ctrl, contact, ws)
+    if st == STATUS_OK:
+        for j in range(n):
+            if abs(qd[j]) > ctrl[CTRL_QD_BOUND, j]:
+                st = STATUS_EXPLODED
+            elif q[j] < ctrl[CTRL_Q_LOW, j] or q[j] > ctrl[CTRL_Q_HIGH, j]:
+                st = STATUS_OUT_OF_RANGE
+    if st != STATUS_OK:  # the state before the step is kept: nothing non-finite leaves the kernel
+        for j in range(n):
+            q[j], qd[j] = saved[Q_SAVED, j], saved[QD_SAVED, j]
+    if Hout.shape[0] == Q.shape[0]:  # the contact wrench at the end state
+        for c in range(6):
+            Hout[i, c] = 0.0
+        if contact[PLANE_ACTIVE] > 0.5 and st == STATUS_OK:
+            contact_wrench(P, n, q, qd, contact, ws, Hout[i])
+    status[i] = st
+    return 1 if st != STATUS_OK else 0
+
+
+@njit(**JIT)
+def tool_poses(P2, n, Q, out):
+    """Tool poses (N, 4, 4) in the base frame for a (N, n) batch (P2 as in ``SIMULATE``)."""
+    ws = workspace(n)
+    for i in range(Q.shape[0]):
+        P = P2[i] if P2.shape[0] > 1 else P2[0]
+        frames(P, n, Q[i], ws)
+        R = ws.R
+        for r in range(3):
+            for c in range(3):
+                out[i, r, c] = (
+                    R[n - 1, r, 0] * P[G_TOOL + c]
+                    + R[n - 1, r, 1] * P[G_TOOL + 4 + c]
+                    + R[n - 1, r, 2] * P[G_TOOL + 8 + c]
+                )
+            out[i, r, 3] = ws.pe[r]
+        out[i, 3, 0] = out[i, 3, 1] = out[i, 3, 2] = 0.0
+        out[i, 3, 3] = 1.0
