@@ -19,8 +19,11 @@ $(STAMP): pyproject.toml | $(BIN)/python
 
 setup: $(STAMP)
 
+# the kernels are compiled first, on every core at once (a fresh machine compiles them in about
+# a minute and a half that way, against two and a half in the first test that needs them)
 test: setup
 	$(BIN)/python -m ruff check .
+	$(BIN)/python -m armgym.dynamics.warmup
 	$(BIN)/python -m pytest -q
 
 # exploratory fuzzing: random seeds and 1000 examples per property (make test runs a fixed sequence)

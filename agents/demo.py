@@ -27,9 +27,11 @@ CONTROLLERS = {
 def main(args: argparse.Namespace) -> int:
     from armgym.benchmarks import crosscheck, speed
     from armgym.dynamics import library_robots, load_robot
+    from armgym.dynamics.warmup import warm_up
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    print(f"(armgym's kernels compiled or loaded from the cache in {warm_up():.0f} s, every core at once)")
     print("== 1/5  physics: armgym vs pybullet on every library robot ==")
     rows = []
     for name in library_robots():

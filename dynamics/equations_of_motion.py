@@ -37,8 +37,9 @@ def packed(model: RobotModel) -> Array:
     return _packed(model)
 
 
+#: the (1, 6) dummy wrench of a call without one; writable like a caller's wrench, so that the
+#: kernels meet one array type and are compiled once (the kernels never write it)
 _NO_WRENCH = np.zeros((1, 6))
-_NO_WRENCH.setflags(write=False)
 
 
 def _batch(
@@ -53,7 +54,8 @@ def _batch(
     common batch shape); anything else goes through :func:`as_float_array`. With
     ``check_finite=False`` fast-path arrays are not scanned for NaN/inf: the compiled kernels
     check them per state. A missing (None) ``optional`` argument comes back as a (1, size) zero dummy. The
-    returned arrays may be views of the inputs: do not write to them.
+    returned arrays are writable (a read-only input is copied, so the kernels meet one array type)
+    and may be views of the inputs: do not write to them.
     """
     arrays: list[Array | None] = []
     for x, name, size in named:
@@ -82,10 +84,13 @@ def _batch(
     for a, (_, _, size) in zip(arrays, named, strict=True):
         if a is None:
             flat.append(_NO_WRENCH if size == 6 else np.zeros((1, size)))
-        elif a.shape[:-1] == batch and a.flags.c_contiguous:
-            flat.append(a.reshape(N, size))
+            continue
+        if a.shape[:-1] == batch and a.flags.c_contiguous:
+            f = a.reshape(N, size)
         else:
-            flat.append(np.ascontiguousarray(np.broadcast_to(a, (*batch, size)).reshape(N, size)))
+            f = np.ascontiguousarray(np.broadcast_to(a, (*batch, size)).reshape(N, size))
+        # a read-only array would make numba compile each kernel again, for that array type
+        flat.append(f if f.flags.writeable else f.copy())
     return batch, flat
 
 

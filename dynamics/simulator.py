@@ -108,6 +108,9 @@ class Simulator:
         base = pack(model)
         self.per_env_models = bool(per_env_models)
         self._P = np.array(np.repeat(base[None], self.num_envs, 0) if per_env_models else base[None])
+        # read-only, as every packed model is: the kernels then meet one array type and are
+        # compiled once (numba compiles a kernel again for each mutability of its arguments)
+        self._P.setflags(write=False)
         self._plane = np.zeros((self.num_envs, L.PLANE_SIZE))
         self.q = np.zeros((self.num_envs, n))
         self.qd = np.zeros((self.num_envs, n))
@@ -136,7 +139,9 @@ class Simulator:
             raise ValueError("set_model needs Simulator(..., per_env_models=True)")
         if model.n != self.n:
             raise ValueError(f"set_model: the model has {model.n} joints, the simulator {self.n}")
+        self._P.setflags(write=True)
         self._P[i] = pack(model)
+        self._P.setflags(write=False)
 
     def set_surface(
         self, i: int, normal: ArrayLike, point: ArrayLike, stiffness: float, damping: float, friction: float

@@ -47,7 +47,8 @@ def test_threaded_drivers_equal_the_serial_ones_bit_for_bit(name):
         assert drivers.pick(kernels.PARALLEL_MIN_BATCH - 1) is drivers.serial
         results = []
         for driver in (drivers.serial, drivers.parallel):
-            copies = [a.copy() if isinstance(a, np.ndarray) else a for a in args]
+            # fresh outputs and states; read-only inputs (the packed model) stay read-only, as in use
+            copies = [a.copy() if isinstance(a, np.ndarray) and a.flags.writeable else a for a in args]
             status = np.full(N, -1, dtype=np.int64)
             bad = driver(0, N, m.n, *copies, status)
             results.append((bad, status, [a for a in copies if isinstance(a, np.ndarray)]))

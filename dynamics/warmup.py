@@ -1,0 +1,108 @@
+"""Compile every kernel ahead of use, several at once, into the shared numba cache.
+
+On a fresh machine, or after an upgrade, armgym's kernels compile on first use: about two and a
+half minutes on one core in all, paid by the first process that needs each kernel (and by every
+trial of a sweep that starts before the cache is filled). :func:`warm_up` compiles them in
+``processes`` processes at once; every later process loads them from the cache
+(:mod:`armgym.dynamics._numba_cache`). ``make test`` runs it first; by hand::
+
+    python -m armgym.dynamics.warmup            # one process per core
+    python -m armgym.dynamics.warmup --processes 1
+
+Each task calls the public functions the way the library does, so the signatures compiled are
+the ones later calls look up; the kernels do not depend on the robot, so one robot serves all.
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing
+import os
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+
+
+def _states(n: int, N: int) -> tuple[np.ndarray, ...]:
+    rng = np.random.default_rng(0)
+    return tuple(rng.uniform(-1.0, 1.0, (N, n)) for _ in range(3))
+
+
+def _dynamics(function: str, N: int) -> None:
+    from armgym import dynamics as D
+
+    m = D.load_robot("two_link_planar")
+    q, qd, x = _states(m.n, N)
+    if function == "inertia_matrix":
+        D.inertia_matrix(m, q)
+        return
+    f = getattr(D, function)
+    f(m, q, qd, x)
+    f(m, q, qd, x, h=np.ones((N, 6)))
+
+
+def _simulation(N: int) -> None:
+    from armgym import dynamics as D
+    from armgym.dynamics.simulator import Simulator
+
+    m = D.load_robot("two_link_planar")
+    q, qd, u = _states(m.n, N)
+    sim = Simulator(m, N, sim_dt=1e-3)
+    sim.step(u)
+    sim.step(u, np.zeros((N, 6)))
+    sim.tool_poses()
+    D.step(m, q, qd, u, 1e-3)
+
+
+#: name -> (function, arguments), the longest first (the simulation compiles the integrator too)
+TASKS: dict[str, tuple[Callable[..., None], tuple]] = {}
+for _N, _kind in ((64, "parallel"), (1, "serial")):
+    TASKS[f"simulate_{_kind}"] = (_simulation, (_N,))
+for _N, _kind in ((64, "parallel"), (1, "serial")):
+    for _function in ("forward_dynamics", "inverse_dynamics", "inertia_matrix"):
+        TASKS[f"{_function}_{_kind}"] = (_dynamics, (_function, _N))
+
+
+def _run(name: str) -> tuple[str, float]:
+    start = time.perf_counter()
+    function, args = TASKS[name]
+    function(*args)
+    return name, time.perf_counter() - start
+
+
+def warm_up(processes: int | None = None, verbose: bool = False) -> float:
+    """Compile (or load from the cache) every kernel in ``processes`` processes (default: one per
+    core); returns the wall time [s]. Nothing is compiled twice by a later process."""
+    if processes is None:
+        processes = os.cpu_count() or 1
+    if isinstance(processes, bool) or not isinstance(processes, int) or processes < 1:
+        raise ValueError(f"processes must be >= 1, got {processes}")
+    start = time.perf_counter()
+    if processes == 1:
+        results = [_run(name) for name in TASKS]
+    else:
+        # spawn: a fresh interpreter per worker, so nothing compiled here is shared by fork
+        context = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(processes, mp_context=context) as pool:
+            results = list(pool.map(_run, TASKS))
+    if verbose:
+        for name, seconds in results:
+            print(f"  {name:28s} {seconds:6.1f} s")
+    return time.perf_counter() - start
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m armgym.dynamics.warmup", description=__doc__.split("\n")[0]
+    )
+    parser.add_argument("--processes", type=int, default=None, help="worker processes (default: one a core)")
+    args = parser.parse_args(argv)
+    seconds = warm_up(args.processes, verbose=True)
+    print(f"armgym kernels compiled or loaded in {seconds:.1f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,26 @@
+"""warm_up compiles (or loads) every batch driver, the serial and the threaded one."""
+
+from __future__ import annotations
+
+import pytest
+
+from armgym.dynamics import kernels, warmup
+
+DRIVERS = ("FORWARD_DYNAMICS", "INVERSE_DYNAMICS", "INERTIA_MATRIX", "SIMULATE")
+
+
+def test_warm_up_in_process_leaves_every_driver_compiled():
+    assert warmup.warm_up(processes=1) > 0
+    for name in DRIVERS:
+        drivers = getattr(kernels, name)
+        assert drivers.serial.signatures and drivers.parallel.signatures, name
+        assert len(drivers.serial.signatures) == 1, (name, drivers.serial.signatures)  # one array type
+    assert kernels.tool_poses.signatures
+
+
+def test_warm_up_in_worker_processes_and_its_arguments(capsys):
+    assert warmup.main(["--processes", "2"]) == 0
+    out = capsys.readouterr().out
+    assert all(f"{name.lower()}_{kind}" in out for name in DRIVERS[:3] for kind in ("serial", "parallel"))
+    with pytest.raises(ValueError, match="processes"):
+        warmup.warm_up(processes=-1)
