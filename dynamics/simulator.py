@@ -118,6 +118,10 @@ class Simulator:
         self.status = np.zeros(self.num_envs, dtype=np.int64)
         self._no_h = np.zeros((1, 6))
 
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._P.setflags(write=False)  # an unpickled array comes back writable
+
     # ---------------------------------------------------------------- what it owns, by name
 
     @property

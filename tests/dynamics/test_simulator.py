@@ -138,3 +138,19 @@ def test_a_failed_step_keeps_the_state_from_before_it(integrator, num_envs):
     np.testing.assert_array_equal(sim.q[failed], q0[failed])
     np.testing.assert_array_equal(sim.qd[failed], qd0[failed])
     assert np.all(np.abs(sim.q[~failed] - q0[~failed]).max(-1) > 0)  # the others moved
+
+
+def test_a_pickled_simulator_steps_like_the_original_on_the_same_compiled_kernel():
+    import pickle
+
+    from armgym.dynamics import kernels
+
+    m = load_robot("two_link_planar")
+    sim = Simulator(m, 3, sim_dt=0.002, substeps=2)
+    sim.q[:] = random_q(m, np.random.default_rng(1), (3,))
+    copy = pickle.loads(pickle.dumps(sim))
+    u = np.ones((3, m.n))
+    assert sim.step(u) and copy.step(u)
+    np.testing.assert_array_equal(copy.q, sim.q)
+    np.testing.assert_array_equal(copy.qd, sim.qd)
+    assert len(kernels.SIMULATE.serial.signatures) == 1  # its packed models stayed read-only
