@@ -59,13 +59,19 @@ def as_float_array(x: ArrayLike, name: str, trailing: tuple[int, ...] = ()) -> N
     return arr
 
 
-def broadcast_batch(*arrays: NDArray[np.float64], trailing: tuple[int, ...]) -> tuple[int, ...]:
-    """Common leading (batch) shape of ``arrays``, each with ``trailing[i]`` trailing dims."""
+def broadcast_batch(
+    *arrays: NDArray[np.float64], trailing: tuple[int, ...], names: tuple[str, ...] | None = None
+) -> tuple[int, ...]:
+    """Common leading (batch) shape of ``arrays``, each with ``trailing[i]`` trailing dims; a
+    ``ValueError`` lists the shapes (each after its name, given ``names``) when they do not broadcast."""
     shapes = [a.shape[: a.ndim - t] for a, t in zip(arrays, trailing, strict=True)]
     try:
         return np.broadcast_shapes(*shapes)
     except ValueError as err:
-        raise ValueError(f"batch shapes do not broadcast: {shapes}") from err
+        if names is None:
+            raise ValueError(f"batch shapes do not broadcast: {shapes}") from err
+        listed = ", ".join(f"{nm} {a.shape}" for a, nm in zip(arrays, names, strict=True))
+        raise ValueError(f"batch shapes do not broadcast: {listed}") from err
 
 
 class DynamicsError(FloatingPointError):

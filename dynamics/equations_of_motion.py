@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from armgym.dynamics import kernels
-from armgym.dynamics._validate import DynamicsError, as_float_array
+from armgym.dynamics._validate import DynamicsError, as_float_array, broadcast_batch
 from armgym.dynamics.lagrangian import lagrangian_terms
 from armgym.dynamics.parameters import pack
 from armgym.dynamics.robot import RobotModel
@@ -69,16 +69,12 @@ def _batch(
             arrays.append(x)
         else:
             arrays.append(as_float_array(x, name, (size,)))
-    shapes = [a.shape[:-1] for a in arrays if a is not None]
-    batch = shapes[0]
-    if any(sh != batch for sh in shapes):
-        try:
-            batch = np.broadcast_shapes(*shapes)
-        except ValueError as err:
-            listed = ", ".join(
-                f"{nm} {a.shape}" for a, (_, nm, _) in zip(arrays, named, strict=True) if a is not None
-            )
-            raise ValueError(f"batch shapes do not broadcast: {listed}") from err
+    given = [(a, nm) for a, (_, nm, _) in zip(arrays, named, strict=True) if a is not None]
+    batch = given[0][0].shape[:-1]
+    if any(a.shape[:-1] != batch for a, _ in given):
+        batch = broadcast_batch(
+            *(a for a, _ in given), trailing=(1,) * len(given), names=tuple(nm for _, nm in given)
+        )
     N = math.prod(batch)
     flat = []
     for a, (_, _, size) in zip(arrays, named, strict=True):

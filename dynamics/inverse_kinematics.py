@@ -184,7 +184,9 @@ def ik_decoupled(model: RobotModel, T: ArrayLike) -> tuple[Array, Mask]:
     k = 0
     for t1 in (phi + asin, phi + np.pi - asin):
         X = px * np.cos(t1) + py * np.sin(t1)
-        c3 = (X**2 + pz**2 - a2**2 - ell**2) / (2 * a2 * ell)
+        with np.errstate(over="ignore"):  # a wrist centre whose squared distance overflows is
+            # out of reach: c3 = inf, so not valid
+            c3 = (X**2 + pz**2 - a2**2 - ell**2) / (2 * a2 * ell)
         elbow_ok = shoulder_ok & (np.abs(c3) <= 1.0 + 1e-12)
         c3 = np.clip(c3, -1.0, 1.0)
         for sign in (1.0, -1.0):

@@ -62,7 +62,10 @@ class TrackTask(ArmTask):
     def observation_bounds(self) -> tuple[Array, Array]:
         jl, jh = self.physics.joint_feature_bounds()
         r = self.physics.reach()
-        vmax = 2 * np.pi * r / (0.5 * self.path_period)  # the largest path the reset options accept
+        # the fastest path the reset options accept (size r, period path_period / 2): the circle's
+        # speed is r w; the figure eight's, r w sqrt(cos^2 wt + cos^2 2wt), reaches sqrt(2) r w,
+        # all of it along one axis where the path's plane holds that axis (found by `make fuzz`)
+        vmax = np.sqrt(2.0) * 2 * np.pi * r / (0.5 * self.path_period)
         k = 3 * len(self.preview_steps)
         low = np.concatenate([jl, np.full(3, -r), np.full(3, -4 * r), np.full(3, -vmax), np.full(k, -4 * r)])
         high = np.concatenate([jh, np.full(3, r), np.full(3, 4 * r), np.full(3, vmax), np.full(k, 4 * r)])

@@ -249,7 +249,7 @@ def test_bad_dynamics_input(robot):
         forward_dynamics(robot, np.zeros(n), np.zeros(n), np.full(n, np.nan))
     with pytest.raises(ValueError, match="h must have shape"):
         forward_dynamics(robot, np.zeros(n), np.zeros(n), np.zeros(n), h=np.zeros(3))
-    with pytest.raises(ValueError, match="do not broadcast"):
+    with pytest.raises(ValueError, match=rf"do not broadcast: q \(2, {n}\), qd \(3, {n}\), tau \({n},\)"):
         forward_dynamics(robot, np.zeros((2, n)), np.zeros((3, n)), np.zeros(n))
     with pytest.raises(ValueError, match="method"):
         inertia_matrix(robot, np.zeros(n), method="magic")

@@ -344,3 +344,14 @@ def test_clik_options_group_the_loop_settings_and_name_bad_ones():
         clik(m, np.array([0.3, 0.9]), lambda t: p_d, damping=-1e-3)
     with pytest.raises(TypeError, match="unknown option 'gain'"):
         clik(m, np.array([0.3, 0.9]), lambda t: p_d, gain=3.0)
+
+
+def test_decoupled_ik_of_a_pose_far_beyond_reach_is_finite_and_not_valid():
+    """Found by `make fuzz`: a translation of 1e300 overflowed the elbow's cosine."""
+    from armgym.dynamics import ik_decoupled
+
+    T = np.eye(4)
+    T[0, 3] = 1e300
+    for name in ("puma560", "anthropomorphic_spherical_wrist"):
+        q, valid = ik_decoupled(load_robot(name), T)
+        assert np.all(np.isfinite(q)) and not valid.any()

@@ -61,3 +61,28 @@ def test_documented_arguments_and_defaults_match_the_signatures(env_cls, task_cl
     assert set(pairs) == set(defaults)
     for name, documented in pairs.items():
         assert ast.literal_eval(documented.replace("``", "")) == defaults[name], name
+
+
+@pytest.mark.parametrize("robot", ["two_link_planar", "spherical_wrist"])
+def test_the_reference_velocity_bound_holds_for_the_fastest_accepted_path_of_each_kind(robot):
+    """Found by `make fuzz`: the figure eight's speed reaches sqrt(2) r w, beyond the circle's."""
+    import gymnasium as gym
+
+    from armgym.envs.trajectories import KINDS, Paths
+
+    env = gym.make("armgym/Track-v0", robot=robot).unwrapped
+    low, high = env.observation_space.low, env.observation_space.high
+    task = env.task
+    r, period = task.physics.reach(), 0.5 * task.path_period
+    t = np.linspace(0.0, period, 2001)[None]
+    vmax = high[-3 * len(task.preview_steps) - 3]  # the bound of the velocity block's first entry
+    peaks = {}
+    u, v = np.array([1.0, 1.0, 0]) / np.sqrt(2), np.array([1.0, -1.0, 0]) / np.sqrt(2)  # 45 deg to x
+    for kind in KINDS:
+        paths = Paths.empty(1)
+        paths.set(0, kind, np.zeros(3), u, v, r, period)
+        _, vel = paths.evaluate(t)
+        peaks[kind] = np.abs(vel).max()
+        assert peaks[kind] <= vmax * (1 + 1e-6), kind
+    assert peaks["figure_eight"] > 0.999 * vmax  # the bound is tight, not loose
+    assert -vmax == low[-3 * len(task.preview_steps) - 3]
