@@ -54,8 +54,8 @@ def _batch(
     common batch shape); anything else goes through :func:`as_float_array`. With
     ``check_finite=False`` fast-path arrays are not scanned for NaN/inf: the compiled kernels
     check them per state. A missing (None) ``optional`` argument comes back as a (1, size) zero dummy. The
-    returned arrays are writable (a read-only input is copied, so the kernels meet one array type)
-    and may be views of the inputs: do not write to them.
+    returned arrays are C-contiguous and flagged writable (a read-only input is copied, so the
+    kernels meet one array type); they may be views of the inputs, so do not write to them.
     """
     arrays: list[Array | None] = []
     for x, name, size in named:
@@ -198,7 +198,7 @@ def _velocity_terms(model: RobotModel, q: ArrayLike, qd: ArrayLike, gravity: flo
     batch, (Q, QD) = _batch(model, (q, "q", n), (qd, "qd", n))
     out = np.empty_like(Q)
     status = np.empty(len(Q), dtype=np.int64)
-    N, QD, zeros = len(Q), np.ascontiguousarray(QD), np.zeros_like(Q)
+    N, zeros = len(Q), np.zeros_like(Q)
     args = (Q, QD, zeros, _NO_WRENCH, False, False, gravity, out, status)
     if kernels.INVERSE_DYNAMICS.pick(N)(0, N, n, packed(model), *args):
         raise_for_status(status, batch, ("q", "qd"))

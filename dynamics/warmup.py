@@ -24,6 +24,8 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
+from armgym.dynamics.kernels import PARALLEL_MIN_BATCH
+
 
 def _states(n: int, N: int) -> tuple[np.ndarray, ...]:
     rng = np.random.default_rng(0)
@@ -56,13 +58,13 @@ def _simulation(N: int) -> None:
     D.step(m, q, qd, u, 1e-3)
 
 
+_SIZES = {"parallel": PARALLEL_MIN_BATCH, "serial": 1}  # the batch size that picks each driver
+_FUNCTIONS = ("forward_dynamics", "inverse_dynamics", "inertia_matrix")
 #: name -> (function, arguments), the longest first (the simulation compiles the integrator too)
-TASKS: dict[str, tuple[Callable[..., None], tuple]] = {}
-for _N, _kind in ((64, "parallel"), (1, "serial")):
-    TASKS[f"simulate_{_kind}"] = (_simulation, (_N,))
-for _N, _kind in ((64, "parallel"), (1, "serial")):
-    for _function in ("forward_dynamics", "inverse_dynamics", "inertia_matrix"):
-        TASKS[f"{_function}_{_kind}"] = (_dynamics, (_function, _N))
+TASKS: dict[str, tuple[Callable[..., None], tuple]] = {
+    **{f"simulate_{kind}": (_simulation, (N,)) for kind, N in _SIZES.items()},
+    **{f"{f}_{kind}": (_dynamics, (f, N)) for kind, N in _SIZES.items() for f in _FUNCTIONS},
+}
 
 
 def _run(name: str) -> tuple[str, float]:
