@@ -71,8 +71,12 @@ class TrainArgs:
     )
 
 
-def load_hyperparameters(algo: str, env_id: str, path: str | None = None) -> dict[str, Any]:
-    """``default`` updated by the env id's section of the zoo-layout YAML (safe loader)."""
+def load_hyperparameters(
+    algo: str, env_id: str, path: str | None = None, robot: str | None = None
+) -> dict[str, Any]:
+    """``default`` updated by the env id's section of the zoo-layout YAML (safe loader), then by
+    the ``ENV_ID@ROBOT`` section for that robot (a library name, or a robot file's stem) if the
+    file has one; ``env_kwargs`` are merged key by key."""
     if algo not in ALGOS:
         raise ValueError(f"--algo must be one of {ALGOS}, got {algo!r}")
     text = (
@@ -84,7 +88,12 @@ def load_hyperparameters(algo: str, env_id: str, path: str | None = None) -> dic
     if not isinstance(data, dict) or "default" not in data:
         raise ValueError(f"{path or algo + '.yaml'}: needs a 'default' section (rl-baselines3-zoo layout)")
     params = dict(data["default"])
-    params.update(data.get(env_id) or {})
+    sections = [env_id] + ([f"{env_id}@{Path(robot).stem}"] if robot else [])
+    for section in sections:
+        values = dict(data.get(section) or {})
+        if "env_kwargs" in values:
+            values["env_kwargs"] = {**(params.get("env_kwargs") or {}), **(values["env_kwargs"] or {})}
+        params.update(values)
     return params
 
 
@@ -154,7 +163,8 @@ def train(args: TrainArgs, callbacks: Sequence[Any] = ()) -> Path:
     from stable_baselines3.common.logger import configure
     from stable_baselines3.common.noise import NormalActionNoise
 
-    params = load_hyperparameters(args.algo, args.env, args.config)
+    robot = args.robot or args.env_kwargs.get("robot")
+    params = load_hyperparameters(args.algo, args.env, args.config, robot)
     params.update(args.hyperparameters)
     env_kwargs = {**(params.get("env_kwargs") or {}), **args.env_kwargs}
     if args.robot:
@@ -270,6 +280,7 @@ class TrainedPolicy:
     model: Any
     normalizer: Any | None
     residual: dict[str, Any] | None = None  # {"baseline": "NAME[:ERR]", "scale": s} of a residual run
+    control: str = "torque"  # the env's control mode it was trained with (what its actions mean)
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         obs = self.normalizer.normalize_obs(observation) if self.normalizer is not None else observation
@@ -277,7 +288,16 @@ class TrainedPolicy:
 
     def for_env(self, venv: Any) -> Any:
         """The policy to run on ``venv``: itself, or for a residual run the baseline built on
-        ``venv`` plus this policy's scaled residual (:class:`armgym.agents.residual.ResidualPolicy`)."""
+        ``venv`` plus this policy's scaled residual (:class:`armgym.agents.residual.ResidualPolicy`).
+        ``ValueError`` if ``venv``'s control mode is not the one the policy was trained with (the
+        action spaces are the same Box, so nothing else would notice)."""
+        control = getattr(getattr(getattr(venv, "unwrapped", venv), "task", None), "physics", None)
+        control = getattr(control, "control", None)
+        if control is not None and control != self.control:
+            raise ValueError(
+                f"this policy was trained with control={self.control!r}; evaluate it on an env made with"
+                f" control={self.control!r}, not {control!r}"
+            )
         if not self.residual:
             return self
         from armgym.agents.baselines import baseline_class
@@ -300,4 +320,5 @@ def load_run(run: str | Path) -> tuple[TrainedPolicy, dict[str, Any]]:
         with open(run / "vecnormalize.pkl", "rb") as fh:  # a pickle: trusted runs only
             normalizer = pickle.load(fh)
         normalizer.training = False
-    return TrainedPolicy(model, normalizer, config.get("residual")), config
+    control = (config.get("env_kwargs") or {}).get("control", "torque")
+    return TrainedPolicy(model, normalizer, config.get("residual"), control), config

@@ -254,6 +254,47 @@ def test_zoo_env_kwargs_reach_the_training_env(tmp_path):
     assert lengths == {20.0}  # the training env had the config's 20-step episodes
 
 
+def test_a_robot_section_overrides_the_env_section_and_its_control_mode_travels_with_the_run(tmp_path):
+    """``ENV_ID@ROBOT`` updates the env id's section (env kwargs key by key) for that robot only;
+    a run trained with position control refuses a torque-controlled env (same action Box)."""
+    from armgym.agents.training import load_hyperparameters
+
+    config = tmp_path / "ppo.yaml"
+    config.write_text(
+        yaml.safe_dump(
+            {
+                "default": {"n_steps": 16, "batch_size": 32, "normalize": False, "gamma": 0.9},
+                "armgym/Reach-v0": {"gamma": 0.95, "env_kwargs": {"reward_weights": {"success": 3.0}}},
+                "armgym/Reach-v0@three_link_planar": {"n_steps": 8, "env_kwargs": {"control": "position"}},
+            }
+        )
+    )
+    plain = load_hyperparameters("ppo", "armgym/Reach-v0", str(config))
+    assert plain["n_steps"] == 16 and plain["gamma"] == 0.95 and "control" not in plain["env_kwargs"]
+    for robot in ("three_link_planar", "configs/robots/three_link_planar.yaml"):
+        p = load_hyperparameters("ppo", "armgym/Reach-v0", str(config), robot)
+        assert p["n_steps"] == 8 and p["gamma"] == 0.95
+        assert p["env_kwargs"] == {"reward_weights": {"success": 3.0}, "control": "position"}
+    run = train(
+        TrainArgs(
+            timesteps=32,
+            n_envs=2,
+            robot="three_link_planar",
+            out=str(tmp_path / "r"),
+            config=str(config),
+            progress_bar=False,
+            eval_freq=0,
+        )
+    )
+    assert yaml.safe_load((run / "config.yaml").read_text())["env_kwargs"]["control"] == "position"
+    policy, _ = load_run(run)
+    env = {"robot": "three_link_planar"}
+    a = evaluate(policy.for_env, "armgym/Reach-v0", {**env, "control": "position"}, episodes=2, seed=0)
+    assert np.isfinite(a["final_error"]).all()
+    with pytest.raises(ValueError, match=r"control='position'.*not 'torque'"):
+        evaluate(policy.for_env, "armgym/Reach-v0", env, episodes=2, seed=0)
+
+
 def test_training_resumes_from_a_checkpoint_folder_with_its_replay_buffer(tmp_path):
     """What a sweep's retry does: a checkpoint (model, statistics, replay buffer) taken mid-way,
     then train(resume=...) continues from its step count and memory to the same total."""
