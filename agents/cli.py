@@ -86,6 +86,8 @@ def _evaluate(args: argparse.Namespace) -> int:
     from armgym.agents.evaluation import benchmark, format_benchmark
 
     kwargs = {"robot": args.robot} if args.robot else {}
+    if args.control:
+        kwargs["control"] = args.control
     if args.command == "benchmark":
         from armgym.agents.report import write_report
 
@@ -237,6 +239,11 @@ def build_parser() -> argparse.ArgumentParser:
         p = sub.add_parser(cmd, help=helptext)
         p.add_argument("--env", default="armgym/Reach-v0")
         p.add_argument("--robot", default=None)
+        p.add_argument(
+            "--control",
+            default=None,
+            help="the env's control mode (default torque; baselines need torque, a run its training's mode)",
+        )
         p.add_argument(
             "--baselines",
             nargs="*",

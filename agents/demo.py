@@ -3,9 +3,10 @@
 It shows what armgym stands on: the physics agrees with an independent engine (pybullet
 cross-check of every library robot), it is fast (dynamics against Pinocchio and pybullet, envs
 against Reacher-v5), an agent learns on it in minutes (the default agent, PPO on the native
-vector env, trained on Reach and briefly on Track and Contact), and learned and classical
-control compare on the same seeded episodes, the controllers with exact and 30 % wrong models
-(tables, error plots, tool paths, learning curves and GIFs). Results go to ``runs/demo/``.
+vector env, trained on Reach and briefly on Track, and as a residual on the force controller
+on Contact), and learned and classical control compare on the same seeded episodes, the
+controllers with exact and 30 % wrong models (tables, error plots, tool paths, learning curves
+and GIFs). Results go to ``runs/demo/``.
 """
 
 from __future__ import annotations
@@ -15,6 +16,10 @@ from pathlib import Path
 
 #: the demo's training runs: env id -> env steps of the default agent (PPO, configs/training/ppo.yaml)
 TRAINING = {"armgym/Reach-v0": 6_000_000, "armgym/Track-v0": 1_500_000, "armgym/Contact-v0": 1_500_000}
+#: env id -> the baseline the demo's agent learns a residual on (``BASELINE:MODEL_ERROR``): on
+#: Contact no agent learns from scratch in the demo's budget (README, "What learns"), a residual on
+#: the force controller with a 30 % wrong model does
+RESIDUAL = {"armgym/Contact-v0": "force_ct:0.3"}
 #: the controllers benchmarked beside the trained agent on each env, each with the exact model and
 #: a 30 % wrong one (Contact: the force controller, and a motion controller that ignores the force)
 CONTROLLERS = {
@@ -56,7 +61,8 @@ def main(args: argparse.Namespace) -> int:
 
     runs = {}
     for env_id, steps in TRAINING.items():
-        print(f"{env_id}: {steps:,} env steps")
+        residual = RESIDUAL.get(env_id)
+        print(f"{env_id}: {steps:,} env steps" + (f", a residual on {residual}" if residual else ""))
         runs[env_id] = train(
             TrainArgs(
                 algo="ppo",
@@ -65,6 +71,7 @@ def main(args: argparse.Namespace) -> int:
                 out=str(out / "training" / env_id.split("/")[-1]),
                 force=True,
                 eval_freq=max(steps // 20, 1),
+                residual=residual,
             )
         )
     print("\n== 5/5  benchmark: trained agents vs analytic baselines (exact and 30 % wrong models) ==")
@@ -74,7 +81,8 @@ def main(args: argparse.Namespace) -> int:
     tables = []
     for env_id, run in runs.items():
         policy, _ = load_run(run)
-        policies = {"ppo (trained here)": lambda venv, policy=policy: policy.for_env(venv)}
+        label = f"ppo residual on {RESIDUAL[env_id]}" if env_id in RESIDUAL else "ppo"
+        policies = {f"{label} (trained here)": lambda venv, policy=policy: policy.for_env(venv)}
         for name in CONTROLLERS[env_id]:
             for err in (0.0, 0.3):
                 label = name if err == 0 else f"{name} (model +30%)"

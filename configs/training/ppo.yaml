@@ -43,8 +43,28 @@ armgym/Reach-v0:
   target_kl: 0.02
   policy_kwargs: {net_arch: [128, 128], log_std_init: -2.0}
   env_kwargs: {reward_weights: {success: 2.0}}
-# Track with the same setting. Measured before target_kl, with gSDE noise drawn once per rollout:
-# 1.5 M steps gave a median RMS tracking error of 0.063 m (plain Gaussian noise: 0.92 m).
+# The PUMA 560 and the Panda learn Reach with the env's joint position control (the action is a
+# joint target inside the limits, held by the env's inner PD loop; the policy must learn the
+# gravity offsets), not with torques. Measured on the benchmark's 64 held-out episodes, seed 0:
+# PUMA, torques, 10 M steps: 0.45 (saturating its torques); position control 0.62 at 3 M, 0.73
+# at 10 M (held-out success while training 0.50 at 3 M, then 0.67 to 0.73 from 5 M to 9 M); the
+# Panda with position control 0.77 at 10 M. Velocity control (0.02 at 3 M) and position targets
+# relative to the current q (q + 0.2 a: 0.02 at 5 M) do not learn: at a zero action the arm
+# falls under gravity. With position control, 256 x 256 networks: 0.05 at 4 M; an initial
+# log std of -3.5: 0.00 at 5 M; a learning rate of 3e-4: 0.44 to 0.56 from 5 M to 8 M steps
+# (training evaluations). A trained policy refuses an env with another control mode: make
+# the evaluation env with control="position" (a sweep: in its env kwargs).
+armgym/Reach-v0@puma560:
+  env_kwargs: {control: position}
+armgym/Reach-v0@panda:
+  env_kwargs: {control: position}
+# Track with the same setting and the success bonus (2 while within the 0.05 m tolerance).
+# Measured on the benchmark's 64 held-out episodes, seed 0, RMS tracking error mean / median over
+# episodes: without the bonus 1.5 M steps gave 0.123 m IQM over 5 seeds, and 6 M steps no better
+# (0.154 / 0.129 m: the error settles at about 0.1 m within 20 steps and stays); with the bonus
+# 0.072 / 0.025 m at 1.5 M, 0.067 / 0.031 m at 3 M, 0.063 / 0.030 m at 6 M (success 0.78 to
+# 0.80). A training tolerance of 0.02 m for the bonus: 0.082 / 0.032 m at 3 M. (Before target_kl,
+# with gSDE noise drawn once per rollout: a median of 0.063 m at 1.5 M; plain Gaussian noise 0.92 m.)
 armgym/Track-v0:
   n_envs: 512
   n_steps: 32
@@ -56,13 +76,14 @@ armgym/Track-v0:
   sde_sample_freq: 8
   target_kl: 0.02
   policy_kwargs: {net_arch: [128, 128], log_std_init: -2.0}
+  env_kwargs: {reward_weights: {success: 2.0}}
 # Contact (two-link arm, f_d = 20 N) with the same setting, measured on the benchmark's 64
 # held-out episodes: 3 M steps from scratch reach no success; the agent learns to lift the tool
 # off the surface (RMS force error 20.0 N = f_d, the force term is flat there). With the
 # `approach` shaping term (0.5) and a success bonus of 2 it stays in contact but presses too
-# hard (median RMS force error 70 N, tracking 0.19 m). `force_ct` holds 3.8 N. The demo trains
-# this setting for its budget and reports what it gets; the residual agent on `force_ct` is
-# the one that learns here (README, "Residual RL").
+# hard (median RMS force error 70 N, tracking 0.19 m). `force_ct` holds 3.8 N. The residual
+# agent on `force_ct:0.3` is the one that learns here (median RMS force error 2.8 N at 1.5 M
+# steps, this section's setting): it is the demo's Contact agent (README, "Residual RL").
 armgym/Contact-v0:
   n_envs: 512
   n_steps: 32

@@ -368,7 +368,8 @@ def test_the_cli_reports_a_bad_sweep_file_by_key_without_a_traceback(tmp_path, c
     assert "bad.yaml: budget.timestep: unknown key" in err and "Traceback" not in err
     assert main(["sweep", "no_such_sweep"]) == 2
     assert (
-        "unknown sweep 'no_such_sweep'; library sweeps: benchmark, residual, smoke" in capsys.readouterr().err
+        "unknown sweep 'no_such_sweep'; library sweeps: benchmark, residual, smoke, track"
+        in capsys.readouterr().err
     )
 
 
@@ -380,6 +381,8 @@ def test_shipped_sweeps_are_valid_and_benchmark_has_five_seeds():
     load_sweep("smoke")
     residual = load_sweep("residual")
     assert len(residual.seeds) >= 5 and residual.agents[0].residual == "clik_pd:0.3"
+    track = load_sweep("track")
+    assert len(track.seeds) >= 5 and track.metric_of("armgym/Track-v0") == "rms_error"
 
 
 def test_resume_refuses_another_sweep_file_and_resource_overrides(tmp_path):

@@ -293,6 +293,10 @@ def test_a_robot_section_overrides_the_env_section_and_its_control_mode_travels_
     assert np.isfinite(a["final_error"]).all()
     with pytest.raises(ValueError, match=r"control='position'.*not 'torque'"):
         evaluate(policy.for_env, "armgym/Reach-v0", env, episodes=2, seed=0)
+    cli = ["evaluate", "--robot", "three_link_planar", "--runs", str(run), "--seeds", "0", "--episodes", "2"]
+    assert main([*cli, "--control", "position"]) == 0
+    with pytest.raises(ValueError, match=r"control='position'"):
+        main(cli)
 
 
 def test_training_resumes_from_a_checkpoint_folder_with_its_replay_buffer(tmp_path):
