@@ -57,6 +57,9 @@ def _batch(
     returned arrays are C-contiguous and flagged writable (a read-only input is copied, so the
     kernels meet one array type); they may be views of the inputs, so do not write to them.
     """
+    one = _one_state(named, check_finite, optional)
+    if one is not None:
+        return (), one
     arrays: list[Array | None] = []
     for x, name, size in named:
         if x is None:
@@ -88,6 +91,34 @@ def _batch(
         # a read-only array would make numba compile each kernel again, for that array type
         flat.append(f if f.flags.writeable else f.copy())
     return batch, flat
+
+
+def _one_state(
+    named: tuple[tuple[ArrayLike | None, str, int], ...], check_finite: bool, optional: tuple[str, ...]
+) -> list[Array] | None:
+    """The fast path of :func:`_batch` for one state given as it usually is: each array a
+    C-contiguous, writable float64 vector of its size (a missing optional wrench allowed), and no
+    finiteness scan asked for (the kernels check each state). Views (1, size) of the inputs, or
+    None when anything differs (the general path then decides)."""
+    if check_finite:
+        return None
+    flat = []
+    for x, name, size in named:
+        if x is None:
+            if size != 6 or name not in optional:
+                return None
+            flat.append(_NO_WRENCH)
+        elif (
+            type(x) is np.ndarray
+            and x.shape == (size,)
+            and x.dtype == np.float64
+            and x.flags.c_contiguous
+            and x.flags.writeable
+        ):
+            flat.append(x.reshape(1, size))
+        else:
+            return None
+    return flat
 
 
 def raise_for_status(status: NDArray[np.int64], batch: tuple[int, ...], names: tuple[str, ...]) -> None:

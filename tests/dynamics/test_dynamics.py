@@ -241,6 +241,43 @@ def test_batch_contract(robot, rng, batch):
             np.testing.assert_allclose(fn(robot, *(a[i] for a in flat)), outs[i], rtol=1e-13, atol=1e-13)
 
 
+def test_one_state_takes_the_fast_path_or_the_general_one_with_the_same_result(robot, rng):
+    """A single state as C-contiguous writable float64 vectors skips the batch machinery
+    (views, no copies); every other form of the same state (a list, a read-only or strided
+    array, a (1, n) batch, a wrench) goes the general way; all give the same bits, and a
+    bad value is still named."""
+    from armgym.dynamics import equations_of_motion as eom
+
+    n = robot.n
+    q, qd, tau = random_state(robot, rng, ())
+    h = rng.standard_normal(6)
+    assert eom._one_state(((q, "q", n), (qd, "qd", n), (None, "h", 6)), False, ("h",)) is not None
+    ref = forward_dynamics(robot, q[None], qd[None], tau[None])[0]
+    readonly = tau.copy()
+    readonly.setflags(write=False)
+    strided = np.repeat(tau, 2)[::2]
+    forms = [tau, tau.tolist(), readonly, strided]
+    assert eom._one_state(((readonly, "tau", n),), False, ("h",)) is None
+    assert eom._one_state(((strided, "tau", n),), False, ("h",)) is None
+    assert eom._one_state(((tau.tolist(), "tau", n),), False, ("h",)) is None
+    for t in forms:
+        np.testing.assert_array_equal(forward_dynamics(robot, q, qd, t), ref)
+    np.testing.assert_array_equal(
+        inverse_dynamics(robot, q, qd, tau, h),
+        inverse_dynamics(robot, q[None], qd[None], tau[None], h[None])[0],
+    )
+    np.testing.assert_array_equal(
+        inverse_dynamics(robot, q, qd, tau), inverse_dynamics(robot, q[None], qd[None], tau[None])[0]
+    )
+    np.testing.assert_array_equal(inertia_matrix(robot, q), inertia_matrix(robot, q[None])[0])
+    bad = qd.copy()
+    bad[-1] = np.nan
+    with pytest.raises(ValueError, match="qd contains NaN"):
+        forward_dynamics(robot, q, bad, tau)
+    with pytest.raises(TypeError, match="qd must be an array"):
+        forward_dynamics(robot, q, None, tau)
+
+
 def test_bad_dynamics_input(robot):
     n = robot.n
     with pytest.raises(ValueError, match="qd must have shape"):
