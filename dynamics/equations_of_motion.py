@@ -40,6 +40,7 @@ def packed(model: RobotModel) -> Array:
 #: the (1, 6) dummy wrench of a call without one; writable like a caller's wrench, so that the
 #: kernels meet one array type and are compiled once (the kernels never write it)
 _NO_WRENCH = np.zeros((1, 6))
+_FLOAT64 = np.dtype(np.float64)
 
 
 def _batch(
@@ -57,9 +58,6 @@ def _batch(
     returned arrays are C-contiguous and flagged writable (a read-only input is copied, so the
     kernels meet one array type); they may be views of the inputs, so do not write to them.
     """
-    one = _one_state(named, check_finite, optional)
-    if one is not None:
-        return (), one
     arrays: list[Array | None] = []
     for x, name, size in named:
         if x is None:
@@ -93,32 +91,17 @@ def _batch(
     return batch, flat
 
 
-def _one_state(
-    named: tuple[tuple[ArrayLike | None, str, int], ...], check_finite: bool, optional: tuple[str, ...]
-) -> list[Array] | None:
-    """The fast path of :func:`_batch` for one state given as it usually is: each array a
-    C-contiguous, writable float64 vector of its size (a missing optional wrench allowed), and no
-    finiteness scan asked for (the kernels check each state). Views (1, size) of the inputs, or
-    None when anything differs (the general path then decides)."""
-    if check_finite:
-        return None
-    flat = []
-    for x, name, size in named:
-        if x is None:
-            if size != 6 or name not in optional:
-                return None
-            flat.append(_NO_WRENCH)
-        elif (
-            type(x) is np.ndarray
-            and x.shape == (size,)
-            and x.dtype == np.float64
-            and x.flags.c_contiguous
-            and x.flags.writeable
-        ):
-            flat.append(x.reshape(1, size))
-        else:
+def _one_state(n: int, *arrays: ArrayLike) -> list[Array] | None:
+    """The fast path for one state given as it usually is, each array a C-contiguous, aligned,
+    writable float64 vector (n,): their (1, n) views, which the kernels take as they are (they
+    check each state for NaN and inf); None when anything differs (then :func:`_batch`
+    validates, broadcasts and copies what it must)."""
+    views = []
+    for x in arrays:
+        if not (type(x) is np.ndarray and x.shape == (n,) and x.dtype == _FLOAT64 and x.flags.carray):
             return None
-    return flat
+        views.append(x.reshape(1, n))
+    return views
 
 
 def raise_for_status(status: NDArray[np.int64], batch: tuple[int, ...], names: tuple[str, ...]) -> None:
@@ -153,6 +136,14 @@ def inverse_dynamics(
     if method not in ("rnea", "lagrangian"):
         raise ValueError(f"method must be 'rnea' or 'lagrangian', got {method!r}")
     n = model.n
+    one = None if h is not None or method != "rnea" else _one_state(n, q, qd, qdd)
+    if one is not None:
+        out, status = np.empty(n), np.empty(1, dtype=np.int64)
+        Q, QD, QDD = one
+        args = (Q, QD, QDD, _NO_WRENCH, False, True, 1.0, out[None], status)
+        if kernels.INVERSE_DYNAMICS.serial(0, 1, n, packed(model), *args):
+            raise_for_status(status, (), ("q", "qd", "qdd"))
+        return out
     names = ("q", "qd", "qdd", "h")
     batch, (Q, QD, QDD, H) = _batch(
         model, *zip((q, qd, qdd, h), names, (n, n, n, 6), strict=True), check_finite=method == "lagrangian"
@@ -189,6 +180,15 @@ def forward_dynamics(
     positive definite or the result is not finite. See also: RTB ``accel``, Pinocchio ``aba``.
     """
     n = model.n
+    one = None if h is not None else _one_state(n, q, qd, tau)
+    if one is not None:
+        out, status = np.empty(n), np.empty(1, dtype=np.int64)
+        Q, QD, TAU = one
+        if kernels.FORWARD_DYNAMICS.serial(
+            0, 1, n, packed(model), Q, QD, TAU, _NO_WRENCH, False, out[None], status
+        ):
+            raise_for_status(status, (), ("q", "qd", "tau"))
+        return out
     names = ("q", "qd", "tau", "h")
     batch, (Q, QD, TAU, H) = _batch(
         model, *zip((q, qd, tau, h), names, (n, n, n, 6), strict=True), check_finite=False

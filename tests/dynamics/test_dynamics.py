@@ -251,15 +251,15 @@ def test_one_state_takes_the_fast_path_or_the_general_one_with_the_same_result(r
     n = robot.n
     q, qd, tau = random_state(robot, rng, ())
     h = rng.standard_normal(6)
-    assert eom._one_state(((q, "q", n), (qd, "qd", n), (None, "h", 6)), False, ("h",)) is not None
+    views = eom._one_state(n, q, qd)
+    assert all(v.base is x for v, x in zip(views, (q, qd), strict=True))  # views, not copies
     ref = forward_dynamics(robot, q[None], qd[None], tau[None])[0]
     readonly = tau.copy()
     readonly.setflags(write=False)
     strided = np.repeat(tau, 2)[::2]
     forms = [tau, tau.tolist(), readonly, strided]
-    assert eom._one_state(((readonly, "tau", n),), False, ("h",)) is None
-    assert eom._one_state(((strided, "tau", n),), False, ("h",)) is None
-    assert eom._one_state(((tau.tolist(), "tau", n),), False, ("h",)) is None
+    for other in (readonly, strided, tau.tolist(), tau[None], tau.astype(np.float32)):
+        assert eom._one_state(n, q, other) is None
     for t in forms:
         np.testing.assert_array_equal(forward_dynamics(robot, q, qd, t), ref)
     np.testing.assert_array_equal(
