@@ -128,7 +128,7 @@ def acceleration(P, n, q, qd, u, mode, ctrl, h_ext, has_h, contact, ws, k, qdd):
     return forward_dynamics(P, n, q, qd, tau, h, use_h, ws, qdd)
 
 
-@njit(**JIT)
+@njit(inline="always", **JIT)
 def step_state(P, n, q, qd, u, h_ext, has_h, dt, substeps, method, mode, ctrl, contact, ws):
     """Advance one state by ``substeps`` steps of ``dt``; returns a status code.
 
@@ -136,54 +136,80 @@ def step_state(P, n, q, qd, u, h_ext, has_h, dt, substeps, method, mode, ctrl, c
     is held over the step; torques, PD feedback and contact forces are evaluated at every stage.
     A joint with Coulomb friction whose velocity would reverse within a step is stopped at 0
     instead; the stick-slip test of the next step decides whether it stays.
+
+    The Euler steps (the envs' default) are inlined into the drivers' loops; RK4 is a separate
+    compiled call per state. Measured: a call per state costs about 0.3 us on 2 threads (numba
+    counts references to each of the workspace's arrays going in and out), which was most of a
+    two-link Euler substep; inlining RK4 as well would more than double the simulation's compile
+    time.
     """
+    if method == 0:
+        return euler_steps(P, n, q, qd, u, h_ext, has_h, dt, substeps, mode, ctrl, contact, ws)
+    return rk4_steps(P, n, q, qd, u, h_ext, has_h, dt, substeps, mode, ctrl, contact, ws)
+
+
+@njit(inline="always", **JIT)
+def euler_steps(P, n, q, qd, u, h_ext, has_h, dt, substeps, mode, ctrl, contact, ws):
+    """``substeps`` semi-implicit Euler steps of one state (:func:`step_state`)."""
     k = ws.steps
     qdd = k[QDD]
     for _ in range(substeps):
         for j in range(n):
             k[QD_BEFORE, j] = qd[j]  # velocity before the step
-        if method == 0:
-            st = acceleration(P, n, q, qd, u, mode, ctrl, h_ext, has_h, contact, ws, k, qdd)
+        st = acceleration(P, n, q, qd, u, mode, ctrl, h_ext, has_h, contact, ws, k, qdd)
+        if st != STATUS_OK:
+            return st
+        for j in range(n):
+            qd[j] += dt * qdd[j]
+        if any_reversal(P, n, qd, k[QD_BEFORE]) and not stop_reversals(P, n, q, qd, k[QD_BEFORE], ws):
+            return STATUS_NOT_PD
+        for j in range(n):
+            q[j] += dt * qd[j]
+        for j in range(n):
+            if not (np.isfinite(q[j]) and np.isfinite(qd[j])):
+                return STATUS_NONFINITE
+    return STATUS_OK
+
+
+@njit(**JIT)
+def rk4_steps(P, n, q, qd, u, h_ext, has_h, dt, substeps, mode, ctrl, contact, ws):
+    """``substeps`` classic RK4 steps of one state (:func:`step_state`)."""
+    k = ws.steps
+    qdd = k[QDD]
+    for _ in range(substeps):
+        for j in range(n):
+            k[QD_BEFORE, j] = qd[j]  # velocity before the step
+        q0, qd0 = k[Q0], k[QD0]
+        for j in range(n):
+            q0[j], qd0[j] = q[j], qd[j]
+        dq_acc, dqd_acc = k[DQ_ACC], k[DQD_ACC]
+        for j in range(n):
+            dq_acc[j] = 0.0
+            dqd_acc[j] = 0.0
+        qs, qds = k[QS], k[QDS]
+        for stage in range(4):
+            c = 0.0 if stage == 0 else (0.5 if stage < 3 else 1.0)
+            if stage == 0:
+                for j in range(n):
+                    qs[j], qds[j] = q0[j], qd0[j]
+            else:
+                for j in range(n):
+                    qs[j] = q0[j] + c * dt * k[DQ, j]
+                    qds[j] = qd0[j] + c * dt * k[DQD, j]
+            st = acceleration(P, n, qs, qds, u, mode, ctrl, h_ext, has_h, contact, ws, k, qdd)
             if st != STATUS_OK:
                 return st
+            w = 1.0 if stage in (0, 3) else 2.0
             for j in range(n):
-                qd[j] += dt * qdd[j]
-            if any_reversal(P, n, qd, k[QD_BEFORE]) and not stop_reversals(P, n, q, qd, k[QD_BEFORE], ws):
-                return STATUS_NOT_PD
-            for j in range(n):
-                q[j] += dt * qd[j]
-        else:
-            q0, qd0 = k[Q0], k[QD0]
-            for j in range(n):
-                q0[j], qd0[j] = q[j], qd[j]
-            dq_acc, dqd_acc = k[DQ_ACC], k[DQD_ACC]
-            for j in range(n):
-                dq_acc[j] = 0.0
-                dqd_acc[j] = 0.0
-            qs, qds = k[QS], k[QDS]
-            for stage in range(4):
-                c = 0.0 if stage == 0 else (0.5 if stage < 3 else 1.0)
-                if stage == 0:
-                    for j in range(n):
-                        qs[j], qds[j] = q0[j], qd0[j]
-                else:
-                    for j in range(n):
-                        qs[j] = q0[j] + c * dt * k[DQ, j]
-                        qds[j] = qd0[j] + c * dt * k[DQD, j]
-                st = acceleration(P, n, qs, qds, u, mode, ctrl, h_ext, has_h, contact, ws, k, qdd)
-                if st != STATUS_OK:
-                    return st
-                w = 1.0 if stage in (0, 3) else 2.0
-                for j in range(n):
-                    k[DQ, j] = qds[j]  # derivative of q at this stage
-                    k[DQD, j] = qdd[j]  # derivative of qd at this stage
-                    dq_acc[j] += w * qds[j]
-                    dqd_acc[j] += w * qdd[j]
-            for j in range(n):
-                q[j] = q0[j] + dt / 6.0 * dq_acc[j]
-                qd[j] = qd0[j] + dt / 6.0 * dqd_acc[j]
-            if any_reversal(P, n, qd, k[QD_BEFORE]) and not stop_reversals(P, n, q, qd, k[QD_BEFORE], ws):
-                return STATUS_NOT_PD
+                k[DQ, j] = qds[j]  # derivative of q at this stage
+                k[DQD, j] = qdd[j]  # derivative of qd at this stage
+                dq_acc[j] += w * qds[j]
+                dqd_acc[j] += w * qdd[j]
+        for j in range(n):
+            q[j] = q0[j] + dt / 6.0 * dq_acc[j]
+            qd[j] = qd0[j] + dt / 6.0 * dqd_acc[j]
+        if any_reversal(P, n, qd, k[QD_BEFORE]) and not stop_reversals(P, n, q, qd, k[QD_BEFORE], ws):
+            return STATUS_NOT_PD
         for j in range(n):
             if not (np.isfinite(q[j]) and np.isfinite(qd[j])):
                 return STATUS_NONFINITE
