@@ -81,8 +81,8 @@ def main(args: argparse.Namespace) -> int:
     tables = []
     for env_id, run in runs.items():
         policy, _ = load_run(run)
-        label = f"ppo residual on {RESIDUAL[env_id]}" if env_id in RESIDUAL else "ppo"
-        policies = {f"{label} (trained here)": lambda venv, policy=policy: policy.for_env(venv)}
+        agent = f"ppo residual on {RESIDUAL[env_id]}" if env_id in RESIDUAL else "ppo"
+        policies = {f"{agent} (trained here)": lambda venv, policy=policy: policy.for_env(venv)}
         for name in CONTROLLERS[env_id]:
             for err in (0.0, 0.3):
                 label = name if err == 0 else f"{name} (model +30%)"

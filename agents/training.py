@@ -291,8 +291,8 @@ class TrainedPolicy:
         ``venv`` plus this policy's scaled residual (:class:`armgym.agents.residual.ResidualPolicy`).
         ``ValueError`` if ``venv``'s control mode is not the one the policy was trained with (the
         action spaces are the same Box, so nothing else would notice)."""
-        control = getattr(getattr(getattr(venv, "unwrapped", venv), "task", None), "physics", None)
-        control = getattr(control, "control", None)
+        physics = getattr(getattr(getattr(venv, "unwrapped", venv), "task", None), "physics", None)
+        control = getattr(physics, "control", None)  # None: not an armgym env, nothing to check
         if control is not None and control != self.control:
             raise ValueError(
                 f"this policy was trained with control={self.control!r}; evaluate it on an env made with"
