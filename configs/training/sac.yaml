@@ -21,6 +21,8 @@ default:
 # 0.033 m; held-out success while training 0.44 at 0.3 M steps, 1.0 at 0.4 M, 0.88 at 0.5 M): at
 # the 0.8 target, not past it with margin. The same with gSDE (sde_sample_freq 8, log std -3),
 # which PPO needed here: 0.22 after 10 min (291 k steps: each step costs twice as much).
+# Measured again after the simulation's Euler substeps were inlined (#17), same config: 0.92
+# (seed 0, 672 k env steps in 10 min, mean final error 0.031 m) and 0.89 (seed 1, 637 k, 0.040 m).
 armgym/Reach-v0:
   n_envs: 16
   gradient_steps: 2

@@ -19,7 +19,9 @@ default:
 # steps, mean final error 0.029 m) and 0.80 (seed 1, 570 k steps, 0.032 m) after 10 min: at the
 # 0.8 target, not past it with margin. Held-out success while training (seed 0): 0.19 at 0.3 M
 # steps, 0.75 at 0.4 M, 0.88 at 0.6 M; still rising at the 10 min mark. With a busy second core
-# the same run reached 0.50 (333 k steps).
+# the same run reached 0.50 (333 k steps). Measured again after the simulation's Euler substeps
+# were inlined (#17), same config: 0.875 on both seeds (1.13 M and 1.11 M env steps in 10 min,
+# mean final error 0.029 and 0.027 m; held-out success while training 0.94 to 1.0 from 0.7 M on).
 armgym/Reach-v0:
   n_envs: 16
   gradient_steps: 2
