@@ -123,11 +123,9 @@ def run_trial(config: dict[str, Any]) -> None:
         tune.report({**final, "timesteps": 0, "done": True})
         return
 
-    from armgym.agents.training import TrainArgs, TrainedPolicy, load_hyperparameters, load_run, train
+    from armgym.agents.training import TrainArgs, TrainedPolicy, load_run, train
 
     hyper = {**trial["hyperparameters"], **config.get("hyperparameters", {})}
-    params = load_hyperparameters(trial["algo"], trial["env"], trial["config"], trial["robot"])
-    trained_on = {**(params.get("env_kwargs") or {}), **trial["env_kwargs"]}  # the training env's
     checkpoint = tune.get_checkpoint()
     with checkpoint.as_directory() if checkpoint else contextlib.nullcontext() as resume:
         history = json.loads((Path(resume) / "history.json").read_text()) if resume else []
@@ -136,6 +134,8 @@ def run_trial(config: dict[str, Any]) -> None:
         )
 
         def policy_class(model, normalizer):
+            # the control mode the run trains with, from the config it wrote before learning
+            trained_on = yaml.safe_load((run / "config.yaml").read_text())["env_kwargs"]
             return TrainedPolicy(model, normalizer, residual, trained_on.get("control", "torque"))
 
         reporter = _reporter(held_out, policy_class, settings["eval_every"], history, trial["timesteps"])
