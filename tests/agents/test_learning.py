@@ -1,7 +1,8 @@
 """The default agent learns within the demo's budget, measured on held-out episodes (``slow``:
 minutes of training on 2 cores each): Reach to a high success rate, Track to a median RMS error
-of a few centimetres; with position control it learns Reach on the PUMA 560 and the Panda.
-Each threshold is what the config's measurement (seed 0, its comments) clears with margin."""
+of a few centimetres, and the demo's Contact residual regulates the force better than the
+controller it corrects. Each threshold is what the config's measurement (seed 0, its comments)
+clears with margin."""
 
 from __future__ import annotations
 
