@@ -10,16 +10,19 @@ from collections.abc import Sequence
 
 
 def _speed(args: argparse.Namespace) -> int:
-    if args.what == "envs":
+    if args.what in ("envs", "urdf"):
         from pathlib import Path
 
-        from armgym.benchmarks import speed_envs
+        from armgym.benchmarks import speed_envs, speed_urdf
 
-        rows = speed_envs.run(seconds=max(args.seconds, 0.5))
-        text = speed_envs.format_table(rows) + "\n\n" + speed_envs.target_report(rows)
+        if args.what == "envs":
+            module, rows = speed_envs, speed_envs.run(seconds=max(args.seconds, 0.5))
+        else:
+            module, rows = speed_urdf, speed_urdf.run(args.robots, seconds=args.seconds)
+        text = module.format_table(rows) + "\n\n" + module.target_report(rows)
         print(text)
         Path(args.out).mkdir(parents=True, exist_ok=True)
-        (Path(args.out) / "envs.md").write_text(text + "\n")
+        (Path(args.out) / f"{args.what}.md").write_text(text + "\n")
         return 0
     from armgym.benchmarks.speed import main as speed_main
 
@@ -188,12 +191,15 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    p = sub.add_parser("speed", help="time the dynamics (vs Pinocchio, pybullet) or the envs (vs Reacher-v5)")
+    p = sub.add_parser(
+        "speed",
+        help="time the dynamics (vs Pinocchio, pybullet), the envs (vs Reacher-v5) or URDF imports (vs DH)",
+    )
     p.add_argument(
         "what",
         nargs="?",
         default="dynamics",
-        choices=["dynamics", "envs"],
+        choices=["dynamics", "envs", "urdf"],
         help="what to time (default: dynamics)",
     )
     p.add_argument("--robots", nargs="+", default=["puma560", "panda"], help="library robots")

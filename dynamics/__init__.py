@@ -4,6 +4,7 @@ Pure functions of a frozen :class:`RobotModel` and batched arrays (leading dims 
 """
 
 from armgym.dynamics import _numba_cache  # first: where numba caches kernels (before numba)
+from armgym.dynamics.dh import NotDHError, to_dh
 from armgym.dynamics.equations_of_motion import (
     DynamicsError,
     coriolis_torque,
@@ -82,6 +83,7 @@ from armgym.dynamics.transforms import (
     transform_point,
 )
 from armgym.dynamics.urdf import to_urdf
+from armgym.dynamics.urdf_import import URDFError, load_urdf
 
 #: the public names (the submodules stay importable by their own names)
 __all__ = [
@@ -94,10 +96,12 @@ __all__ = [
     "Identification",
     "JacobianSubspaces",
     "Link",
+    "NotDHError",
     "RobotFileError",
     "RobotModel",
     "SingularityReport",
     "StepResult",
+    "URDFError",
     "analytical_jacobian",
     "axis_angle_to_matrix",
     "axis_angle_to_quaternion",
@@ -132,6 +136,7 @@ __all__ = [
     "library_robots",
     "link_frames",
     "load_robot",
+    "load_urdf",
     "manipulability",
     "matrix_to_axis_angle",
     "matrix_to_euler_zyz",
@@ -154,6 +159,7 @@ __all__ = [
     "singularity_report",
     "skew",
     "step",
+    "to_dh",
     "to_urdf",
     "total_energy",
     "transform_from_xyz_rpy",

@@ -12,12 +12,17 @@ constants into them), so the numba cache is keyed by it too (:mod:`armgym.dynami
 
 # packed model, global block: base and tool transforms (3 x 4 each, row-major), gravity (3)
 G_BASE, G_TOOL, G_GRAV, G_SIZE = 0, 12, 24, 27
-# per joint: DH a, cos/sin alpha, 1 for modified DH (Rot_x Trans_x before the joint, else after
-# it), theta offset, d offset, 1 for revolute; mass, first moment (3), inertia about the frame
-# origin (3 x 3), rotor inertia, gear ratio, viscous and Coulomb friction
-J_A, J_CA, J_SA, J_MOD, J_THETA, J_D, J_REV = 0, 1, 2, 3, 4, 5, 6
+# per joint: DH a, cos/sin alpha, the kind of link transform (KIND_*), theta offset, d offset,
+# 1 for revolute; mass, first moment (3), inertia about the frame origin (3 x 3), rotor inertia,
+# gear ratio, viscous and Coulomb friction; the joint frame's origin transform (3 x 4, row-major;
+# read for KIND_GENERAL only)
+J_A, J_CA, J_SA, J_KIND, J_THETA, J_D, J_REV = 0, 1, 2, 3, 4, 5, 6
 J_M, J_H, J_I, J_IM, J_KR, J_FV, J_FS = 7, 8, 11, 20, 21, 22, 23
-J_SIZE = 24
+J_ORIGIN = 24
+J_SIZE = 36
+#: link transform kinds: standard DH (Rot_x Trans_x after the joint), modified DH (before it),
+#: general (a rigid origin transform before the joint: URDF joints)
+KIND_STANDARD, KIND_MODIFIED, KIND_GENERAL = 0, 1, 2
 
 #: actuation of the simulation: the command is a torque, or a PD target (position, velocity)
 CONTROL_TORQUE, CONTROL_POSITION, CONTROL_VELOCITY = 0, 1, 2

@@ -6,9 +6,12 @@ error raised while loading names the file, the link (when there is one) and the 
 Frames (standard DH, the textbook's convention): frame i is fixed to link i at its distal joint;
 joint i moves about (revolute) or along (prismatic) z_{i-1}. Modified DH (Craig): frame i sits on
 joint i, ``a``/``alpha`` of link i are Craig's a_{i-1}/alpha_{i-1}, and joint i acts about z_i.
-Both are handled by writing each link transform as ``pre_i @ joint_i(q_i) @ post_i`` with
-joint_i = Rot_z(theta_i + q_i) Trans_z(d_i) (or d_i + q_i) and
-standard: pre = I, post = Trans_x(a) Rot_x(alpha); modified: pre = Rot_x(alpha) Trans_x(a), post = I.
+General (URDF joints, :func:`armgym.dynamics.urdf.load_urdf`): each link carries ``origin``, the
+pose in frame i-1 of joint i's frame, whose z axis is the joint axis; frame i is that frame moved by
+the joint. All three are handled by writing each link transform as ``pre_i @ joint_i(q_i) @ post_i``
+with joint_i = Rot_z(theta_i + q_i) Trans_z(d_i) (or d_i + q_i) and
+standard: pre = I, post = Trans_x(a) Rot_x(alpha); modified: pre = Rot_x(alpha) Trans_x(a), post = I;
+general: pre = origin, post = I (modified DH is the special case origin = Rot_x(alpha) Trans_x(a)).
 The frame ``T_{i-1} @ pre_i`` is joint i's frame: its z axis is the joint axis and it is fixed to
 link i-1, which carries rotor i at its origin.
 
@@ -98,6 +101,7 @@ class Link:
     velocity_limit: float = np.inf
     torque_limit: float = np.inf
     name: str = ""
+    origin: Array | None = None  # (4, 4), convention "general" only: joint i's frame in frame i-1
 
 
 def _readonly(x: Any) -> Array:
@@ -106,8 +110,36 @@ def _readonly(x: Any) -> Array:
     return arr
 
 
-def _dh_pre_post(convention: str, a: float, alpha: float) -> tuple[Array, Array]:
-    ca, sa = math.cos(alpha), math.sin(alpha)
+CONVENTIONS = ("standard", "modified", "general")
+
+
+def _rigid_transform(T: Any, label: str) -> Array:
+    """``T`` as a (4, 4) float array, checked to be a finite rigid transform (rotation block
+    orthonormal with determinant +1 to 1e-9, last row 0 0 0 1); ``ValueError`` naming ``label``."""
+    A = np.asarray(T, dtype=np.float64)
+    if A.shape != (4, 4) or not np.all(np.isfinite(A)):
+        raise ValueError(f"{label}: must be a finite (4, 4) transform, got shape {A.shape}")
+    R = A[:3, :3]
+    if (
+        np.abs(R.T @ R - np.eye(3)).max() > 1e-9
+        or abs(np.linalg.det(R) - 1.0) > 1e-9
+        or np.abs(A[3] - [0, 0, 0, 1]).max() > 0
+    ):
+        raise ValueError(
+            f"{label}: not a rigid transform (rotation block orthonormal, det +1; last row 0 0 0 1)"
+        )
+    return A
+
+
+def _link_pre_post(convention: str, link: Link, i: int) -> tuple[Array, Array]:
+    if convention == "general":
+        if link.origin is None:
+            raise ValueError(f"link {i + 1}: convention 'general' needs its 'origin' transform")
+        return _rigid_transform(link.origin, f"link {i + 1} origin"), np.eye(4)
+    if link.origin is not None:
+        raise ValueError(f"link {i + 1}: 'origin' is for convention 'general', not {convention!r}")
+    ca, sa = math.cos(link.alpha), math.sin(link.alpha)
+    a = link.a
     rot_trans = np.array([[1, 0, 0, a], [0, ca, -sa, 0], [0, sa, ca, 0], [0, 0, 0, 1.0]])
     if convention == "standard":
         return np.eye(4), rot_trans  # Trans_x(a) Rot_x(alpha) == Rot_x(alpha) Trans_x(a)
@@ -133,19 +165,21 @@ class RobotModel:
     source: str = ""
     task_space: tuple[str, ...] = TASK_ROWS
     singularities: tuple[tuple[str, str, tuple[int, ...]], ...] = ()
+    notes: tuple[str, ...] = ()  # what an import left out or assumed (URDF: locked joints, no rotors)
 
     def __post_init__(self) -> None:
-        if self.convention not in ("standard", "modified"):
-            raise ValueError(f"convention must be 'standard' or 'modified', got {self.convention!r}")
+        if self.convention not in CONVENTIONS:
+            raise ValueError(f"convention must be one of {CONVENTIONS}, got {self.convention!r}")
         if not self.links:
             raise ValueError("a robot needs at least one link")
         set_ = object.__setattr__
         set_(self, "links", tuple(self.links))
+        set_(self, "notes", tuple(self.notes))
         set_(self, "gravity", _readonly(self.gravity))
         set_(self, "base", _readonly(self.base))
         set_(self, "tool", _readonly(self.tool))
         L = self.links
-        pre_post = [_dh_pre_post(self.convention, lk.a, lk.alpha) for lk in L]
+        pre_post = [_link_pre_post(self.convention, lk, i) for i, lk in enumerate(L)]
         derived = {
             "revolute": np.array([lk.joint == "revolute" for lk in L]),
             "pre": np.stack([p for p, _ in pre_post]),
@@ -233,13 +267,28 @@ def library_robots() -> list[str]:
     return names("robots")
 
 
-def load_robot(name_or_path: str | Path) -> RobotModel:
-    """Load a robot: a library name (see :func:`library_robots`) or a path to a YAML file.
+def load_robot(
+    name_or_path: str | Path,
+    tip: str | None = None,
+    extras: str | Path | dict | None = None,
+    check_inertia: bool = True,
+) -> RobotModel:
+    """Load a robot: a library name (see :func:`library_robots`), a path to a YAML robot file, or
+    a path to a URDF (``.urdf``): its serial chain from the root to ``tip``, with ``extras`` (motors,
+    friction, limits by joint name) and ``check_inertia`` as in
+    :func:`armgym.dynamics.urdf_import.load_urdf`.
 
     Raises :class:`RobotFileError` (a ``ValueError``) naming file, link and field for a bad file,
     ``FileNotFoundError`` for an unknown name.
     """
     from armgym.configs import read
+
+    if str(name_or_path).lower().endswith(".urdf"):
+        from armgym.dynamics.urdf_import import load_urdf
+
+        return load_urdf(name_or_path, tip=tip, extras=extras, check_inertia=check_inertia)
+    if tip is not None or extras is not None or not check_inertia:
+        raise ValueError("tip, extras and check_inertia apply to URDF files (.urdf) only")
 
     text, label = read("robots", name_or_path)
     try:

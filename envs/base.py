@@ -20,6 +20,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from numpy.typing import NDArray
 
+from armgym.dynamics.robot import RobotModel
 from armgym.dynamics.simulator import all_finite
 from armgym.envs import checks
 from armgym.envs.physics import ArmPhysics
@@ -45,7 +46,7 @@ class ArmTask:
     def __init__(
         self,
         num_envs: int,
-        robot: str | None = None,
+        robot: str | RobotModel | None = None,
         max_episode_steps: int = 200,
         reward_type: str = "dense",
         reward_weights: Mapping[str, float] | None = None,
@@ -308,7 +309,8 @@ def check_action(action: Any, shape: tuple[int, ...]) -> Array:
 
 # The arguments every env shares, spliced into each env's docstring at the "- COMMON_ARGUMENTS" line
 COMMON_ARGUMENTS = """\
-    - ``robot`` (``"two_link_planar"``): library robot name or path to a robot YAML file.
+    - ``robot`` (``"two_link_planar"``): library robot name, path to a robot YAML file or a URDF,
+      or a :class:`~armgym.dynamics.RobotModel`.
     - ``control`` (``"torque"``): ``"torque"``, ``"position"`` or ``"velocity"`` (inner PD loop).
     - ``sim_dt`` (0.005): integration step [s].
     - ``frame_skip`` (4): integration steps per env step; ``env.dt = sim_dt * frame_skip``.

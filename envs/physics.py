@@ -39,7 +39,8 @@ class ArmPhysics:
     """Batched robot state (q, qd) and its time stepping, for ``num_envs`` robots.
 
     Args:
-        robot: library name or YAML path.
+        robot: library name, path to a YAML robot file or a URDF (with one leaf), or a
+            :class:`RobotModel` (a URDF loaded with ``load_robot(path, tip=..., extras=...)``).
         num_envs: number of robots stepped together.
         control: ``"torque"``, ``"position"`` or ``"velocity"`` (module table).
         sim_dt: integration step [s]; frame_skip: integration steps per env step.
@@ -54,7 +55,7 @@ class ArmPhysics:
 
     def __init__(
         self,
-        robot: str,
+        robot: str | Path | RobotModel,
         num_envs: int = 1,
         control: str = "torque",
         sim_dt: float = 0.005,
@@ -69,9 +70,11 @@ class ArmPhysics:
         choice("integrator", integrator, METHODS)
         frame_skip = checks.integer("frame_skip", frame_skip, 1, 10_000)
         num_envs = checks.integer("num_envs", num_envs, 1)
-        if not isinstance(robot, str | Path):
-            raise TypeError(f"robot must be a library name or a path to a robot file, got {robot!r}")
-        self.model: RobotModel = load_robot(robot)
+        if not isinstance(robot, str | Path | RobotModel):
+            raise TypeError(
+                f"robot must be a library name, a path to a robot file or a RobotModel, got {robot!r}"
+            )
+        self.model: RobotModel = robot if isinstance(robot, RobotModel) else load_robot(robot)
         m = self.model
         self.n, self.num_envs = m.n, int(num_envs)
         self.control = control
@@ -200,8 +203,8 @@ class ArmPhysics:
         m = self.model
         r = float(np.linalg.norm(m.base[:3, 3]) + np.linalg.norm(m.tool[:3, 3]))
         low, high = (self.q_low, self.q_high) if within_limits else (self.q_bound_low, self.q_bound_high)
-        for i, lk in enumerate(m.links):
-            r += abs(lk.a) + abs(lk.d)
+        for i, lk in enumerate(m.links):  # the constant offsets of each link transform
+            r += float(np.linalg.norm(m.pre[i][:3, 3]) + np.linalg.norm(m.post[i][:3, 3])) + abs(lk.d)
             if not m.revolute[i]:
                 r += max(abs(low[i]), abs(high[i]))
         return r

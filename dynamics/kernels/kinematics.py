@@ -21,12 +21,15 @@ from armgym.dynamics.layout import (
     J_H,
     J_I,
     J_IM,
+    J_KIND,
     J_M,
-    J_MOD,
+    J_ORIGIN,
     J_REV,
     J_SA,
     J_SIZE,
     J_THETA,
+    KIND_GENERAL,
+    KIND_MODIFIED,
 )
 
 
@@ -51,7 +54,37 @@ def frames(P, n, q, ws):
             th = P[b + J_THETA]
             d = P[b + J_D] + q[j]
         ct, st = np.cos(th), np.sin(th)
-        if P[b + J_MOD] > 0.5:
+        kind = P[b + J_KIND]
+        if kind == KIND_GENERAL:
+            # joint frame = C origin; link frame = joint frame Rot_z(th) Trans_z(d)
+            g = b + J_ORIGIN
+            t0, t1, t2 = P[g + 3], P[g + 7], P[g + 11]
+            p0 = dot3(r00, r01, r02, t0, t1, t2) + o0
+            p1 = dot3(r10, r11, r12, t0, t1, t2) + o1
+            p2 = dot3(r20, r21, r22, t0, t1, t2) + o2
+            g00, g10, g20 = P[g], P[g + 4], P[g + 8]
+            g01, g11, g21 = P[g + 1], P[g + 5], P[g + 9]
+            g02, g12, g22 = P[g + 2], P[g + 6], P[g + 10]
+            x0, x1, x2 = (
+                dot3(r00, r01, r02, g00, g10, g20),
+                dot3(r10, r11, r12, g00, g10, g20),
+                dot3(r20, r21, r22, g00, g10, g20),
+            )
+            y0, y1, y2 = (
+                dot3(r00, r01, r02, g01, g11, g21),
+                dot3(r10, r11, r12, g01, g11, g21),
+                dot3(r20, r21, r22, g01, g11, g21),
+            )
+            z0, z1, z2 = (
+                dot3(r00, r01, r02, g02, g12, g22),
+                dot3(r10, r11, r12, g02, g12, g22),
+                dot3(r20, r21, r22, g02, g12, g22),
+            )
+            r00, r01, r02 = ct * x0 + st * y0, ct * y0 - st * x0, z0
+            r10, r11, r12 = ct * x1 + st * y1, ct * y1 - st * x1, z1
+            r20, r21, r22 = ct * x2 + st * y2, ct * y2 - st * x2, z2
+            o0, o1, o2 = p0 + d * z0, p1 + d * z1, p2 + d * z2
+        elif kind == KIND_MODIFIED:
             # joint frame = C Rot_x(alpha) Trans_x(a); link frame = joint frame Rot_z(th) Trans_z(d)
             p0, p1, p2 = o0 + a * r00, o1 + a * r10, o2 + a * r20
             y0, y1, y2 = ca * r01 + sa * r02, ca * r11 + sa * r12, ca * r21 + sa * r22

@@ -1,0 +1,95 @@
+"""``armgym speed urdf``: what a URDF import costs. Each library robot is exported with
+:func:`armgym.dynamics.to_urdf` and loaded back (convention ``general``: a rigid origin transform per
+joint instead of DH's a and alpha); both models' batched forward dynamics are timed in interleaved
+rounds in one process, and the ratio (imported / DH time per state) is reported per round.
+"""
+
+from __future__ import annotations
+
+import functools
+import tempfile
+import timeit
+from pathlib import Path
+
+import numpy as np
+
+from armgym.benchmarks.tables import markdown_table
+from armgym.dynamics import RobotModel, forward_dynamics, load_robot, to_urdf
+
+#: the issue's target: an imported model's forward dynamics at 4096 costs at most this times the
+#: DH kernel's, per state, in every round
+TARGET = 1.3
+
+
+def imported(model: RobotModel) -> RobotModel:
+    """``model`` exported to URDF and loaded back (rotor spin inertia, which URDF cannot hold,
+    left out of both: compare against ``model.without_rotor_inertia()``)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / f"{model.name}.urdf"
+        path.write_text(to_urdf(model))
+        return load_robot(path).replace(gravity=model.gravity)
+
+
+def _seconds_per_call(fn, seconds: float) -> float:
+    fn()
+    timer = timeit.Timer(fn)
+    calls = max(1, int(seconds / max(timer.timeit(1), 1e-7)))
+    return min(timer.repeat(repeat=3, number=calls)) / calls
+
+
+def run(
+    robots: list[str], batch: int = 4096, rounds: int = 5, seconds: float = 0.3
+) -> list[dict[str, object]]:
+    """One row per robot: ns per state of the DH and the imported model's forward dynamics (median
+    over ``rounds`` interleaved rounds) and the ratio's median, min and max over the rounds."""
+    from tqdm import tqdm
+
+    rows = []
+    for name in tqdm(robots, desc="speed urdf", unit="robot"):
+        dh = load_robot(name).without_rotor_inertia()
+        gen = imported(dh)
+        rng = np.random.default_rng(0)
+        q = rng.uniform(-1, 1, (batch, dh.n))
+        qd, tau = rng.normal(size=(batch, dh.n)), rng.normal(size=(batch, dh.n))
+        t_dh, t_gen = [], []
+        for _ in range(rounds):
+            for model, out in ((dh, t_dh), (gen, t_gen)):
+                call = functools.partial(forward_dynamics, model, q, qd, tau)
+                out.append(_seconds_per_call(call, seconds) / batch)
+        ratio = np.array(t_gen) / np.array(t_dh)
+        rows.append(
+            {
+                "robot": name,
+                "DH ns/state": 1e9 * float(np.median(t_dh)),
+                "imported ns/state": 1e9 * float(np.median(t_gen)),
+                "ratio": float(np.median(ratio)),
+                "min": float(ratio.min()),
+                "max": float(ratio.max()),
+            }
+        )
+    return rows
+
+
+def format_table(rows: list[dict[str, object]]) -> str:
+    header = ["robot", "DH ns/state", "imported ns/state", "imported / DH (median [min, max])"]
+    cells = [
+        [
+            r["robot"],
+            f"{r['DH ns/state']:.0f}",
+            f"{r['imported ns/state']:.0f}",
+            f"{r['ratio']:.2f} [{r['min']:.2f}, {r['max']:.2f}]",
+        ]
+        for r in rows
+    ]
+    return markdown_table(header, cells, left=1)
+
+
+def target_report(rows: list[dict[str, object]]) -> str:
+    lines = []
+    for r in rows:
+        ok = r["max"] <= TARGET
+        lines.append(
+            f"target imported forward dynamics <= {TARGET}x DH in every round: {r['robot']} "
+            f"{r['ratio']:.2f}x (worst {r['max']:.2f}x) {'met' if ok else 'NOT met'}"
+        )
+    return "\n".join(lines)
