@@ -49,10 +49,11 @@ class URDFError(RobotFileError):
 
 def axis_frame(axis: Array) -> Array:
     """A rotation R (3, 3) whose third column is the unit vector ``axis``: R Rot_z(q) R^T is the
-    rotation by q about ``axis``. Axes along +-x, +-y, +-z give exact 0/1 entries."""
+    rotation by q about ``axis``. Axes along +-x, +-y, +-z give exact 0/1 entries, and +z gives
+    the identity (frame i is then the URDF link frame itself)."""
     z = axis / np.linalg.norm(axis)
-    helper = np.eye(3)[int(np.argmin(np.abs(z)))]  # the basis vector least aligned with z
-    x = np.cross(helper, z)
+    e = np.eye(3)[int(np.argmin(np.abs(z)))]  # the basis vector least aligned with z, made normal to it
+    x = e - np.dot(e, z) * z
     x /= np.linalg.norm(x)
     return np.column_stack([x, np.cross(z, x), z])
 

@@ -1,6 +1,6 @@
 name: panda
 source: "Franka Emika Panda, modified (Craig) DH from the Franka Control Interface documentation; limits from libfranka; inertials from franka_description, identified by Gaz, Cognetti, Oliva, Robuffo Giordano and De Luca (2019), 'Dynamic identification of the Franka Emika Panda robot with retrieval of feasible parameters using penalty-based optimization', IEEE RA-L 4(4)"
-notes: "The 7-DoF redundant arm of the library. Link frames are Craig's, which coincide with franka_description's link frames; the tool frame is the flange (d = 0.107 m). Rotor inertias are not published (set to zero); friction values are chosen round numbers, not the identified sigmoid model."
+notes: "The 7-DoF redundant arm of the library. Link frames are Craig's, which coincide with franka_description's link frames; the tool frame is the flange (d = 0.107 m). Rotor inertias are not published (set to zero); friction values are chosen round numbers, not the identified sigmoid model. Differs from the Robotics Toolbox's DH Panda, which has the same masses and inertias but no centres of mass (all at the link origins) and whose tool adds the hand (0.103 m, turned -45 deg) beyond the flange."
 convention: modified
 gravity: [0.0, 0.0, -9.81]
 task_space: [x, y, z, rx, ry, rz]

@@ -165,6 +165,14 @@ def test_axis_frame_is_a_rotation_onto_the_axis(axis):
     np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-15)
     assert np.linalg.det(R) == pytest.approx(1.0)
     np.testing.assert_allclose(R[:, 2], a / np.linalg.norm(a), atol=1e-15)
+    if axis == (0, 0, 1):
+        np.testing.assert_array_equal(R, np.eye(3))
+
+
+def test_frames_are_the_urdf_link_frames_for_z_axes():
+    """The iiwa's axes are all +z: its model frames are its URDF link frames and the tool is I."""
+    model = D.load_robot(DATA / "kuka_iiwa/model.urdf")
+    np.testing.assert_array_equal(model.tool, np.eye(4))
 
 
 def test_kuka_agrees_with_pybullet_from_its_own_file(rng):
@@ -433,10 +441,19 @@ def test_to_dh_keeps_kinematics_and_dynamics(name, rng):
     close(D.gravity_torque(dh, q), D.gravity_torque(model, q))
 
 
-@pytest.mark.parametrize("name", [r for r in ROBOTS if D.load_robot(r).convention == "standard"])
+TEXTBOOK_DH = [
+    r
+    for r in ROBOTS
+    if D.load_robot(r).convention == "standard" and all(lk.a >= 0 for lk in D.load_robot(r).links)
+]
+
+
+@pytest.mark.parametrize("name", TEXTBOOK_DH)
 def test_to_dh_recovers_the_library_parameters_from_a_urdf(name, tmp_path):
     """Through URDF (which keeps no DH) and back, the textbook's rules give the file's a, alpha, d,
-    theta: so the closed-form inverse kinematics apply to an imported arm of that structure."""
+    theta: so the closed-form inverse kinematics apply to an imported arm of that structure. (to_dh
+    takes a_i >= 0, x_i pointing from axis i to axis i+1; the UR5e's table, with UR's negative a2
+    and a3, is the same arm with x_2 and x_3 reversed.)"""
     model = D.load_robot(name)
     path = tmp_path / f"{name}.urdf"
     path.write_text(D.to_urdf(model))
@@ -478,3 +495,38 @@ def test_to_dh_refuses_a_tilted_first_axis_only_when_the_base_is_kept(tmp_path, 
     q, qd, qdd = random_state(model, rng, (4,))
     close(D.forward_kinematics(dh, q), D.forward_kinematics(model, q))
     close(D.inverse_dynamics(dh, q, qd, qdd), D.inverse_dynamics(model, q, qd, qdd))
+
+
+def test_library_iiwa14_is_the_pybullet_urdf_in_dh(rng):
+    """configs/robots/iiwa14.yaml came from to_dh of pybullet_data's iiwa (rounded to 1e-10 m and
+    to exact right angles); its dynamics are that URDF's, its tool 0.045 m beyond link 7."""
+    lib = D.load_robot("iiwa14")
+    urdf = D.load_robot(DATA / "kuka_iiwa/model.urdf").without_friction()
+    flange = np.eye(4)
+    flange[2, 3] = 0.045
+    q, qd, qdd = random_state(lib, rng, (6,))
+    close(D.forward_kinematics(lib, q), D.forward_kinematics(urdf, q) @ flange, rtol=1e-9)
+    close(D.inertia_matrix(lib, q), D.inertia_matrix(urdf, q), rtol=1e-9)
+    close(D.inverse_dynamics(lib, q, qd, qdd), D.inverse_dynamics(urdf, q, qd, qdd), rtol=1e-9)
+
+
+def test_library_ur5e_zero_pose_is_its_dh_table():
+    """At q = 0 the UR5e's standard DH chain puts the tool at (a2 + a3, -(d4 + d6), d1 - d5)."""
+    m = D.load_robot("ur5e")
+    a = [lk.a for lk in m.links]
+    d = [lk.d for lk in m.links]
+    expected = [a[1] + a[2], -(d[3] + d[5]), d[0] - d[4]]
+    np.testing.assert_allclose(D.forward_kinematics(m, np.zeros(6))[:3, 3], expected, atol=1e-15)
+    assert (a[1], a[2], d[0], d[3], d[4], d[5]) == (-0.425, -0.3922, 0.1625, 0.1333, 0.0997, 0.0996)
+
+
+def test_regressor_holds_on_an_imported_robot(tmp_path, rng):
+    """tau = Y(q, qd, qdd) pi on the general-form model, friction and rotors from extras included."""
+    extras = {
+        "j1": {"motor": {"inertia": 3e-4, "gear_ratio": 50.0, "mass": 0.4}},
+        "j2": {"friction": {"viscous": 0.3}},
+    }
+    model = D.load_robot(merge_arm(tmp_path), tip="tool_link", extras=extras)
+    q, qd, qdd = random_state(model, rng, (5,))
+    Y = D.regressor(model, q, qd, qdd)
+    close(Y @ D.dynamic_parameters(model), D.inverse_dynamics(model, q, qd, qdd))

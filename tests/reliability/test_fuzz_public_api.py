@@ -122,6 +122,8 @@ NOT_FUZZED = {
     "load_robot": "takes a file: tests/reliability/test_robot_file_corruption.py corrupts every field",
     "dynamic_parameters": "takes only a RobotModel, validated when it is built",
     "to_urdf": "takes only a RobotModel; names escaped (tests/dynamics/test_urdf.py)",
+    "to_dh": "takes only a RobotModel (tests/dynamics/test_urdf_import.py)",
+    "load_urdf": "takes a file: tests/dynamics/test_urdf_import.py breaks it in every way the issue names",
 }
 
 finite = st.floats(-1e3, 1e3, allow_nan=False)
