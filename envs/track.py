@@ -57,7 +57,7 @@ class TrackTask(ArmTask):
         return reference_now(self.paths, self.t, self.physics.dt)
 
     def option_shapes(self) -> dict[str, tuple[int, ...]]:
-        return {**super().option_shapes(), "path": (4,)}
+        return {**super().option_shapes(), "path": (4,), "plane": (2, 3)}
 
     def observation_bounds(self) -> tuple[Array, Array]:
         jl, jh = self.physics.joint_feature_bounds()
@@ -84,12 +84,15 @@ class TrackTask(ArmTask):
         path = options.get("path")
         if path is not None:  # [kind index, size, period, phase], checked
             kind, size, period, phase = KINDS[int(path[0])], float(path[1]), float(path[2]), float(path[3])
+        if "plane" in options:  # rows u, v, checked orthonormal
+            u, v = options["plane"]
         self.paths.set(i, kind, start, u, v, size, period, phase)
         self.sq_error_sum[i] = 0.0
 
     def check_options(self, options: Mapping[str, Array]) -> dict[str, Array]:
         """``path``: [kind index (0: circle, 1: figure eight, 2: line; see ``KINDS``), size [m],
-        period [s], phase [rad]] with 0 < size <= the reach and period >= half ``path_period``."""
+        period [s], phase [rad]] with 0 < size <= the reach and period >= half ``path_period``;
+        ``plane`` (2, 3): the orthonormal u, v the path is drawn in (planar robots: in x-y)."""
         out = super().check_options(options)
         if "path" in options:
             path = out["path"] = _checked(options["path"], (4,), "path")
@@ -100,6 +103,14 @@ class TrackTask(ArmTask):
                 raise ValueError(
                     f"option 'path' needs 0 < size <= {r:.3g} m and period >= {0.5 * self.path_period:.3g} s,"
                     f" got size {path[1]:g}, period {path[2]:g}"
+                )
+        if "plane" in options:
+            plane = out["plane"] = _checked(options["plane"], (2, 3), "plane")
+            if np.abs(plane @ plane.T - np.eye(2)).max() > 1e-9:
+                raise ValueError(f"option 'plane': its rows u, v must be orthonormal, got {plane.tolist()}")
+            if self.planar and np.abs(plane[:, 2]).max() > 1e-9:
+                raise ValueError(
+                    f"option 'plane': {self.model.name} moves in the x-y plane, got {plane.tolist()}"
                 )
         return out
 
@@ -186,7 +197,9 @@ class TrackEnv(ArmEnv):
     ``path_period`` x U(0.75, 1.25) [s]. The size is a fraction of an upper bound on the reach
     (prismatic joints inside their limits), so a path near the workspace boundary may be partly
     unreachable. ``reset(options={"q0": ...,
-    "qd0": ..., "path": [kind index into (circle, figure_eight, line), size, period, phase]})``.
+    "qd0": ..., "path": [kind index into (circle, figure_eight, line), size, period, phase],
+    "plane": [u, v]})`` (the plane's orthonormal axes, (2, 3): with ``path`` a reset repeats an
+    episode's reference exactly, also on a spatial arm whose plane is otherwise drawn anew).
 
     ## Episode end
 

@@ -310,10 +310,15 @@ def track_on_path(robot, feed_forward, paths=("circle", "figure_eight"), N=16, p
     task = venv.unwrapped.task
     m = task.model
     policy = OperationalSpaceCT(venv, feed_forward=feed_forward)
-    if q0 is None:  # near mid-range, where the null-space posture loop has little to do
+    if q0 is None:  # near mid-range, where the null-space posture loop has little to do; of 8 N
+        # such starts the N where J_P is best conditioned (the UR5e's and the iiwa's mid-range is
+        # their stretched-out singular pose)
         ph = task.physics
         mid, half = 0.5 * (ph.q_high + ph.q_low), 0.5 * (ph.q_high - ph.q_low)
-        q0 = mid + 0.3 * half * np.random.default_rng(0).uniform(-1, 1, (N, m.n))
+        starts = mid + 0.5 * half * np.random.default_rng(0).uniform(-1, 1, (8 * N, m.n))
+        J = geometric_jacobian(m, starts)[:, policy.rows]
+        s_start = np.linalg.svd(J, compute_uv=False)[:, policy.task_rank - 1]
+        q0 = starts[np.argsort(-s_start, kind="stable")[:N]]
     venv.reset(seed=0, options={"q0": q0})
     q0 = task.physics.q.copy()
     _, v0, _ = task.reference()
@@ -323,7 +328,8 @@ def track_on_path(robot, feed_forward, paths=("circle", "figure_eight"), N=16, p
     slow = np.all(np.abs(qd0) < 0.5 * m.velocity_limits, axis=1)
     qd0[~slow] = 0.0
     path = np.stack([task.paths.kind, task.paths.size, task.paths.period, task.paths.phase], -1)
-    obs, _ = venv.reset(options={"q0": q0, "qd0": qd0, "path": path})
+    plane = np.stack([task.paths.u, task.paths.v], axis=1)  # spatial arms: a random plane per reset
+    obs, _ = venv.reset(options={"q0": q0, "qd0": qd0, "path": path, "plane": plane})
     state, start = None, np.ones(N, bool)
     err, j_held, a_fric = np.zeros(N), np.zeros(N), np.zeros(N)
     saturated, s_min, speed = np.zeros(N), np.full(N, np.inf), np.zeros(N)

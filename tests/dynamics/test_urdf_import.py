@@ -499,9 +499,11 @@ def test_to_dh_refuses_a_tilted_first_axis_only_when_the_base_is_kept(tmp_path, 
 
 def test_library_iiwa14_is_the_pybullet_urdf_in_dh(rng):
     """configs/robots/iiwa14.yaml came from to_dh of pybullet_data's iiwa (rounded to 1e-10 m and
-    to exact right angles); its dynamics are that URDF's, its tool 0.045 m beyond link 7."""
+    to exact right angles) with the file's chosen rotors; its dynamics are that URDF's with the
+    same rotors given as extras, its tool 0.045 m beyond link 7."""
     lib = D.load_robot("iiwa14")
-    urdf = D.load_robot(DATA / "kuka_iiwa/model.urdf").without_friction()
+    rotors = {f"lbr_iiwa_joint_{j}": {"motor": {"inertia": 1e-5, "gear_ratio": 100.0}} for j in range(1, 8)}
+    urdf = D.load_robot(DATA / "kuka_iiwa/model.urdf", extras=rotors).without_friction()
     flange = np.eye(4)
     flange[2, 3] = 0.045
     q, qd, qdd = random_state(lib, rng, (6,))

@@ -193,7 +193,10 @@ def reset_options(draw):
     lo, hi = model.position_limits[:, 0], model.position_limits[:, 1]
     vmax = model.velocity_limits
     keys = {"armgym/Reach-v0": "goal", "armgym/Track-v0": "path", "armgym/Contact-v0": "surface"}
-    chosen = draw(st.lists(st.sampled_from(["q0", "qd0", keys[env_id], "bogus"]), max_size=3, unique=True))
+    extra = ["plane"] if env_id == "armgym/Track-v0" else []
+    chosen = draw(
+        st.lists(st.sampled_from(["q0", "qd0", keys[env_id], *extra, "bogus"]), max_size=3, unique=True)
+    )
     scale = draw(st.sampled_from([0.5, 0.999, 1.001, 3.0, 1e6]))  # inside and outside the limits
     bad = draw(st.sampled_from([None, None, None, math.nan, "x", [1.0]]))
     options = {}
@@ -207,6 +210,11 @@ def reset_options(draw):
             v = (scale * np.array(_plane_point(model, rng))).tolist()
         elif key == "path":
             v = [float(rng.integers(0, 4)), scale * 0.2, 4.0 * scale, 1.0]
+        elif key == "plane":  # orthonormal rows (scaled: not any more unless scale is 1)
+            u, v = np.linalg.qr(rng.normal(size=(3, 2)))[0].T
+            if model.planar:
+                u, v = np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
+            v = (scale * np.stack([u, v])).tolist()
         elif key == "surface":
             v = [0.0, 1.0, 0.0, *(scale * np.array(_plane_point(model, rng)))]
         else:
@@ -286,3 +294,15 @@ def test_a_bad_option_of_one_vector_env_changes_no_env():
     obs, _ = venv.reset(seed=5, options={"q0": q0})
     np.testing.assert_array_equal(task.physics.q, q0)
     assert venv.observation_space.contains(obs)
+
+
+def test_track_plane_option_fixes_the_path_plane_and_is_checked():
+    env = gym.make("armgym/Track-v0", robot="puma560")
+    plane = np.array([[0.0, 0.6, 0.8], [1.0, 0.0, 0.0]])
+    env.reset(seed=0, options={"plane": plane})
+    paths = env.unwrapped.task.paths
+    np.testing.assert_array_equal(np.stack([paths.u[0], paths.v[0]]), plane)
+    with pytest.raises(ValueError, match=r"'plane'.*orthonormal"):
+        env.reset(options={"plane": 2 * plane})
+    with pytest.raises(ValueError, match=r"'plane'.*x-y plane"):
+        gym.make("armgym/Track-v0").reset(options={"plane": plane})
