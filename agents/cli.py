@@ -10,15 +10,24 @@ from collections.abc import Sequence
 
 
 def _speed(args: argparse.Namespace) -> int:
-    if args.what in ("envs", "urdf"):
+    if args.what == "growth":
         from pathlib import Path
 
-        from armgym.benchmarks import speed_envs, speed_urdf
+        from armgym.benchmarks import speed_growth
+
+        print(speed_growth.main(Path(args.out), seconds=args.seconds, rounds=args.rounds))
+        return 0
+    if args.what in ("envs", "urdf", "training"):
+        from pathlib import Path
+
+        from armgym.benchmarks import speed_envs, speed_training, speed_urdf
 
         if args.what == "envs":
-            module, rows = speed_envs, speed_envs.run(seconds=max(args.seconds, 0.5))
+            module, rows = speed_envs, speed_envs.run(seconds=max(args.seconds, 0.5), rounds=args.rounds)
+        elif args.what == "urdf":
+            module, rows = speed_urdf, speed_urdf.run(args.robots, rounds=args.rounds, seconds=args.seconds)
         else:
-            module, rows = speed_urdf, speed_urdf.run(args.robots, seconds=args.seconds)
+            module, rows = speed_training, speed_training.run(rounds=args.rounds)
         text = module.format_table(rows) + "\n\n" + module.target_report(rows)
         print(text)
         Path(args.out).mkdir(parents=True, exist_ok=True)
@@ -193,18 +202,25 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser(
         "speed",
-        help="time the dynamics (vs Pinocchio, pybullet), the envs (vs Reacher-v5) or URDF imports (vs DH)",
+        help="time the dynamics (vs Pinocchio, pybullet), the envs (vs Reacher-v5), URDF imports (vs DH), "
+        "the growth with n and batch size (plot) or PPO training (where its time goes)",
     )
     p.add_argument(
         "what",
         nargs="?",
         default="dynamics",
-        choices=["dynamics", "envs", "urdf"],
+        choices=["dynamics", "envs", "urdf", "growth", "training"],
         help="what to time (default: dynamics)",
     )
     p.add_argument("--robots", nargs="+", default=["puma560", "panda"], help="library robots")
     p.add_argument("--batches", nargs="+", type=int, default=[1, 64, 4096], help="batch sizes")
     p.add_argument("--seconds", type=float, default=0.3, help="time budget per measurement")
+    p.add_argument(
+        "--rounds",
+        type=int,
+        default=5,
+        help="interleaved rounds (median and spread; a target must hold in each)",
+    )
     p.add_argument("--out", default="runs/speed", help="folder for the CSV/markdown tables")
     p.set_defaults(func=_speed)
 

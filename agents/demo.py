@@ -46,14 +46,14 @@ def main(args: argparse.Namespace) -> int:
     print(table)
     print(f"{len(rows) - failed} passed, {failed} failed")
     print("\n== 2/5  speed: states per second against Pinocchio and pybullet ==")
-    _, speed_rows = speed.run(["puma560", "panda"], [1, 64, 4096], seconds=0.2)
+    _, speed_rows = speed.run(["puma560", "panda"], [1, 64, 4096], seconds=0.1, rounds=3)
     speed_table = speed.format_rows(speed_rows)
     print(speed_table)
     print(speed.target_report(speed_rows))
     print("\n== 3/5  envs: steps per second against Gymnasium's Reacher-v5 ==")
     from armgym.benchmarks import speed_envs
 
-    env_rows = speed_envs.run(seconds=1.0)
+    env_rows = speed_envs.run(seconds=0.4, rounds=3)
     env_table = speed_envs.format_table(env_rows) + "\n\n" + speed_envs.target_report(env_rows)
     print(env_table)
     print("\n== 4/5  training: the default agent (PPO, native vector env) ==")

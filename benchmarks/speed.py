@@ -6,12 +6,18 @@ per call in a Python loop, and ``abaInParallel`` on a (n, N) batch with all core
 ``calculateInverseDynamics`` and ``calculateMassMatrix`` one state per call (lists, as numpy 2
 arrays crash it). armgym is timed on the full model (rotor terms and friction included); the
 peers get the same robot without rotor spin inertia, which they cannot express.
+
+Every measurement is repeated in ``rounds`` interleaved rounds (:mod:`armgym.benchmarks.rounds`):
+each round times armgym and the peers on every robot and batch, one after the other; a ratio is
+taken within each round and reported as the median with its spread, and a target is met only when
+every round meets it.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import os
 import tempfile
 import timeit
@@ -21,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from armgym.benchmarks.rounds import format_spread, spread, verdict
 from armgym.benchmarks.tables import markdown_table
 from armgym.dynamics import (
     RobotModel,
@@ -41,6 +48,7 @@ class Timing:
     batch: int
     implementation: str
     states_per_s: float
+    round: int = 0
 
     @property
     def us_per_call(self) -> float:
@@ -191,38 +199,47 @@ def time_pybullet(model: RobotModel, urdf: str, batches: list[int], seconds: flo
 
 
 def compare(timings: list[Timing]) -> list[dict[str, object]]:
-    """One row per (robot, operation, batch): armgym's rate, the best peer, and the ratio."""
+    """One row per (robot, operation, batch): armgym's median rate, the best peer (the one with
+    the highest median), its median rate, and the per-round ratios armgym / that peer."""
     rows = []
     keys = sorted({(t.robot, t.operation, t.batch) for t in timings}, key=lambda k: (k[0], k[1], k[2]))
     for key in keys:
         group = [t for t in timings if (t.robot, t.operation, t.batch) == key]
-        ours = [t for t in group if t.implementation == "armgym"]
-        peers = sorted((t for t in group if t.implementation != "armgym"), key=lambda t: -t.states_per_s)
+        ours = {t.round: t.states_per_s for t in group if t.implementation == "armgym"}
         if not ours:
             continue
+        peers: dict[str, dict[int, float]] = {}
+        for t in group:
+            if t.implementation != "armgym":
+                peers.setdefault(t.implementation, {})[t.round] = t.states_per_s
+        med = spread(list(ours.values()))[0]
         row: dict[str, object] = {
             "robot": key[0],
             "operation": key[1],
             "batch": key[2],
-            "armgym states/s": ours[0].states_per_s,
-            "armgym us/call": ours[0].us_per_call,
+            "armgym states/s": med,
+            "armgym us/call": 1e6 * key[2] / med,
         }
         if peers:
-            row["best peer"] = peers[0].implementation
-            row["peer states/s"] = peers[0].states_per_s
-            row["ratio"] = ours[0].states_per_s / peers[0].states_per_s
-            row["others"] = "; ".join(f"{t.implementation} {t.states_per_s:,.0f}/s" for t in peers[1:])
+            ranked = sorted(peers, key=lambda impl: -spread(list(peers[impl].values()))[0])
+            best = peers[ranked[0]]
+            row["best peer"] = ranked[0]
+            row["peer states/s"] = spread(list(best.values()))[0]
+            row["ratios"] = [ours[r] / best[r] for r in sorted(ours) if r in best]
+            row["others"] = "; ".join(
+                f"{impl} {spread(list(peers[impl].values()))[0]:,.0f}/s" for impl in ranked[1:]
+            )
         rows.append(row)
     return rows
 
 
 def format_rows(rows: list[dict[str, object]]) -> str:
     header = ["robot", "operation", "batch", "armgym states/s", "armgym µs/call", "best peer"]
-    header += ["peer states/s", "ratio"]
+    header += ["peer states/s", "ratio (median [min, max])"]
     cells = []
     for r in rows:
         ps = f"{r['peer states/s']:,.0f}" if "peer states/s" in r else "-"
-        ratio = f"{r['ratio']:.2f}x" if "ratio" in r else "-"
+        ratio = format_spread(r["ratios"]) if r.get("ratios") else "-"
         cells.append(
             [r["robot"], r["operation"], r["batch"], f"{r['armgym states/s']:,.0f}"]
             + [f"{r['armgym us/call']:.2f}", r.get("best peer", "-"), ps, ratio]
@@ -231,40 +248,44 @@ def format_rows(rows: list[dict[str, object]]) -> str:
 
 
 def run(
-    robots: list[str], batches: list[int], seconds: float
+    robots: list[str], batches: list[int], seconds: float, rounds: int = 5
 ) -> tuple[list[Timing], list[dict[str, object]]]:
+    """Time every robot, batch and implementation in each of ``rounds`` interleaved rounds."""
     from tqdm import tqdm
 
+    models = {name: load_robot(name) for name in robots}
+    urdfs = {name: to_urdf(m.without_rotor_inertia()) for name, m in models.items()}
     timings: list[Timing] = []
-    for name in tqdm(robots, desc="speed", unit="robot"):
-        model = load_robot(name)
-        urdf = to_urdf(model.without_rotor_inertia())
-        timings += time_armgym(model, batches, seconds)
-        timings += time_pinocchio(model.without_rotor_inertia(), urdf, batches, seconds)
-        timings += time_pybullet(model.without_rotor_inertia(), urdf, batches, seconds)
+    for r in tqdm(range(rounds), desc="speed", unit="round"):
+        for name, model in models.items():
+            peer_model = model.without_rotor_inertia()
+            got = time_armgym(model, batches, seconds)
+            got += time_pinocchio(peer_model, urdfs[name], batches, seconds)
+            got += time_pybullet(peer_model, urdfs[name], batches, seconds)
+            timings += [dataclasses.replace(t, round=r) for t in got]
     return timings, compare(timings)
 
 
-#: The issue's targets, as (operation, batch, minimum ratio armgym / best peer).
-TARGETS = (("forward_dynamics", 4096, 2.0), ("forward_dynamics", 1, 1 / 3))
+#: The speed issue's targets, as (operation, batch, minimum ratio armgym / best peer in every
+#: round): batched forward dynamics >= 2.5x Pinocchio's best, one call at most 2x one Pinocchio call.
+TARGETS = (("forward_dynamics", 4096, 2.5), ("forward_dynamics", 1, 0.5))
 
 
 def target_report(rows: list[dict[str, object]]) -> str:
-    """One line per robot and target: the measured ratio and whether it meets the target."""
+    """One line per robot and target: the ratio's median and spread, and whether every round meets it."""
     lines = []
     for op, batch, need in TARGETS:
         for r in rows:
-            if r["operation"] == op and r["batch"] == batch and "ratio" in r:
-                ok = r["ratio"] >= need
+            if r["operation"] == op and r["batch"] == batch and r.get("ratios"):
                 lines.append(
-                    f"target {op} at batch {batch} >= {need:.2f}x {r['best peer']}: "
-                    f"{r['robot']} {r['ratio']:.2f}x {'met' if ok else 'NOT met'}"
+                    f"target {op} at batch {batch} >= {need:.2f}x {r['best peer']} in every round: "
+                    f"{r['robot']} {format_spread(r['ratios'])} {verdict(r['ratios'], need)}"
                 )
     return "\n".join(lines)
 
 
 def main(args: argparse.Namespace) -> int:
-    timings, rows = run(args.robots, args.batches, args.seconds)
+    timings, rows = run(args.robots, args.batches, args.seconds, args.rounds)
     table = format_rows(rows)
     print(table)
     print(target_report(rows))
@@ -272,9 +293,9 @@ def main(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     with open(out / "timings.csv", "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["robot", "operation", "batch", "implementation", "states_per_s"])
+        w.writerow(["round", "robot", "operation", "batch", "implementation", "states_per_s"])
         for t in timings:
-            w.writerow([t.robot, t.operation, t.batch, t.implementation, f"{t.states_per_s:.1f}"])
+            w.writerow([t.round, t.robot, t.operation, t.batch, t.implementation, f"{t.states_per_s:.1f}"])
     (out / "speed.md").write_text(table + "\n\n" + target_report(rows) + "\n")
     print(f"\nwritten: {out / 'speed.md'}, {out / 'timings.csv'}")
     return 0

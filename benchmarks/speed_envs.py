@@ -3,7 +3,9 @@ with Gymnasium's ``Reacher-v5`` (MuJoCo; single and ``SyncVectorEnv``) and, when
 panda-gym's ``PandaReach-v3``.
 
 All envs are created with ``gym.make`` / ``gym.make_vec`` as a user would; actions are drawn
-beforehand so that sampling is not timed; episodes are reset when they end.
+beforehand so that sampling is not timed; episodes are reset when they end. Every env is timed
+once per round, the rounds interleaved (:mod:`armgym.benchmarks.rounds`): rates are the median with
+their spread, ratios are taken within a round, and a target is met only when every round meets it.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
+from armgym.benchmarks.rounds import format_spread, spread, verdict
 from armgym.benchmarks.tables import markdown_table
 
 
@@ -24,6 +27,7 @@ class EnvTiming:
     setting: str
     num_envs: int
     steps_per_s: float  # env steps per second (num_envs steps per vector step)
+    round: int = 0
 
 
 def _time_single(make: Callable[[], gym.Env], seconds: float) -> float:
@@ -62,7 +66,21 @@ def _time_vector(make: Callable[[], gym.vector.VectorEnv], seconds: float) -> fl
     return rate
 
 
-def run(seconds: float = 2.0, vector_sizes: tuple[int, ...] = (16, 256, 4096)) -> list[EnvTiming]:
+def run(
+    seconds: float = 2.0, vector_sizes: tuple[int, ...] = (16, 256, 4096), rounds: int = 3
+) -> list[EnvTiming]:
+    """Every env setting timed once per round, ``rounds`` interleaved rounds."""
+    import dataclasses
+
+    from tqdm import tqdm
+
+    out: list[EnvTiming] = []
+    for r in tqdm(range(rounds), desc="speed envs", unit="round"):
+        out += [dataclasses.replace(t, round=r) for t in _one_round(seconds, vector_sizes)]
+    return out
+
+
+def _one_round(seconds: float, vector_sizes: tuple[int, ...]) -> list[EnvTiming]:
     import armgym.envs  # noqa: F401
 
     out: list[EnvTiming] = []
@@ -121,32 +139,57 @@ def run(seconds: float = 2.0, vector_sizes: tuple[int, ...] = (16, 256, 4096)) -
     return out
 
 
+def _rounds(rows: list[EnvTiming], env: str, N: int, setting_start: str = "") -> dict[int, float]:
+    """Steps/s per round of the first setting of ``env`` at ``N`` envs starting with ``setting_start``."""
+    match = [r for r in rows if r.env == env and r.num_envs == N and r.setting.startswith(setting_start)]
+    if not match:
+        return {}
+    setting = match[0].setting
+    return {r.round: r.steps_per_s for r in match if r.setting == setting}
+
+
 def format_table(rows: list[EnvTiming]) -> str:
-    cells = [[r.env, r.setting, r.num_envs, f"{r.steps_per_s:,.0f}"] for r in rows]
-    return markdown_table(["env", "setting", "envs", "env steps/s"], cells, left=2)
+    keys = list(dict.fromkeys((r.env, r.setting, r.num_envs) for r in rows))
+    cells = []
+    for env, setting, N in keys:
+        rates = [r.steps_per_s for r in rows if (r.env, r.setting, r.num_envs) == (env, setting, N)]
+        med, lo, hi = spread(rates)
+        cells.append([env, setting, N, f"{med:,.0f}", f"{lo:,.0f} - {hi:,.0f}"])
+    return markdown_table(["env", "setting", "envs", "env steps/s (median)", "spread"], cells, left=2)
+
+
+#: The speed issue's env targets: (what, ours (env, N, setting prefix), peer (env, N) or None for
+#: an absolute rate, the minimum ratio or rate in every round)
+TARGETS = (
+    ("single env >= 1.5x Reacher-v5 single", ("armgym/Reach-v0", 1, "two_link"), ("Reacher-v5", 1), 1.5),
+    (
+        "two-link 4096 >= 60x Reacher-v5 SyncVectorEnv(64)",
+        ("armgym/Reach-v0", 4096, "two_link"),
+        ("Reacher-v5", 64),
+        60.0,
+    ),
+    ("two-link 4096 >= 2 M env steps/s", ("armgym/Reach-v0", 4096, "two_link"), None, 2e6),
+    ("PUMA 560 4096 >= 0.5 M env steps/s", ("armgym/Reach-v0", 4096, "puma560"), None, 5e5),
+)
 
 
 def target_report(rows: list[EnvTiming]) -> str:
-    """The issue's two targets against Reacher-v5 measured in the same run."""
-
-    def find(env: str, N: int, setting_start: str = "") -> float | None:
-        for r in rows:
-            if r.env == env and r.num_envs == N and r.setting.startswith(setting_start):
-                return r.steps_per_s
-        return None
-
+    """Each target's per-round value (ratio to the peer in the same round, or the rate), median
+    and spread, met only when every round meets it."""
     lines = []
-    ours1, ours4096 = find("armgym/Reach-v0", 1, "two_link"), find("armgym/Reach-v0", 4096, "two_link")
-    ref1, ref64 = find("Reacher-v5", 1), find("Reacher-v5", 64)
-    if ours1 and ref1:
-        ratio = ours1 / ref1
-        lines.append(
-            f"target single env >= Reacher-v5 single: {ratio:.2f}x {'met' if ratio >= 1 else 'NOT met'}"
-        )
-    if ours4096 and ref64:
-        ratio = ours4096 / ref64
-        lines.append(
-            f"target vector 4096 >= 20x Reacher-v5 SyncVectorEnv(64): {ratio:.1f}x "
-            f"{'met' if ratio >= 20 else 'NOT met'}"
-        )
-    return "\n".join(lines) or "(Reacher-v5 not available: install mujoco for the comparison)"
+    for what, (env, N, prefix), peer, need in TARGETS:
+        ours = _rounds(rows, env, N, prefix)
+        if not ours:
+            continue
+        if peer is None:
+            values = [ours[r] for r in sorted(ours)]
+            shown = format_spread([v / 1e6 for v in values], fmt="{:.2f}", suffix=" M/s")
+        else:
+            theirs = _rounds(rows, *peer)
+            if not theirs:
+                lines.append(f"target {what}: (Reacher-v5 not available: install mujoco)")
+                continue
+            values = [ours[r] / theirs[r] for r in sorted(ours) if r in theirs]
+            shown = format_spread(values)
+        lines.append(f"target {what}, in every round: {shown} {verdict(values, need)}")
+    return "\n".join(lines)

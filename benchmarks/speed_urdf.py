@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from armgym.benchmarks.rounds import format_spread, spread, verdict
 from armgym.benchmarks.tables import markdown_table
 from armgym.dynamics import RobotModel, forward_dynamics, load_robot, to_urdf
 
@@ -41,7 +42,7 @@ def run(
     robots: list[str], batch: int = 4096, rounds: int = 5, seconds: float = 0.3
 ) -> list[dict[str, object]]:
     """One row per robot: ns per state of the DH and the imported model's forward dynamics (median
-    over ``rounds`` interleaved rounds) and the ratio's median, min and max over the rounds."""
+    over ``rounds`` interleaved rounds) and the ratio of each round."""
     from tqdm import tqdm
 
     rows = []
@@ -56,15 +57,12 @@ def run(
             for model, out in ((dh, t_dh), (gen, t_gen)):
                 call = functools.partial(forward_dynamics, model, q, qd, tau)
                 out.append(_seconds_per_call(call, seconds) / batch)
-        ratio = np.array(t_gen) / np.array(t_dh)
         rows.append(
             {
                 "robot": name,
-                "DH ns/state": 1e9 * float(np.median(t_dh)),
-                "imported ns/state": 1e9 * float(np.median(t_gen)),
-                "ratio": float(np.median(ratio)),
-                "min": float(ratio.min()),
-                "max": float(ratio.max()),
+                "DH ns/state": 1e9 * spread(t_dh)[0],
+                "imported ns/state": 1e9 * spread(t_gen)[0],
+                "ratios": (np.array(t_gen) / np.array(t_dh)).tolist(),
             }
         )
     return rows
@@ -73,23 +71,15 @@ def run(
 def format_table(rows: list[dict[str, object]]) -> str:
     header = ["robot", "DH ns/state", "imported ns/state", "imported / DH (median [min, max])"]
     cells = [
-        [
-            r["robot"],
-            f"{r['DH ns/state']:.0f}",
-            f"{r['imported ns/state']:.0f}",
-            f"{r['ratio']:.2f} [{r['min']:.2f}, {r['max']:.2f}]",
-        ]
+        [r["robot"], f"{r['DH ns/state']:.0f}", f"{r['imported ns/state']:.0f}", format_spread(r["ratios"])]
         for r in rows
     ]
     return markdown_table(header, cells, left=1)
 
 
 def target_report(rows: list[dict[str, object]]) -> str:
-    lines = []
-    for r in rows:
-        ok = r["max"] <= TARGET
-        lines.append(
-            f"target imported forward dynamics <= {TARGET}x DH in every round: {r['robot']} "
-            f"{r['ratio']:.2f}x (worst {r['max']:.2f}x) {'met' if ok else 'NOT met'}"
-        )
-    return "\n".join(lines)
+    return "\n".join(
+        f"target imported forward dynamics <= {TARGET}x DH in every round: {r['robot']} "
+        f"{format_spread(r['ratios'])} {verdict(r['ratios'], TARGET, at_most=True)}"
+        for r in rows
+    )

@@ -213,7 +213,9 @@ class _Importer:
         world = [self.root] + [j.child for j in path[: moving[0]]]
         side = [j.name for name in world for j in self.child_joints[name] if j not in path]
         if side:
-            self.notes.append(f"joints fixed to the world before the first moving joint are left out: {side}")
+            self.notes.append(
+                f"joints branching off the world side (before the first moving joint) are left out: {side}"
+            )
         W = np.eye(4)  # the frame of the next moving joint's parent link, in frame i-1
         for j in path[: moving[0]]:
             W = W @ _origin(j)
