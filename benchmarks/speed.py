@@ -226,6 +226,10 @@ def compare(timings: list[Timing]) -> list[dict[str, object]]:
             row["best peer"] = ranked[0]
             row["peer states/s"] = spread(list(best.values()))[0]
             row["ratios"] = [ours[r] / best[r] for r in sorted(ours) if r in best]
+            row["peer ratios"] = {
+                impl: [ours[r] / rates[r] for r in sorted(ours) if r in rates]
+                for impl, rates in peers.items()
+            }
             row["others"] = "; ".join(
                 f"{impl} {spread(list(peers[impl].values()))[0]:,.0f}/s" for impl in ranked[1:]
             )
@@ -266,20 +270,29 @@ def run(
     return timings, compare(timings)
 
 
-#: The speed issue's targets, as (operation, batch, minimum ratio armgym / best peer in every
-#: round): batched forward dynamics >= 2.5x Pinocchio's best, one call at most 2x one Pinocchio call.
-TARGETS = (("forward_dynamics", 4096, 2.5), ("forward_dynamics", 1, 0.5))
+#: The speed issue's targets, as (operation, batch, minimum ratio armgym / peer in every round,
+#: the peer: None for the best one): batched forward dynamics >= 2.5x Pinocchio's best; one call
+#: of forward or inverse dynamics at most 2x one Pinocchio call.
+TARGETS = (
+    ("forward_dynamics", 4096, 2.5, None),
+    ("forward_dynamics", 1, 0.5, "pinocchio aba (loop)"),
+    ("inverse_dynamics", 1, 0.5, "pinocchio rnea (loop)"),
+)
 
 
 def target_report(rows: list[dict[str, object]]) -> str:
     """One line per robot and target: the ratio's median and spread, and whether every round meets it."""
     lines = []
-    for op, batch, need in TARGETS:
+    for op, batch, need, peer in TARGETS:
         for r in rows:
-            if r["operation"] == op and r["batch"] == batch and r.get("ratios"):
+            if r["operation"] != op or r["batch"] != batch or not r.get("ratios"):
+                continue
+            name = peer or r["best peer"]
+            ratios = r["peer ratios"].get(name) if peer else r["ratios"]
+            if ratios:
                 lines.append(
-                    f"target {op} at batch {batch} >= {need:.2f}x {r['best peer']} in every round: "
-                    f"{r['robot']} {format_spread(r['ratios'])} {verdict(r['ratios'], need)}"
+                    f"target {op} at batch {batch} >= {need:.2f}x {name} in every round: "
+                    f"{r['robot']} {format_spread(ratios)} {verdict(ratios, need)}"
                 )
     return "\n".join(lines)
 

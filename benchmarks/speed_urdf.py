@@ -1,14 +1,15 @@
 """``armgym speed urdf``: what a URDF import costs. Each library robot is exported with
 :func:`armgym.dynamics.to_urdf` and loaded back (convention ``general``: a rigid origin transform per
 joint instead of DH's a and alpha); both models' batched forward dynamics are timed in interleaved
-rounds in one process, and the ratio (imported / DH time per state) is reported per round.
+rounds in one process, each round in alternating blocks (the fastest block of each counts), and the
+ratio (imported / DH time per state) is reported per round.
 """
 
 from __future__ import annotations
 
 import functools
 import tempfile
-import timeit
+import time
 from pathlib import Path
 
 import numpy as np
@@ -31,11 +32,24 @@ def imported(model: RobotModel) -> RobotModel:
         return load_robot(path).replace(gravity=model.gravity)
 
 
-def _seconds_per_call(fn, seconds: float) -> float:
-    fn()
-    timer = timeit.Timer(fn)
-    calls = max(1, int(seconds / max(timer.timeit(1), 1e-7)))
-    return min(timer.repeat(repeat=3, number=calls)) / calls
+def _block_seconds(fn, calls: int) -> float:
+    t0 = time.perf_counter()
+    for _ in range(calls):
+        fn()
+    return (time.perf_counter() - t0) / calls
+
+
+def _paired(fn_a, fn_b, seconds: float, blocks: int = 10) -> tuple[float, float]:
+    """Seconds per call of ``fn_a`` and ``fn_b``, timed in alternating blocks (a b a b ...) of about
+    ``seconds / (2 blocks)`` each; the fastest block of each, which a busy spell of the machine
+    cannot make look faster."""
+    fn_a(), fn_b()
+    calls = max(1, int(seconds / (2 * blocks) / max(_block_seconds(fn_a, 1), 1e-7)))
+    a, b = [], []
+    for _ in range(blocks):
+        a.append(_block_seconds(fn_a, calls))
+        b.append(_block_seconds(fn_b, calls))
+    return min(a), min(b)
 
 
 def run(
@@ -47,16 +61,19 @@ def run(
 
     rows = []
     for name in tqdm(robots, desc="speed urdf", unit="robot"):
-        dh = load_robot(name).without_rotor_inertia()
+        # URDF keeps neither rotor spin inertia nor (as to_urdf writes it) friction: the DH model
+        # without them is the same dynamics, and Coulomb friction's stick-slip test costs time
+        dh = load_robot(name).without_rotor_inertia().without_friction()
         gen = imported(dh)
         rng = np.random.default_rng(0)
         q = rng.uniform(-1, 1, (batch, dh.n))
         qd, tau = rng.normal(size=(batch, dh.n)), rng.normal(size=(batch, dh.n))
         t_dh, t_gen = [], []
+        calls = [functools.partial(forward_dynamics, model, q, qd, tau) for model in (dh, gen)]
         for _ in range(rounds):
-            for model, out in ((dh, t_dh), (gen, t_gen)):
-                call = functools.partial(forward_dynamics, model, q, qd, tau)
-                out.append(_seconds_per_call(call, seconds) / batch)
+            a, b = _paired(*calls, seconds)
+            t_dh.append(a / batch)
+            t_gen.append(b / batch)
         rows.append(
             {
                 "robot": name,

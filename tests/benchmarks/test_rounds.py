@@ -29,6 +29,7 @@ def test_speed_ratios_pair_rounds_and_take_the_best_peer_by_median():
     (row,) = speed.compare(timings)
     assert row["best peer"] == "peer parallel"
     assert row["ratios"] == [2.0, 1.5]
+    assert row["peer ratios"]["peer loop"] == [20.0, 15.0]
     report = speed.target_report([row])
     assert "2.5" in report and "NOT met (2 of 2 rounds miss)" in report
 
