@@ -91,17 +91,15 @@ def _batch(
     return batch, flat
 
 
-def _one_state(n: int, *arrays: ArrayLike) -> list[Array] | None:
-    """The fast path for one state given as it usually is, each array a C-contiguous, aligned,
-    writable float64 vector (n,): their (1, n) views, which the kernels take as they are (they
-    check each state for NaN and inf); None when anything differs (then :func:`_batch`
-    validates, broadcasts and copies what it must)."""
-    views = []
-    for x in arrays:
-        if not (type(x) is np.ndarray and x.shape == (n,) and x.dtype == _FLOAT64 and x.flags.carray):
-            return None
-        views.append(x.reshape(1, n))
-    return views
+def _one_state(n: int, *arrays: ArrayLike) -> bool:
+    """True when one state comes as it usually does, each array a C-contiguous, aligned, writable
+    float64 vector (n,): the fast path hands them to the one-state kernels as they are (which check
+    the state for NaN and inf); else :func:`_batch` validates, broadcasts and copies what it must."""
+    shape = (n,)
+    for x in arrays:  # a loop, not all(...): a generator costs a third of this check's time
+        if type(x) is not np.ndarray or x.shape != shape or x.dtype is not _FLOAT64 or not x.flags.carray:
+            return False
+    return True
 
 
 def raise_for_status(status: NDArray[np.int64], batch: tuple[int, ...], names: tuple[str, ...]) -> None:
@@ -136,13 +134,11 @@ def inverse_dynamics(
     if method not in ("rnea", "lagrangian"):
         raise ValueError(f"method must be 'rnea' or 'lagrangian', got {method!r}")
     n = model.n
-    one = None if h is not None or method != "rnea" else _one_state(n, q, qd, qdd)
-    if one is not None:
-        out, status = np.empty(n), np.empty(1, dtype=np.int64)
-        Q, QD, QDD = one
-        args = (Q, QD, QDD, _NO_WRENCH, False, True, 1.0, out[None], status)
-        if kernels.INVERSE_DYNAMICS.serial(0, 1, n, packed(model), *args):
-            raise_for_status(status, (), ("q", "qd", "qdd"))
+    if h is None and method == "rnea" and _one_state(n, q, qd, qdd):
+        out = np.empty(n)
+        status = kernels.inverse_dynamics_one(n, packed(model), q, qd, qdd, _NO_WRENCH, out)
+        if status:
+            raise_for_status(np.array([status]), (), ("q", "qd", "qdd"))
         return out
     names = ("q", "qd", "qdd", "h")
     batch, (Q, QD, QDD, H) = _batch(
@@ -180,14 +176,11 @@ def forward_dynamics(
     positive definite or the result is not finite. See also: RTB ``accel``, Pinocchio ``aba``.
     """
     n = model.n
-    one = None if h is not None else _one_state(n, q, qd, tau)
-    if one is not None:
-        out, status = np.empty(n), np.empty(1, dtype=np.int64)
-        Q, QD, TAU = one
-        if kernels.FORWARD_DYNAMICS.serial(
-            0, 1, n, packed(model), Q, QD, TAU, _NO_WRENCH, False, out[None], status
-        ):
-            raise_for_status(status, (), ("q", "qd", "tau"))
+    if h is None and _one_state(n, q, qd, tau):
+        out = np.empty(n)
+        status = kernels.forward_dynamics_one(n, packed(model), q, qd, tau, _NO_WRENCH, out)
+        if status:
+            raise_for_status(np.array([status]), (), ("q", "qd", "tau"))
         return out
     names = ("q", "qd", "tau", "h")
     batch, (Q, QD, TAU, H) = _batch(

@@ -43,6 +43,8 @@ def _dynamics(function: str, N: int) -> None:
     f = getattr(D, function)
     f(m, q, qd, x)
     f(m, q, qd, x, h=np.ones((N, 6)))
+    if N == 1:  # one state as vectors: the one-state kernels
+        f(m, q[0], qd[0], x[0])
 
 
 def _simulation(N: int) -> None:

@@ -33,6 +33,8 @@ from armgym.dynamics.kernels.drivers import (
     PARALLEL_MIN_BATCH,
     SIMULATE,
     Drivers,
+    forward_dynamics_one,
+    inverse_dynamics_one,
 )
 from armgym.dynamics.kernels.simulation import tool_poses
 

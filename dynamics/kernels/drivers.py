@@ -14,6 +14,7 @@ import inspect
 from collections.abc import Callable
 from typing import NamedTuple
 
+import numpy as np
 from numba import njit, prange
 
 from armgym.dynamics.kernels.common import (
@@ -142,3 +143,40 @@ INERTIA_MATRIX = batched(inertia_matrix_state)
 #: records (PLANE_* columns). Hout (N, 6) receives the contact wrench at the end (a (0, 6) array
 #: skips it). A failed state keeps its value from before the step.
 SIMULATE = batched(simulate_state)
+
+
+_FD_SERIAL, _ID_SERIAL = FORWARD_DYNAMICS.serial, INVERSE_DYNAMICS.serial
+
+
+@njit(**JIT)
+def forward_dynamics_one(n, P, q, qd, tau, H, out):
+    """One state as vectors (n,), no wrench (H: the (1, 6) dummy): the serial driver on their
+    (1, n) views, made in compiled code (from Python the views and the status array cost about
+    1 us of a 4 us call); returns the state's status."""
+    status = np.empty(1, np.int64)
+    _FD_SERIAL(
+        0, 1, n, P, q.reshape(1, n), qd.reshape(1, n), tau.reshape(1, n), H, False, out.reshape(1, n), status
+    )
+    return status[0]
+
+
+@njit(**JIT)
+def inverse_dynamics_one(n, P, q, qd, qdd, H, out):
+    """As :func:`forward_dynamics_one`, for inverse dynamics with friction and full gravity."""
+    status = np.empty(1, np.int64)
+    _ID_SERIAL(
+        0,
+        1,
+        n,
+        P,
+        q.reshape(1, n),
+        qd.reshape(1, n),
+        qdd.reshape(1, n),
+        H,
+        False,
+        True,
+        1.0,
+        out.reshape(1, n),
+        status,
+    )
+    return status[0]

@@ -242,8 +242,8 @@ def test_batch_contract(robot, rng, batch):
 
 
 def test_one_state_takes_the_fast_path_or_the_general_one_with_the_same_result(robot, rng):
-    """A single state as C-contiguous writable float64 vectors skips the batch machinery
-    (views, no copies); every other form of the same state (a list, a read-only or strided
+    """A single state as C-contiguous writable float64 vectors goes to the one-state kernels as it
+    is (no copies); every other form of the same state (a list, a read-only or strided
     array, a (1, n) batch, a wrench) goes the general way; all give the same bits, and a
     bad value is still named."""
     from armgym.dynamics import equations_of_motion as eom
@@ -251,15 +251,14 @@ def test_one_state_takes_the_fast_path_or_the_general_one_with_the_same_result(r
     n = robot.n
     q, qd, tau = random_state(robot, rng, ())
     h = rng.standard_normal(6)
-    views = eom._one_state(n, q, qd)
-    assert all(v.base is x for v, x in zip(views, (q, qd), strict=True))  # views, not copies
+    assert eom._one_state(n, q, qd)
     ref = forward_dynamics(robot, q[None], qd[None], tau[None])[0]
     readonly = tau.copy()
     readonly.setflags(write=False)
     strided = np.repeat(tau, 2)[::2]
     forms = [tau, tau.tolist(), readonly, strided]
     for other in (readonly, strided, tau.tolist(), tau[None], tau.astype(np.float32)):
-        assert eom._one_state(n, q, other) is None
+        assert not eom._one_state(n, q, other)
     for t in forms:
         np.testing.assert_array_equal(forward_dynamics(robot, q, qd, t), ref)
     np.testing.assert_array_equal(
