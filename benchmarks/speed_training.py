@@ -46,6 +46,7 @@ def _timer_callback(record: dict[str, float]) -> Any:
 
         def _on_training_end(self) -> None:
             record["total"] = time.perf_counter() - record["start"]
+            del self.training_env.step  # the class's own again: the run saves (pickles) the env
             record["steps"] = float(self.num_timesteps)
 
     return Timer()
