@@ -20,9 +20,9 @@ J_A, J_CA, J_SA, J_KIND, J_THETA, J_D, J_REV = 0, 1, 2, 3, 4, 5, 6
 J_M, J_H, J_I, J_IM, J_KR, J_FV, J_FS = 7, 8, 11, 20, 21, 22, 23
 J_ORIGIN = 24
 J_SIZE = 36
-#: link transform kinds: standard DH (Rot_x Trans_x after the joint), modified DH (before it),
-#: general (a rigid origin transform before the joint: URDF joints)
-KIND_STANDARD, KIND_MODIFIED, KIND_GENERAL = 0, 1, 2
+#: link transform kinds: standard DH (Rot_x Trans_x after the joint), general (a rigid origin
+#: transform before the joint: URDF joints, and modified DH with origin = Rot_x(alpha) Trans_x(a))
+KIND_STANDARD, KIND_GENERAL = 0, 2
 
 #: actuation of the simulation: the command is a torque, or a PD target (position, velocity)
 CONTROL_TORQUE, CONTROL_POSITION, CONTROL_VELOCITY = 0, 1, 2

@@ -31,7 +31,8 @@ from armgym.dynamics.robot import RobotModel
 Array = NDArray[np.float64]
 
 PARAMETERS_PER_JOINT = 13
-_KIND = {"standard": L.KIND_STANDARD, "modified": L.KIND_MODIFIED, "general": L.KIND_GENERAL}
+# modified DH runs on the general kernel path: its pre transform Rot_x(alpha) Trans_x(a) is the origin
+_KIND = {"standard": L.KIND_STANDARD, "modified": L.KIND_GENERAL, "general": L.KIND_GENERAL}
 PARAMETER_NAMES = ("m", "mcx", "mcy", "mcz", "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz", "Im", "Fv", "Fs")
 
 
@@ -83,7 +84,7 @@ def pack(model: RobotModel, params: Array | None = None, gravity: Array | None =
         link = model.links[i]
         P[o + L.J_A], P[o + L.J_CA], P[o + L.J_SA] = link.a, np.cos(link.alpha), np.sin(link.alpha)
         P[o + L.J_KIND] = _KIND[model.convention]
-        if model.convention == "general":
+        if _KIND[model.convention] == L.KIND_GENERAL:
             P[o + L.J_ORIGIN : o + L.J_ORIGIN + 12] = model.pre[i][:3, :].reshape(-1)
         P[o + L.J_THETA] = model.theta0[i]
         P[o + L.J_D] = model.d0[i]

@@ -29,7 +29,6 @@ from armgym.dynamics.layout import (
     J_SIZE,
     J_THETA,
     KIND_GENERAL,
-    KIND_MODIFIED,
 )
 
 
@@ -54,9 +53,9 @@ def frames(P, n, q, ws):
             th = P[b + J_THETA]
             d = P[b + J_D] + q[j]
         ct, st = np.cos(th), np.sin(th)
-        kind = P[b + J_KIND]
-        if kind == KIND_GENERAL:
-            # joint frame = C origin; link frame = joint frame Rot_z(th) Trans_z(d)
+        if P[b + J_KIND] == KIND_GENERAL:
+            # joint frame = C origin; link frame = joint frame Rot_z(th) Trans_z(d) (modified DH
+            # too, packed with origin = Rot_x(alpha) Trans_x(a))
             g = b + J_ORIGIN
             t0, t1, t2 = P[g + 3], P[g + 7], P[g + 11]
             p0 = dot3(r00, r01, r02, t0, t1, t2) + o0
@@ -83,15 +82,6 @@ def frames(P, n, q, ws):
             r00, r01, r02 = ct * x0 + st * y0, ct * y0 - st * x0, z0
             r10, r11, r12 = ct * x1 + st * y1, ct * y1 - st * x1, z1
             r20, r21, r22 = ct * x2 + st * y2, ct * y2 - st * x2, z2
-            o0, o1, o2 = p0 + d * z0, p1 + d * z1, p2 + d * z2
-        elif kind == KIND_MODIFIED:
-            # joint frame = C Rot_x(alpha) Trans_x(a); link frame = joint frame Rot_z(th) Trans_z(d)
-            p0, p1, p2 = o0 + a * r00, o1 + a * r10, o2 + a * r20
-            y0, y1, y2 = ca * r01 + sa * r02, ca * r11 + sa * r12, ca * r21 + sa * r22
-            z0, z1, z2 = ca * r02 - sa * r01, ca * r12 - sa * r11, ca * r22 - sa * r21
-            r00, r01, r02 = ct * r00 + st * y0, ct * y0 - st * r00, z0
-            r10, r11, r12 = ct * r10 + st * y1, ct * y1 - st * r10, z1
-            r20, r21, r22 = ct * r20 + st * y2, ct * y2 - st * r20, z2
             o0, o1, o2 = p0 + d * z0, p1 + d * z1, p2 + d * z2
         else:
             # joint frame = C; link frame = C Rot_z(th) Trans_z(d) Trans_x(a) Rot_x(alpha)
