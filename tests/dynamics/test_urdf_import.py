@@ -532,3 +532,72 @@ def test_regressor_holds_on_an_imported_robot(tmp_path, rng):
     q, qd, qdd = random_state(model, rng, (5,))
     Y = D.regressor(model, q, qd, qdd)
     close(Y @ D.dynamic_parameters(model), D.inverse_dynamics(model, q, qd, qdd))
+
+
+def random_arm(rng: np.random.Generator, convention: str) -> D.RobotModel:
+    """A random DH arm: 2-7 joints, a third of them prismatic, any alpha, rotated inertias,
+    rotors (spin inertia and gear ratio; no rotor mass, which URDF folds into the links) and
+    viscous and Coulomb friction."""
+    from armgym.dynamics import Link, RobotModel, rpy_to_matrix
+
+    links = []
+    for _ in range(int(rng.integers(2, 8))):
+        prismatic = rng.random() < 0.3
+        R = rpy_to_matrix(rng.uniform(-np.pi, np.pi, 3))
+        moments = np.sort(rng.uniform(0.01, 0.05, 3))
+        moments[2] = min(moments[2], moments[0] + moments[1])  # the largest within the triangle
+        links.append(
+            Link(
+                joint="prismatic" if prismatic else "revolute",
+                a=float(rng.uniform(-0.3, 0.3)),
+                alpha=float(rng.choice([0.0, np.pi / 2, -np.pi / 2, rng.uniform(-np.pi, np.pi)])),
+                d=float(rng.uniform(-0.2, 0.3)),
+                theta=float(rng.uniform(-np.pi, np.pi)),
+                mass=float(rng.uniform(0.5, 3.0)),
+                com=rng.uniform(-0.1, 0.1, 3),
+                inertia=R @ np.diag(moments) @ R.T,
+                motor_inertia=float(rng.uniform(1e-5, 1e-4)),
+                gear_ratio=float(rng.uniform(10, 100)),
+                viscous=float(rng.uniform(0.0, 0.5)),
+                coulomb=float(rng.uniform(0.0, 0.5)),
+                position_limits=np.array([-0.3, 0.3] if prismatic else [-2.0, 2.0]),
+                velocity_limit=3.0,
+                torque_limit=100.0,
+            )
+        )
+    return RobotModel(name="random_arm", links=tuple(links), convention=convention, source="test")
+
+
+@pytest.mark.parametrize("convention", ["standard", "modified"])
+@pytest.mark.parametrize("seed", range(4))
+def test_general_kernel_path_equals_the_dh_paths_on_random_arms(convention, seed, tmp_path):
+    """The general link transform (URDF joints) against standard and modified DH: the same random
+    arm exported and imported, rotors and friction restored from extras, gives the same FK,
+    Jacobian, B, inverse dynamics with a wrench, forward dynamics with a wrench and Euler and RK4
+    steps, to round-off."""
+    rng = np.random.default_rng(seed)
+    model = random_arm(rng, convention)
+    path = tmp_path / "arm.urdf"
+    path.write_text(D.to_urdf(model))
+    extras = {
+        f"joint{i + 1}": {
+            "motor": {"inertia": lk.motor_inertia, "gear_ratio": lk.gear_ratio},
+            "friction": {"viscous": lk.viscous, "coulomb": lk.coulomb},
+        }
+        for i, lk in enumerate(model.links)
+    }
+    general = D.load_robot(path, extras=extras).replace(gravity=model.gravity)
+    assert general.convention == "general"
+    q, qd, qdd = random_state(model, rng, (8,))
+    h = rng.normal(size=(8, 6))
+    close(D.forward_kinematics(general, q), D.forward_kinematics(model, q))
+    close(D.geometric_jacobian(general, q), D.geometric_jacobian(model, q))
+    close(D.inertia_matrix(general, q), D.inertia_matrix(model, q))
+    tau = D.inverse_dynamics(model, q, qd, qdd, h)
+    close(D.inverse_dynamics(general, q, qd, qdd, h), tau)
+    close(D.forward_dynamics(general, q, qd, tau, h), qdd, rtol=1e-8)
+    for method in ("semi_implicit_euler", "rk4"):
+        a = D.step(general, q, qd, tau, 1e-3, method=method)
+        b = D.step(model, q, qd, tau, 1e-3, method=method)
+        close(a.q, b.q)
+        close(a.qd, b.qd, rtol=1e-8)
