@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from armgym.dynamics.kinematics import link_frames
-from armgym.dynamics.parameters import parallel_axis
+from armgym.dynamics.parameters import augmented_bodies
 from armgym.dynamics.robot import RobotModel
 
 Array = NDArray[np.float64]
@@ -129,23 +129,16 @@ def to_dh(model: RobotModel, keep_base: bool = False) -> RobotModel:
             }
         )
     links = []
+    mass, com, inertia = augmented_bodies(model)  # each link with the rotor mass it carries
     for i, lk in enumerate(model.links):
-        # link i's body in its model frame, the rotor i+1 it carries folded in as a point mass
-        m, com, inertia = lk.mass, np.asarray(lk.com, float), np.asarray(lk.inertia, float)
-        if i + 1 < n and model.links[i + 1].motor_mass > 0:
-            mm, pm = model.links[i + 1].motor_mass, model.pre[i + 1][:3, 3]
-            about_origin = inertia + parallel_axis(m, com) + parallel_axis(mm, pm)
-            m_new = m + mm
-            com = (m * com + mm * pm) / m_new
-            inertia, m = about_origin - parallel_axis(m_new, com), m_new
         X = np.linalg.solve(D[i + 1], bodies[i + 1])  # model frame i in DH frame i (constant)
         links.append(
             dataclasses.replace(
                 lk,
                 **params[i],
-                mass=m,
-                com=X[:3, :3] @ com + X[:3, 3],
-                inertia=X[:3, :3] @ inertia @ X[:3, :3].T,
+                mass=mass[i],
+                com=X[:3, :3] @ com[i] + X[:3, 3],
+                inertia=X[:3, :3] @ inertia[i] @ X[:3, :3].T,
                 motor_mass=0.0,
                 origin=None,
             )

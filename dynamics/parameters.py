@@ -67,6 +67,20 @@ def dynamic_parameters(model: RobotModel) -> Array:
     return pi.reshape(-1)
 
 
+def augmented_bodies(model: RobotModel) -> tuple[Array, Array, Array]:
+    """Mass (n,), centre of mass in frame i (n, 3) and inertia about it (n, 3, 3) of each augmented
+    link (link i and the mass of rotor i+1 it carries), from :func:`dynamic_parameters`. A massless
+    body keeps its inertia, with its centre of mass put at the frame origin."""
+    pi = dynamic_parameters(model).reshape(model.n, PARAMETERS_PER_JOINT)
+    mass, com, inertia = pi[:, 0].copy(), np.zeros((model.n, 3)), np.zeros((model.n, 3, 3))
+    for i, (m, h) in enumerate(zip(mass, pi[:, 1:4], strict=True)):
+        ixx, iyy, izz, ixy, ixz, iyz = pi[i, 4:10]
+        Ibar = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])  # about the frame origin
+        com[i] = h / m if m > 0 else np.zeros(3)
+        inertia[i] = Ibar - parallel_axis(m, com[i])
+    return mass, com, inertia
+
+
 def pack(model: RobotModel, params: Array | None = None, gravity: Array | None = None) -> Array:
     """Flat float64 array of the model for the compiled kernels (layout: :mod:`armgym.dynamics.layout`).
 

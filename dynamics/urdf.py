@@ -20,7 +20,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 from numpy.typing import NDArray
 
-from armgym.dynamics.parameters import PARAMETERS_PER_JOINT, dynamic_parameters, parallel_axis
+from armgym.dynamics.parameters import augmented_bodies
 from armgym.dynamics.robot import RobotModel
 from armgym.dynamics.rotations import matrix_to_rpy
 
@@ -42,13 +42,11 @@ def _joint_motion_at_zero(theta: float, d: float) -> Array:
     return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, d], [0, 0, 0, 1.0]])
 
 
-def _inertial(link: ET.Element, mass: float, h: Array, Ibar: Array, frame: Array) -> None:
-    """<inertial> of a body with mass, first moment h and inertia Ibar about ``frame``'s origin
+def _inertial(link: ET.Element, mass: float, com: Array, Ic: Array, frame: Array) -> None:
+    """<inertial> of a body of ``mass`` with centre of mass ``com`` and inertia ``Ic`` about it
     (both in ``frame`` axes), written in the URDF link whose frame ``frame`` is expressed in. A
     massless body gets an explicit zero inertial: without one, URDF readers such as pybullet
     assume a 1 kg body."""
-    com = h / mass if mass > 0 else np.zeros(3)
-    Ic = Ibar - parallel_axis(mass, com)
     T = frame.copy()
     T[:3, 3] = frame[:3, :3] @ com + frame[:3, 3]
     inertial = ET.SubElement(link, "inertial")
@@ -71,7 +69,7 @@ def to_urdf(model: RobotModel) -> str:
     Built with :mod:`xml.etree.ElementTree` (attribute values escaped by it; "--" runs in the
     comments, which XML forbids, collapsed)."""
     n = model.n
-    pi = dynamic_parameters(model).reshape(n, PARAMETERS_PER_JOINT)
+    mass, com, inertia = augmented_bodies(model)
     robot = ET.Element("robot", name=model.name)
 
     def comment(text: str) -> ET.Comment:  # ElementTree writes comments as given; "--" is invalid
@@ -100,10 +98,8 @@ def to_urdf(model: RobotModel) -> str:
         }
         ET.SubElement(joint, "limit", {k: _num(v) for k, v in limits.items()})
         ET.SubElement(joint, "dynamics", damping="0", friction="0")
-        m, h = pi[i, 0], pi[i, 1:4]
-        ixx, iyy, izz, ixy, ixz, iyz = pi[i, 4:10]
-        Ibar = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-        _inertial(ET.SubElement(robot, "link", name=f"link{i + 1}"), m, h, Ibar, model.post[i])
+        body = ET.SubElement(robot, "link", name=f"link{i + 1}")
+        _inertial(body, mass[i], com[i], inertia[i], model.post[i])
         prev_post = model.post[i]
     joint = ET.SubElement(robot, "joint", name="tool_joint", type="fixed")
     ET.SubElement(joint, "parent", link=f"link{n}")

@@ -18,7 +18,7 @@ adds ``motor``, ``friction`` and ``limits`` entries by joint name, with the robo
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -63,13 +63,9 @@ class _Body:
     """Mass, first moment and inertia about the origin of one frame, summed over merged links."""
 
     mass: float = 0.0
-    moment: Any = None
-    inertia: Any = None
+    moment: Array = field(default_factory=lambda: np.zeros(3))
+    inertia: Array = field(default_factory=lambda: np.zeros((3, 3)))
     has_inertial: bool = False
-
-    def __post_init__(self) -> None:
-        self.moment = np.zeros(3)
-        self.inertia = np.zeros((3, 3))
 
     def add(self, mass: float, com_frame: Array, com: Array, inertia: Array) -> None:
         """Add a body of ``mass`` whose inertia about its com is ``inertia`` in the axes of
