@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 from armgym.dynamics import kernels
 from armgym.dynamics._validate import DynamicsError, as_float_array, broadcast_batch
 from armgym.dynamics.lagrangian import lagrangian_terms
-from armgym.dynamics.parameters import pack
+from armgym.dynamics.parameters import PARAMETERS_PER_JOINT, pack
 from armgym.dynamics.robot import RobotModel
 
 Array = NDArray[np.float64]
@@ -35,6 +35,19 @@ def _packed(model: RobotModel) -> Array:
 def packed(model: RobotModel) -> Array:
     """The model's flat parameter array for the compiled kernels (cached per model object)."""
     return _packed(model)
+
+
+def packed_with(model: RobotModel, params: ArrayLike | None) -> Array:
+    """:func:`packed`, with the dynamic parameters ``params`` (13 n,) in place of the model's
+    (:func:`~armgym.dynamics.dynamic_parameters` order); ``ValueError`` for a wrong shape or a
+    non-finite entry."""
+    if params is None:
+        return packed(model)
+    p = np.asarray(params, dtype=np.float64)
+    size = PARAMETERS_PER_JOINT * model.n
+    if p.shape != (size,) or not np.all(np.isfinite(p)):
+        raise ValueError(f"params must be a finite vector of shape ({size},), got shape {p.shape}")
+    return pack(model, params=p)
 
 
 #: the (1, 6) dummy wrench of a call without one; writable like a caller's wrench, so that the

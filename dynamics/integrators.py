@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 from armgym.dynamics import kernels
 from armgym.dynamics import layout as L
 from armgym.dynamics._validate import positive
-from armgym.dynamics.equations_of_motion import _batch, packed, raise_for_status
+from armgym.dynamics.equations_of_motion import _batch, packed_with, raise_for_status
 from armgym.dynamics.robot import RobotModel
 
 Array = NDArray[np.float64]
@@ -56,10 +56,12 @@ def step(
     substeps: int = 1,
     method: str = "semi_implicit_euler",
     h: ArrayLike | None = None,
+    params: ArrayLike | None = None,
 ) -> StepResult:
     """Advance (q, qd) by ``substeps * dt`` seconds under torques tau (..., n) and wrench h (..., 6).
 
-    dt [s] > 0; substeps >= 1; method in :data:`METHODS`. Inputs are not modified.
+    dt [s] > 0; substeps >= 1; method in :data:`METHODS`; ``params`` (13 n,) replaces the model's
+    dynamic parameters (:func:`~armgym.dynamics.dynamic_parameters` order). Inputs are not modified.
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {sorted(METHODS)}, got {method!r}")
@@ -74,7 +76,7 @@ def step(
     Q, QD = Q.copy(), QD.copy()
     status = np.empty(len(Q), dtype=np.int64)
     N = len(Q)
-    P2 = packed(model)[None]
+    P2 = packed_with(model, params)[None]
     args = (
         float(dt),
         int(substeps),

@@ -60,12 +60,24 @@ def _simulation(N: int) -> None:
     D.step(m, q, qd, u, 1e-3)
 
 
+def _derivatives(N: int) -> None:
+    from armgym import dynamics as D
+    from armgym.dynamics.derivatives import forward_dynamics_derivatives, inverse_dynamics_derivatives
+
+    m = D.load_robot("two_link_planar")
+    q, qd, x = _states(m.n, N)
+    for f in (inverse_dynamics_derivatives, forward_dynamics_derivatives):
+        f(m, q, qd, x)
+        f(m, q, qd, x, h=np.ones((N, 6)))
+
+
 _SIZES = {"parallel": PARALLEL_MIN_BATCH, "serial": 1}  # the batch size that picks each driver
 _FUNCTIONS = ("forward_dynamics", "inverse_dynamics", "inertia_matrix")
 #: name -> (function, arguments), the longest first (the simulation compiles the integrator too)
 TASKS: dict[str, tuple[Callable[..., None], tuple]] = {
     **{f"simulate_{kind}": (_simulation, (N,)) for kind, N in _SIZES.items()},
     **{f"{f}_{kind}": (_dynamics, (f, N)) for kind, N in _SIZES.items() for f in _FUNCTIONS},
+    **{f"derivatives_{kind}": (_derivatives, (N,)) for kind, N in _SIZES.items()},
 }
 
 

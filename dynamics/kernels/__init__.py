@@ -8,6 +8,7 @@
 | ``kinematics`` | DH frames, joint axes and motion subspaces, body inertias (base frame) |
 | ``newton_euler`` | recursive Newton-Euler, composite-rigid-body B(q), J^T h (rotors included) |
 | ``forward`` | Cholesky solve and Coulomb stick-slip forward dynamics |
+| ``derivatives`` | analytic derivatives of inverse and forward dynamics (tangent Newton-Euler) |
 | ``simulation`` | actuation, contact plane, Euler/RK4 substeps, reversal impulse, tool poses |
 | ``drivers`` | the batch drivers (parallel and serial) built from per-state functions |
 
@@ -28,8 +29,10 @@ from armgym.dynamics.kernels.common import (
 )
 from armgym.dynamics.kernels.drivers import (
     FORWARD_DYNAMICS,
+    FORWARD_DYNAMICS_DERIVATIVES,
     INERTIA_MATRIX,
     INVERSE_DYNAMICS,
+    INVERSE_DYNAMICS_DERIVATIVES,
     PARALLEL_MIN_BATCH,
     SIMULATE,
     Drivers,
@@ -40,8 +43,10 @@ from armgym.dynamics.kernels.simulation import tool_poses
 
 __all__ = [
     "FORWARD_DYNAMICS",
+    "FORWARD_DYNAMICS_DERIVATIVES",
     "INERTIA_MATRIX",
     "INVERSE_DYNAMICS",
+    "INVERSE_DYNAMICS_DERIVATIVES",
     "PARALLEL_MIN_BATCH",
     "SIMULATE",
     "STATUS_BAD_INPUT",

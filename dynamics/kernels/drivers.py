@@ -26,6 +26,10 @@ from armgym.dynamics.kernels.common import (
     input_status,
     workspace,
 )
+from armgym.dynamics.kernels.derivatives import (
+    forward_dynamics_derivatives_state,
+    inverse_dynamics_derivatives_state,
+)
 from armgym.dynamics.kernels.forward import forward_dynamics
 from armgym.dynamics.kernels.kinematics import body_inertias, frames
 from armgym.dynamics.kernels.newton_euler import crba, inverse_dynamics
@@ -143,6 +147,12 @@ INERTIA_MATRIX = batched(inertia_matrix_state)
 #: records (PLANE_* columns). Hout (N, 6) receives the contact wrench at the end (a (0, 6) array
 #: skips it). A failed state keeps its value from before the step.
 SIMULATE = batched(simulate_state)
+#: ``(lo, hi, n, P, Q, QD, QDD, H, has_h, DQ, DQD, status)``: DQ[i], DQD[i] (n, n) = d tau / d q,
+#: d tau / d qd of inverse dynamics at state i, friction included (``derivatives``)
+INVERSE_DYNAMICS_DERIVATIVES = batched(inverse_dynamics_derivatives_state)
+#: ``(lo, hi, n, P, Q, QD, TAU, H, has_h, QDD, DQ, DQD, DTAU, status)``: QDD[i] and its
+#: derivatives d qdd / d q, d qd, d tau (n, n) at state i (``derivatives``)
+FORWARD_DYNAMICS_DERIVATIVES = batched(forward_dynamics_derivatives_state)
 
 
 _FD_SERIAL, _ID_SERIAL = FORWARD_DYNAMICS.serial, INVERSE_DYNAMICS.serial

@@ -13,13 +13,11 @@ from armgym.dynamics.layout import G_SIZE, J_FS, J_FV, J_SIZE
 
 
 @njit(inline="always", **JIT)
-def cholesky_solve(A, k, b, L, x):
-    """Solve A[:k, :k] x = b[:k] by the square-root-free Cholesky factorisation A = L D L^T;
-    returns False if A[:k, :k] is not positive definite.
+def ldl_factor(A, k, L):
+    """Factorise A[:k, :k] = L D L^T without square roots; False if it is not positive definite.
 
     ``L`` (k x k scratch) ends with the unit factor below its diagonal, 1 / D on it (no square
-    roots, and multiplications instead of divisions) and L D above it.
-    """
+    roots, and multiplications instead of divisions) and L D above it (:func:`ldl_solve`)."""
     for r in range(k):
         for c in range(r):
             s = A[r, c]
@@ -33,6 +31,12 @@ def cholesky_solve(A, k, b, L, x):
         if not s > 0.0:
             return False
         L[r, r] = 1.0 / s
+    return True
+
+
+@njit(inline="always", **JIT)
+def ldl_solve(L, k, b, x):
+    """x[:k] = A^-1 b[:k] from the factors of :func:`ldl_factor` (``x`` may be ``b``)."""
     for r in range(k):  # L y = b
         s = b[r]
         for t in range(r):
@@ -43,6 +47,15 @@ def cholesky_solve(A, k, b, L, x):
         for t in range(r + 1, k):
             s -= L[t, r] * x[t]
         x[r] = s
+
+
+@njit(inline="always", **JIT)
+def cholesky_solve(A, k, b, L, x):
+    """Solve A[:k, :k] x = b[:k] by the square-root-free Cholesky factorisation A = L D L^T
+    (:func:`ldl_factor`, :func:`ldl_solve`); returns False if A[:k, :k] is not positive definite."""
+    if not ldl_factor(A, k, L):
+        return False
+    ldl_solve(L, k, b, x)
     return True
 
 

@@ -11,7 +11,7 @@ import pytest
 
 from armgym import dynamics as D
 from armgym.dynamics.urdf_import import URDFError, axis_frame
-from tests.conftest import ROBOTS, random_state
+from tests.conftest import ROBOTS, random_arm, random_state
 
 pin = pytest.importorskip("pinocchio")
 pybullet_data = pytest.importorskip("pybullet_data")
@@ -532,40 +532,6 @@ def test_regressor_holds_on_an_imported_robot(tmp_path, rng):
     q, qd, qdd = random_state(model, rng, (5,))
     Y = D.regressor(model, q, qd, qdd)
     close(Y @ D.dynamic_parameters(model), D.inverse_dynamics(model, q, qd, qdd))
-
-
-def random_arm(rng: np.random.Generator, convention: str) -> D.RobotModel:
-    """A random DH arm: 2-7 joints, a third of them prismatic, any alpha, rotated inertias,
-    rotors (spin inertia and gear ratio; no rotor mass, which URDF folds into the links) and
-    viscous and Coulomb friction."""
-    from armgym.dynamics import Link, RobotModel, rpy_to_matrix
-
-    links = []
-    for _ in range(int(rng.integers(2, 8))):
-        prismatic = rng.random() < 0.3
-        R = rpy_to_matrix(rng.uniform(-np.pi, np.pi, 3))
-        moments = np.sort(rng.uniform(0.01, 0.05, 3))
-        moments[2] = min(moments[2], moments[0] + moments[1])  # the largest within the triangle
-        links.append(
-            Link(
-                joint="prismatic" if prismatic else "revolute",
-                a=float(rng.uniform(-0.3, 0.3)),
-                alpha=float(rng.choice([0.0, np.pi / 2, -np.pi / 2, rng.uniform(-np.pi, np.pi)])),
-                d=float(rng.uniform(-0.2, 0.3)),
-                theta=float(rng.uniform(-np.pi, np.pi)),
-                mass=float(rng.uniform(0.5, 3.0)),
-                com=rng.uniform(-0.1, 0.1, 3),
-                inertia=R @ np.diag(moments) @ R.T,
-                motor_inertia=float(rng.uniform(1e-5, 1e-4)),
-                gear_ratio=float(rng.uniform(10, 100)),
-                viscous=float(rng.uniform(0.0, 0.5)),
-                coulomb=float(rng.uniform(0.0, 0.5)),
-                position_limits=np.array([-0.3, 0.3] if prismatic else [-2.0, 2.0]),
-                velocity_limit=3.0,
-                torque_limit=100.0,
-            )
-        )
-    return RobotModel(name="random_arm", links=tuple(links), convention=convention, source="test")
 
 
 @pytest.mark.parametrize("convention", ["standard", "modified"])

@@ -6,7 +6,14 @@ import pytest
 
 from armgym.dynamics import kernels, warmup
 
-DRIVERS = ("FORWARD_DYNAMICS", "INVERSE_DYNAMICS", "INERTIA_MATRIX", "SIMULATE")
+DRIVERS = (
+    "FORWARD_DYNAMICS",
+    "INVERSE_DYNAMICS",
+    "INERTIA_MATRIX",
+    "SIMULATE",
+    "FORWARD_DYNAMICS_DERIVATIVES",
+    "INVERSE_DYNAMICS_DERIVATIVES",
+)
 
 
 def test_warm_up_in_process_leaves_every_driver_compiled():

@@ -1,0 +1,320 @@
+"""Analytic derivatives of inverse and forward dynamics: the tangent (forward-mode) recursion of
+Newton-Euler in the base frame, one pass per joint variable, O(n^2) per state.
+
+Everything is a spatial vector about the base origin, as in :mod:`~.newton_euler`, so a joint k
+moves every body beyond it rigidly with its own motion s_k, and the derivatives of what those
+bodies carry are spatial cross products (Featherstone 2008, sec. 2.9; the ground-frame RNEA
+derivatives of Carpentier and Mansard, RSS 2018):
+
+- d s_i / d q_k = s_k x s_i for i > k (0 for i <= k), and joint axes likewise: dz_i = w_k x z_i;
+- d I_i / d q_k x = s_k x* (I_i x) - I_i (s_k x x) for i >= k (rotor axes included);
+- d p_e / d q_k = v_k + w_k x p_e (the tool point, for J^T h).
+
+The tangent of v_i = v_{i-1} + s_i qd_i, a_i = a_{i-1} + s_i qdd_i + v_i x s_i qd_i,
+f_i = I_i a_i + v_i x* I_i v_i (+ the rotor spin couples) and tau_i = s_i . sum_{j >= i} f_j
+(+ rotor and friction torques, + J^T h) is then propagated for each q_k and each qd_k in turn.
+Coulomb friction contributes nothing (its derivative is 0 wherever qd_j != 0).
+
+Forward dynamics: d qdd = -B^-1 d tau_ID at (q, qd, qdd(q, qd, tau)) and d qdd / d tau = B^-1,
+from one factorisation of B.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from armgym.dynamics.kernels.common import (
+    JIT,
+    STATUS_NONFINITE,
+    STATUS_NOT_PD,
+    STATUS_OK,
+    all_finite,
+    cross,
+    dot3,
+    input_status,
+)
+from armgym.dynamics.kernels.forward import forward_dynamics, ldl_factor, ldl_solve
+from armgym.dynamics.kernels.kinematics import body_inertias, frames
+from armgym.dynamics.kernels.newton_euler import crba
+from armgym.dynamics.layout import G_GRAV, G_SIZE, J_FV, J_IM, J_KR, J_SIZE
+
+#: the rows of a state's tangent scratch (``scratch``): the primal pass's momentum I v and I a,
+#: the tangent forces, the tangent angular accelerations (first 3 columns)
+MOM, IACC, DFRC, DACC = 0, 1, 2, 3
+
+
+@njit(inline="always", **JIT)
+def crm(a0, a1, a2, a3, a4, a5, b0, b1, b2, b3, b4, b5):
+    """Motion cross product a x b = (a_w x b_w, a_w x b_v + a_v x b_w)."""
+    c0, c1, c2 = cross(a0, a1, a2, b0, b1, b2)
+    d0, d1, d2 = cross(a0, a1, a2, b3, b4, b5)
+    e0, e1, e2 = cross(a3, a4, a5, b0, b1, b2)
+    return c0, c1, c2, d0 + e0, d1 + e1, d2 + e2
+
+
+@njit(inline="always", **JIT)
+def crf(a0, a1, a2, a3, a4, a5, f0, f1, f2, f3, f4, f5):
+    """Force cross product a x* f = (a_w x f_n + a_v x f_f, a_w x f_f)."""
+    c0, c1, c2 = cross(a0, a1, a2, f0, f1, f2)
+    d0, d1, d2 = cross(a3, a4, a5, f3, f4, f5)
+    e0, e1, e2 = cross(a0, a1, a2, f3, f4, f5)
+    return c0 + d0, c1 + d1, c2 + d2, e0, e1, e2
+
+
+@njit(inline="always", **JIT)
+def inertia_times(Ib, j, x0, x1, x2, x3, x4, x5):
+    """I_j x for body j's spatial inertia (m, h, IO) about the base origin:
+    (IO x_w + h x x_v, m x_v - h x x_w)."""
+    m, h0, h1, h2 = Ib[j, 0], Ib[j, 1], Ib[j, 2], Ib[j, 3]
+    Ixx, Iyy, Izz, Ixy, Ixz, Iyz = Ib[j, 4], Ib[j, 5], Ib[j, 6], Ib[j, 7], Ib[j, 8], Ib[j, 9]
+    c0, c1, c2 = cross(h0, h1, h2, x3, x4, x5)
+    d0, d1, d2 = cross(h0, h1, h2, x0, x1, x2)
+    return (
+        Ixx * x0 + Ixy * x1 + Ixz * x2 + c0,
+        Ixy * x0 + Iyy * x1 + Iyz * x2 + c1,
+        Ixz * x0 + Iyz * x1 + Izz * x2 + c2,
+        m * x3 - d0,
+        m * x4 - d1,
+        m * x5 - d2,
+    )
+
+
+@njit(inline="always", **JIT)
+def rigid_inertia_tangent(Ib, j, S, k, x0, x1, x2, x3, x4, x5, I0, I1, I2, I3, I4, I5):
+    """(dI_j / dq_k) x = s_k x* (I_j x) - I_j (s_k x x), given I_j x = (I0 .. I5)."""
+    s0, s1, s2, s3, s4, s5 = S[k, 0], S[k, 1], S[k, 2], S[k, 3], S[k, 4], S[k, 5]
+    a0, a1, a2, a3, a4, a5 = crf(s0, s1, s2, s3, s4, s5, I0, I1, I2, I3, I4, I5)
+    c0, c1, c2, c3, c4, c5 = crm(s0, s1, s2, s3, s4, s5, x0, x1, x2, x3, x4, x5)
+    b0, b1, b2, b3, b4, b5 = inertia_times(Ib, j, c0, c1, c2, c3, c4, c5)
+    return a0 - b0, a1 - b1, a2 - b2, a3 - b3, a4 - b4, a5 - b5
+
+
+@njit(inline="always", **JIT)
+def primal(P, n, qd, qdd, ws, scratch):
+    """Newton-Euler's forward pass with every body's full spatial velocity and acceleration
+    (``ws.vel``, ``ws.acc``), momentum I v and I a (``scratch``), and the backward sums
+    F_i = sum_{j >= i} f_j (``ws.frc``), rotor spin couples included. Expects :func:`frames` and
+    :func:`body_inertias` for this q."""
+    V, A, F, S, Ib, z = ws.vel, ws.acc, ws.frc, ws.S, ws.inertia, ws.z
+    v0 = v1 = v2 = v3 = v4 = v5 = 0.0
+    a0 = a1 = a2 = 0.0
+    a3, a4, a5 = -P[G_GRAV], -P[G_GRAV + 1], -P[G_GRAV + 2]
+    for i in range(n):
+        s0, s1, s2, s3, s4, s5 = S[i, 0], S[i, 1], S[i, 2], S[i, 3], S[i, 4], S[i, 5]
+        w = qd[i]
+        v0, v1, v2, v3, v4, v5 = v0 + s0 * w, v1 + s1 * w, v2 + s2 * w, v3 + s3 * w, v4 + s4 * w, v5 + s5 * w
+        c0, c1, c2, c3, c4, c5 = crm(v0, v1, v2, v3, v4, v5, s0, s1, s2, s3, s4, s5)
+        u = qdd[i]
+        a0, a1, a2 = a0 + s0 * u + c0 * w, a1 + s1 * u + c1 * w, a2 + s2 * u + c2 * w
+        a3, a4, a5 = a3 + s3 * u + c3 * w, a4 + s4 * u + c4 * w, a5 + s5 * u + c5 * w
+        V[i, 0], V[i, 1], V[i, 2], V[i, 3], V[i, 4], V[i, 5] = v0, v1, v2, v3, v4, v5
+        A[i, 0], A[i, 1], A[i, 2], A[i, 3], A[i, 4], A[i, 5] = a0, a1, a2, a3, a4, a5
+        M = inertia_times(Ib, i, v0, v1, v2, v3, v4, v5)
+        IA = inertia_times(Ib, i, a0, a1, a2, a3, a4, a5)
+        for c in range(6):
+            scratch[MOM, i, c] = M[c]
+            scratch[IACC, i, c] = IA[c]
+        f = crf(v0, v1, v2, v3, v4, v5, M[0], M[1], M[2], M[3], M[4], M[5])
+        for c in range(6):
+            F[i, c] = IA[c] + f[c]
+        if i + 1 < n:  # spin couple of rotor i+1 carried by body i
+            bn = G_SIZE + J_SIZE * (i + 1)
+            kk = P[bn + J_IM] * P[bn + J_KR]
+            y0, y1, y2 = cross(v0, v1, v2, z[i + 1, 0], z[i + 1, 1], z[i + 1, 2])
+            F[i, 0] += kk * (qdd[i + 1] * z[i + 1, 0] + qd[i + 1] * y0)
+            F[i, 1] += kk * (qdd[i + 1] * z[i + 1, 1] + qd[i + 1] * y1)
+            F[i, 2] += kk * (qdd[i + 1] * z[i + 1, 2] + qd[i + 1] * y2)
+    for i in range(n - 2, -1, -1):
+        for c in range(6):
+            F[i, c] += F[i + 1, c]
+
+
+@njit(inline="always", **JIT)
+def tangent(P, n, qd, qdd, h, has_h, with_friction, ws, scratch, k, wrt_q, out):
+    """Column k of d tau / d q (``wrt_q``) or d tau / d qd into out[:, k] (module docstring).
+    Expects :func:`primal` for this state."""
+    V, A, F, S, Ib, z, pe = ws.vel, ws.acc, ws.frc, ws.S, ws.inertia, ws.z, ws.pe
+    k0, k1, k2, k3, k4, k5 = S[k, 0], S[k, 1], S[k, 2], S[k, 3], S[k, 4], S[k, 5]
+    dv0 = dv1 = dv2 = dv3 = dv4 = dv5 = 0.0
+    da0 = da1 = da2 = da3 = da4 = da5 = 0.0
+    # bodies before joint k depend on neither q_k nor qd_k, but for body k-1's spin couple of
+    # rotor k, which qd_k drives
+    start = k if (wrt_q or k == 0) else k - 1
+    for i in range(start, n):
+        s0, s1, s2, s3, s4, s5 = S[i, 0], S[i, 1], S[i, 2], S[i, 3], S[i, 4], S[i, 5]
+        v0, v1, v2, v3, v4, v5 = V[i, 0], V[i, 1], V[i, 2], V[i, 3], V[i, 4], V[i, 5]
+        w, u = qd[i], qdd[i]
+        if wrt_q and i > k:
+            d0, d1, d2, d3, d4, d5 = crm(k0, k1, k2, k3, k4, k5, s0, s1, s2, s3, s4, s5)
+        else:
+            d0 = d1 = d2 = d3 = d4 = d5 = 0.0
+        e = 1.0 if (not wrt_q and i == k) else 0.0  # d qd_i
+        dv0, dv1, dv2 = dv0 + d0 * w + s0 * e, dv1 + d1 * w + s1 * e, dv2 + d2 * w + s2 * e
+        dv3, dv4, dv5 = dv3 + d3 * w + s3 * e, dv4 + d4 * w + s4 * e, dv5 + d5 * w + s5 * e
+        # d a_i = d a_{i-1} + ds qdd + (dv x s) qd + (v x ds) qd + (v x s) d qd
+        c0, c1, c2, c3, c4, c5 = crm(dv0, dv1, dv2, dv3, dv4, dv5, s0, s1, s2, s3, s4, s5)
+        g0, g1, g2, g3, g4, g5 = crm(v0, v1, v2, v3, v4, v5, d0, d1, d2, d3, d4, d5)
+        r0, r1, r2, r3, r4, r5 = crm(v0, v1, v2, v3, v4, v5, s0, s1, s2, s3, s4, s5)
+        da0 += d0 * u + (c0 + g0) * w + r0 * e
+        da1 += d1 * u + (c1 + g1) * w + r1 * e
+        da2 += d2 * u + (c2 + g2) * w + r2 * e
+        da3 += d3 * u + (c3 + g3) * w + r3 * e
+        da4 += d4 * u + (c4 + g4) * w + r4 * e
+        da5 += d5 * u + (c5 + g5) * w + r5 * e
+        # d f_i = dI a + I da + dv x* (I v) + v x* (dI v + I dv)
+        M0, M1, M2 = scratch[MOM, i, 0], scratch[MOM, i, 1], scratch[MOM, i, 2]
+        M3, M4, M5 = scratch[MOM, i, 3], scratch[MOM, i, 4], scratch[MOM, i, 5]
+        f0, f1, f2, f3, f4, f5 = inertia_times(Ib, i, da0, da1, da2, da3, da4, da5)
+        x0, x1, x2, x3, x4, x5 = inertia_times(Ib, i, dv0, dv1, dv2, dv3, dv4, dv5)
+        if wrt_q:
+            IA0, IA1, IA2 = scratch[IACC, i, 0], scratch[IACC, i, 1], scratch[IACC, i, 2]
+            IA3, IA4, IA5 = scratch[IACC, i, 3], scratch[IACC, i, 4], scratch[IACC, i, 5]
+            a0, a1, a2, a3, a4, a5 = A[i, 0], A[i, 1], A[i, 2], A[i, 3], A[i, 4], A[i, 5]
+            t = rigid_inertia_tangent(Ib, i, S, k, a0, a1, a2, a3, a4, a5, IA0, IA1, IA2, IA3, IA4, IA5)
+            f0, f1, f2, f3, f4, f5 = f0 + t[0], f1 + t[1], f2 + t[2], f3 + t[3], f4 + t[4], f5 + t[5]
+            t = rigid_inertia_tangent(Ib, i, S, k, v0, v1, v2, v3, v4, v5, M0, M1, M2, M3, M4, M5)
+            x0, x1, x2, x3, x4, x5 = x0 + t[0], x1 + t[1], x2 + t[2], x3 + t[3], x4 + t[4], x5 + t[5]
+        c0, c1, c2, c3, c4, c5 = crf(dv0, dv1, dv2, dv3, dv4, dv5, M0, M1, M2, M3, M4, M5)
+        g0, g1, g2, g3, g4, g5 = crf(v0, v1, v2, v3, v4, v5, x0, x1, x2, x3, x4, x5)
+        f0, f1, f2 = f0 + c0 + g0, f1 + c1 + g1, f2 + c2 + g2
+        f3, f4, f5 = f3 + c3 + g3, f4 + c4 + g4, f5 + c5 + g5
+        if i + 1 < n:  # the spin couple k_r Im (qdd z + qd w x z) of rotor i+1 on body i
+            bn = G_SIZE + J_SIZE * (i + 1)
+            kk = P[bn + J_IM] * P[bn + J_KR]
+            if kk != 0.0:
+                zz0, zz1, zz2 = z[i + 1, 0], z[i + 1, 1], z[i + 1, 2]
+                if wrt_q:
+                    dz0, dz1, dz2 = cross(k0, k1, k2, zz0, zz1, zz2)
+                else:
+                    dz0 = dz1 = dz2 = 0.0
+                en = 1.0 if (not wrt_q and i + 1 == k) else 0.0
+                y0, y1, y2 = cross(dv0, dv1, dv2, zz0, zz1, zz2)
+                x0, x1, x2 = cross(v0, v1, v2, dz0, dz1, dz2)
+                r0, r1, r2 = cross(v0, v1, v2, zz0, zz1, zz2)
+                qn, un = qd[i + 1], qdd[i + 1]
+                f0 += kk * (un * dz0 + qn * (y0 + x0) + en * r0)
+                f1 += kk * (un * dz1 + qn * (y1 + x1) + en * r1)
+                f2 += kk * (un * dz2 + qn * (y2 + x2) + en * r2)
+        scratch[DFRC, i, 0], scratch[DFRC, i, 1], scratch[DFRC, i, 2] = f0, f1, f2
+        scratch[DFRC, i, 3], scratch[DFRC, i, 4], scratch[DFRC, i, 5] = f3, f4, f5
+        scratch[DACC, i, 0], scratch[DACC, i, 1], scratch[DACC, i, 2] = da0, da1, da2
+    fx = fy = fz = W0 = W1 = W2 = dW0 = dW1 = dW2 = 0.0
+    if has_h:  # J^T h = s_i . W, W = (mu + p_e x f, f); dW = (dp_e x f, 0)
+        fx, fy, fz = h[0], h[1], h[2]
+        c0, c1, c2 = cross(pe[0], pe[1], pe[2], fx, fy, fz)
+        W0, W1, W2 = h[3] + c0, h[4] + c1, h[5] + c2
+        if wrt_q:
+            g0, g1, g2 = cross(k0, k1, k2, pe[0], pe[1], pe[2])
+            dW0, dW1, dW2 = cross(k3 + g0, k4 + g1, k5 + g2, fx, fy, fz)
+    g0 = g1 = g2 = g3 = g4 = g5 = 0.0  # d F_i, summed from the tip
+    for i in range(n - 1, -1, -1):
+        if i >= start:
+            g0, g1, g2 = g0 + scratch[DFRC, i, 0], g1 + scratch[DFRC, i, 1], g2 + scratch[DFRC, i, 2]
+            g3, g4, g5 = g3 + scratch[DFRC, i, 3], g4 + scratch[DFRC, i, 4], g5 + scratch[DFRC, i, 5]
+        s0, s1, s2, s3, s4, s5 = S[i, 0], S[i, 1], S[i, 2], S[i, 3], S[i, 4], S[i, 5]
+        t = s0 * g0 + s1 * g1 + s2 * g2 + s3 * g3 + s4 * g4 + s5 * g5
+        moved = wrt_q and i > k  # s_i and z_i turn with joint k
+        if moved:
+            d0, d1, d2, d3, d4, d5 = crm(k0, k1, k2, k3, k4, k5, s0, s1, s2, s3, s4, s5)
+            t += d0 * F[i, 0] + d1 * F[i, 1] + d2 * F[i, 2] + d3 * F[i, 3] + d4 * F[i, 4] + d5 * F[i, 5]
+        b = G_SIZE + J_SIZE * i
+        kr, Im = P[b + J_KR], P[b + J_IM]
+        if Im != 0.0 and i > 0:  # d [kr Im z_i . wdot_{i-1}]
+            dot = 0.0
+            if i - 1 >= start:
+                r = i - 1
+                w0, w1, w2 = scratch[DACC, r, 0], scratch[DACC, r, 1], scratch[DACC, r, 2]
+                dot = dot3(z[i, 0], z[i, 1], z[i, 2], w0, w1, w2)
+            if moved:
+                y0, y1, y2 = cross(k0, k1, k2, z[i, 0], z[i, 1], z[i, 2])
+                dot += dot3(y0, y1, y2, A[i - 1, 0], A[i - 1, 1], A[i - 1, 2])
+            t += kr * Im * dot
+        if has_h:
+            t += s0 * dW0 + s1 * dW1 + s2 * dW2
+            if moved:
+                t += d0 * W0 + d1 * W1 + d2 * W2 + d3 * fx + d4 * fy + d5 * fz
+        if with_friction and not wrt_q and i == k:
+            t += P[b + J_FV]
+        out[i, k] = t
+
+
+@njit(**JIT)
+def id_derivatives(P, n, q, qd, qdd, h, has_h, with_friction, ws, scratch, dq, dqd):
+    """d tau / d q and d tau / d qd (n, n) of inverse dynamics at one state, into dq, dqd.
+
+    Compiled on its own, not inlined into the drivers, and with one copy of :func:`tangent` (the
+    direction a runtime value): inlined, the derivative drivers took over 5 minutes to compile on
+    two cores. A call costs well under a microsecond against the O(n^2) work."""
+    frames(P, n, q, ws)
+    body_inertias(P, n, ws)
+    primal(P, n, qd, qdd, ws, scratch)
+    for d in range(2 * n):
+        wrt_q = d < n
+        tangent(P, n, qd, qdd, h, has_h, with_friction, ws, scratch, d % n, wrt_q, dq if wrt_q else dqd)
+
+
+@njit(**JIT)
+def fd_derivatives(P, n, q, qd, tau, h, has_h, ws, scratch, qdd, dq, dqd, dtau):
+    """qdd and its derivatives d qdd / d q, d qd, d tau (n, n) at one state; a status code."""
+    st = forward_dynamics(P, n, q, qd, tau, h, has_h, ws, qdd)
+    if st != STATUS_OK:
+        return st
+    id_derivatives(P, n, q, qd, qdd, h, has_h, True, ws, scratch, dq, dqd)
+    B, L, x = ws.B, ws.L, ws.x
+    crba(P, n, ws, B, False)
+    if not ldl_factor(B, n, L):
+        return STATUS_NOT_PD
+    e = ws.e
+    for c in range(n):
+        for j in range(n):
+            e[j] = -dq[j, c]
+        ldl_solve(L, n, e, x)
+        for j in range(n):
+            dq[j, c] = x[j]
+        for j in range(n):
+            e[j] = -dqd[j, c]
+        ldl_solve(L, n, e, x)
+        for j in range(n):
+            dqd[j, c] = x[j]
+        for j in range(n):
+            e[j] = 1.0 if j == c else 0.0
+        ldl_solve(L, n, e, x)
+        for j in range(n):
+            dtau[j, c] = x[j]
+    return STATUS_OK
+
+
+@njit(inline="always", **JIT)
+def finite_matrix(A, n):
+    """True when every entry of the (n, n) matrix A is finite."""
+    for r in range(n):
+        if not all_finite(A[r]):
+            return False
+    return True
+
+
+@njit(inline="always", **JIT)
+def inverse_dynamics_derivatives_state(i, ws, n, P, Q, QD, QDD, H, has_h, DQ, DQD, status):
+    h = H[i] if has_h else H[0]
+    st = input_status(Q[i], QD[i], QDD[i], h, has_h)
+    if st == STATUS_OK:
+        scratch = np.empty((4, n, 6))
+        id_derivatives(P, n, Q[i], QD[i], QDD[i], h, has_h, True, ws, scratch, DQ[i], DQD[i])
+        if not (finite_matrix(DQ[i], n) and finite_matrix(DQD[i], n)):
+            st = STATUS_NONFINITE
+    status[i] = st
+    return 1 if st != STATUS_OK else 0
+
+
+@njit(inline="always", **JIT)
+def forward_dynamics_derivatives_state(i, ws, n, P, Q, QD, TAU, H, has_h, QDD, DQ, DQD, DTAU, status):
+    h = H[i] if has_h else H[0]
+    st = input_status(Q[i], QD[i], TAU[i], h, has_h)
+    if st == STATUS_OK:
+        scratch = np.empty((4, n, 6))
+        st = fd_derivatives(P, n, Q[i], QD[i], TAU[i], h, has_h, ws, scratch, QDD[i], DQ[i], DQD[i], DTAU[i])
+        if st == STATUS_OK and not (finite_matrix(DQ[i], n) and finite_matrix(DQD[i], n)):
+            st = STATUS_NONFINITE
+    status[i] = st
+    return 1 if st != STATUS_OK else 0
