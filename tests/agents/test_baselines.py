@@ -144,7 +144,8 @@ def test_every_baseline_reaches_the_goals_on_every_library_robot(robot):
     every law (the test walks the library, so a robot added later is held to it too)."""
     from armgym.agents.evaluation import evaluate
 
-    for name, cls in sorted(POSITION_LAWS.items()):
+    # the iLQR baseline (about a minute a robot) has this test of its own, marked slow (test_mpc.py)
+    for name, cls in sorted((k, v) for k, v in POSITION_LAWS.items() if k != "mpc"):
         out = evaluate(cls, "armgym/Reach-v0", {"robot": robot}, episodes=64, seed=0)
         assert out["success"].mean() >= 0.95, (name, out["success"].mean(), np.sort(out["final_error"])[-5:])
 
