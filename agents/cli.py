@@ -17,15 +17,19 @@ def _speed(args: argparse.Namespace) -> int:
 
         print(speed_growth.main(Path(args.out), seconds=args.seconds, rounds=args.rounds))
         return 0
-    if args.what in ("envs", "urdf", "training"):
+    if args.what in ("envs", "urdf", "training", "derivatives"):
         from pathlib import Path
 
-        from armgym.benchmarks import speed_envs, speed_training, speed_urdf
+        from armgym.benchmarks import speed_derivatives, speed_envs, speed_training, speed_urdf
 
         if args.what == "envs":
             module, rows = speed_envs, speed_envs.run(seconds=max(args.seconds, 0.5), rounds=args.rounds)
         elif args.what == "urdf":
             module, rows = speed_urdf, speed_urdf.run(args.robots, rounds=args.rounds, seconds=args.seconds)
+        elif args.what == "derivatives":
+            batches = tuple(b for b in args.batches if b in (1, 4096)) or (1, 4096)
+            module = speed_derivatives
+            rows = module.run(args.robots, batches, rounds=args.rounds, seconds=args.seconds)
         else:
             module, rows = speed_training, speed_training.run(rounds=args.rounds)
         text = module.format_table(rows) + "\n\n" + module.target_report(rows)
@@ -203,13 +207,14 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "speed",
         help="time the dynamics (vs Pinocchio, pybullet), the envs (vs Reacher-v5), URDF imports (vs DH), "
-        "the growth with n and batch size (plot) or PPO training (where its time goes)",
+        "the growth with n and batch size (plot), PPO training (where its time goes) or the dynamics'"
+        " derivatives (vs Pinocchio's)",
     )
     p.add_argument(
         "what",
         nargs="?",
         default="dynamics",
-        choices=["dynamics", "envs", "urdf", "growth", "training"],
+        choices=["dynamics", "envs", "urdf", "growth", "training", "derivatives"],
         help="what to time (default: dynamics)",
     )
     p.add_argument("--robots", nargs="+", default=["puma560", "panda"], help="library robots")

@@ -16,8 +16,8 @@ line search over step sizes, per env. Torques are clamped to the limits in the r
 clamped torque gets no feedback gain (the simplified box iLQR). The plan is warm-started from the
 last one, shifted by a step.
 
-Compute: :attr:`ILQR.last_solve_time` is the wall time of the last control step [s] for the whole
-batch of envs; ``armgym baselines`` reports it per control step.
+Compute: :attr:`ILQR.solve_times` holds the wall time [s] of every control step, for the whole
+batch of envs at once (the iLQR runs batched); ``armgym baselines`` reports its median.
 """
 
 from __future__ import annotations
@@ -72,7 +72,8 @@ class ILQR(Baseline):
         self.sim_dt, self.substeps, self.method = ph.sim_dt, ph.frame_skip, ph.integrator
         self.tau_max = self.env_model.torque_limits
         self.qd_max = np.asarray(ph.qd_max, dtype=np.float64)
-        self.last_solve_time = float("nan")
+        #: wall time [s] of each control step so far, for the whole batch of envs
+        self.solve_times: list[float] = []
 
     # -- the plan's targets ---------------------------------------------------------------------
 
@@ -204,5 +205,5 @@ class ILQR(Baseline):
         U[episode_start] = g[episode_start, None, :]
         U = self.solve(q, qd, U, self.targets(s))
         plan = np.concatenate([U[:, 1:], U[:, -1:]], axis=1)  # shifted: the warm start of the next step
-        self.last_solve_time = time.perf_counter() - start
+        self.solve_times.append(time.perf_counter() - start)
         return U[:, 0], plan

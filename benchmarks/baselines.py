@@ -19,8 +19,8 @@ import numpy as np
 from armgym.benchmarks.tables import markdown_table
 
 TASKS = {
-    "armgym/Reach-v0": ("pd_gravity", "clik_pd", "clik_ct", "osc_ct"),
-    "armgym/Track-v0": ("pd_gravity", "clik_pd", "clik_ct", "osc_ct"),
+    "armgym/Reach-v0": ("pd_gravity", "clik_pd", "clik_ct", "osc_ct", "mpc"),
+    "armgym/Track-v0": ("pd_gravity", "clik_pd", "clik_ct", "osc_ct", "mpc"),
     "armgym/Contact-v0": ("force_ct",),
 }
 
@@ -53,10 +53,14 @@ def run(
     jobs = [(env, r, law, e) for env in tasks for r in robots for law in TASKS[env] for e in model_errors]
     rows = []
     for env, robot, law, err in tqdm(jobs, desc="baselines", disable=not progress):
+        made = []
+
+        def factory(v, c=BASELINES[law], e=err, made=made):
+            made.append(c(v, model_error=e))
+            return made[-1]
+
         try:
-            out = evaluate(
-                lambda v, c=BASELINES[law], e=err: c(v, model_error=e), env, {"robot": robot}, episodes, seed
-            )
+            out = evaluate(factory, env, {"robot": robot}, episodes, seed)
         except ValueError as exc:
             if "does not move" not in str(exc):
                 raise
@@ -69,6 +73,8 @@ def run(
         }
         if "force_error" in out:
             metrics["force_error"] = float(np.median(out["force_error"]))
+        if getattr(made[0], "solve_times", None):  # a planner: its compute per control step [ms]
+            metrics["ms_per_step"] = 1e3 * float(np.median(made[0].solve_times))
         rows.append(Row(env, robot, law, err, metrics))
     return rows
 
@@ -95,6 +101,12 @@ def format_tables(rows: Sequence[Row]) -> str:
             by = {(r.law, r.model_error): r.metrics for r in sub if r.robot == robot}
             table.append([robot, *("n/a" if by[c] is None else cell(by[c]) for c in cols)])
         out.append(f"**{env}** — {what}\n\n" + markdown_table(header, table))
+        timed = [r for r in sub if r.metrics and "ms_per_step" in r.metrics]
+        if timed:
+            times = ", ".join(
+                f"{r.law} {r.robot} {r.metrics['ms_per_step']:.0f} ms" for r in timed if r.model_error == 0
+            )
+            out[-1] += f"\n\nCompute per control step, every env of the evaluation at once (median): {times}"
     return "\n\n".join(out)
 
 

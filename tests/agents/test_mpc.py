@@ -55,7 +55,7 @@ def test_actions_stay_within_the_torque_limits_and_the_plan_is_warm_started():
     assert np.abs(action).max() <= 1.0 and plan.shape == (4, 5, 2)
     assert np.abs(plan).max() <= policy.tau_max.max()
     np.testing.assert_array_equal(plan[:, -1], plan[:, -2])  # shifted, the last torque held
-    assert policy.last_solve_time > 0
+    assert len(policy.solve_times) == 1 and policy.solve_times[0] > 0
 
 
 def test_bad_arguments_are_named():
