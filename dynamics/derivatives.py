@@ -24,7 +24,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from armgym.dynamics import kernels
 from armgym.dynamics._validate import positive
-from armgym.dynamics.equations_of_motion import _batch, packed_with, raise_for_status
+from armgym.dynamics.equations_of_motion import _NO_WRENCH, _batch, _one_state, packed_with, raise_for_status
 from armgym.dynamics.integrators import METHODS
 from armgym.dynamics.parameters import PARAMETERS_PER_JOINT
 from armgym.dynamics.regressor import regressor
@@ -48,6 +48,14 @@ def inverse_dynamics_derivatives(
     derivative with respect to qdd is B(q) (:func:`~armgym.dynamics.inertia_matrix`) and with
     respect to the parameters the regressor Y (:func:`~armgym.dynamics.regressor`)."""
     n = model.n
+    if h is None and _one_state(n, q, qd, qdd):  # one state as vectors: no batch bookkeeping
+        dq, dqd = np.empty((n, n)), np.empty((n, n))
+        status = kernels.inverse_dynamics_derivatives_one(
+            n, packed_with(model, params), q, qd, qdd, _NO_WRENCH, dq, dqd
+        )
+        if status:
+            raise_for_status(np.array([status]), (), ("q", "qd", "qdd"))
+        return dq, dqd
     names = ("q", "qd", "qdd", "h")
     batch, (Q, QD, QDD, H) = _batch(
         model, *zip((q, qd, qdd, h), names, (n, n, n, 6), strict=True), check_finite=False
@@ -87,6 +95,14 @@ def forward_dynamics_derivatives(
     -B^-1 d tau_ID / d qd at qdd = FD(q, qd, tau), and B^-1. ``params`` (13 n,) replaces the
     model's dynamic parameters (:func:`~armgym.dynamics.dynamic_parameters` order)."""
     n = model.n
+    if h is None and _one_state(n, q, qd, tau):  # one state as vectors: no batch bookkeeping
+        qdd, dq, dqd, dtau = np.empty(n), np.empty((n, n)), np.empty((n, n)), np.empty((n, n))
+        status = kernels.forward_dynamics_derivatives_one(
+            n, packed_with(model, params), q, qd, tau, _NO_WRENCH, qdd, dq, dqd, dtau
+        )
+        if status:
+            raise_for_status(np.array([status]), (), ("q", "qd", "tau"))
+        return dq, dqd, dtau
     names = ("q", "qd", "tau", "h")
     batch, (Q, QD, TAU, H) = _batch(
         model, *zip((q, qd, tau, h), names, (n, n, n, 6), strict=True), check_finite=False

@@ -69,6 +69,8 @@ def _derivatives(N: int) -> None:
     for f in (inverse_dynamics_derivatives, forward_dynamics_derivatives):
         f(m, q, qd, x)
         f(m, q, qd, x, h=np.ones((N, 6)))
+        if N == 1:  # one state as vectors: the one-state kernels
+            f(m, q[0], qd[0], x[0])
 
 
 _SIZES = {"parallel": PARALLEL_MIN_BATCH, "serial": 1}  # the batch size that picks each driver

@@ -36,7 +36,9 @@ from armgym.dynamics.kernels.drivers import (
     PARALLEL_MIN_BATCH,
     SIMULATE,
     Drivers,
+    forward_dynamics_derivatives_one,
     forward_dynamics_one,
+    inverse_dynamics_derivatives_one,
     inverse_dynamics_one,
 )
 from armgym.dynamics.kernels.simulation import tool_poses

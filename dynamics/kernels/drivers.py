@@ -190,3 +190,28 @@ def inverse_dynamics_one(n, P, q, qd, qdd, H, out):
         status,
     )
     return status[0]
+
+
+_IDD_SERIAL, _FDD_SERIAL = INVERSE_DYNAMICS_DERIVATIVES.serial, FORWARD_DYNAMICS_DERIVATIVES.serial
+
+
+@njit(**JIT)
+def inverse_dynamics_derivatives_one(n, P, q, qd, qdd, H, dq, dqd):
+    """As :func:`forward_dynamics_one`, for the derivatives of inverse dynamics (dq, dqd (n, n))."""
+    status = np.empty(1, np.int64)
+    Q, QD, QDD = q.reshape(1, n), qd.reshape(1, n), qdd.reshape(1, n)
+    _IDD_SERIAL(0, 1, n, P, Q, QD, QDD, H, False, dq.reshape(1, n, n), dqd.reshape(1, n, n), status)
+    return status[0]
+
+
+@njit(**JIT)
+def forward_dynamics_derivatives_one(n, P, q, qd, tau, H, qdd, dq, dqd, dtau):
+    """As :func:`forward_dynamics_one`, for qdd and its derivatives (dq, dqd, dtau (n, n))."""
+    status = np.empty(1, np.int64)
+    Q, QD, TAU = q.reshape(1, n), qd.reshape(1, n), tau.reshape(1, n)
+    shape = (1, n, n)
+    _FDD_SERIAL(
+        0, 1, n, P, Q, QD, TAU, H, False, qdd.reshape(1, n), dq.reshape(shape), dqd.reshape(shape),
+        dtau.reshape(shape), status,
+    )  # fmt: skip
+    return status[0]

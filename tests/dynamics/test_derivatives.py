@@ -154,10 +154,16 @@ def test_batch_contract_and_bad_input(rng):
     q, qd, qdd = random_state(model, rng, (2, 3))
     dq, dqd = inverse_dynamics_derivatives(model, q, qd, qdd)
     assert dq.shape == dqd.shape == (2, 3, 7, 7)
+    # one state as vectors takes the one-state kernels: bit-equal to the batch path
     one = inverse_dynamics_derivatives(model, q[1, 2], qd[1, 2], qdd[1, 2])
     np.testing.assert_array_equal(one[0], dq[1, 2])
+    np.testing.assert_array_equal(one[1], dqd[1, 2])
     a, b, c = forward_dynamics_derivatives(model, q, qd, qdd)
     assert a.shape == b.shape == c.shape == (2, 3, 7, 7)
+    for x, y in zip(forward_dynamics_derivatives(model, q[0, 1], qd[0, 1], qdd[0, 1]), (a, b, c), strict=True):
+        np.testing.assert_array_equal(x, y[0, 1])
+    with pytest.raises(ValueError, match="qdd contains NaN"):
+        inverse_dynamics_derivatives(model, q[0, 0], qd[0, 0], np.full(7, np.nan))
     bad = qd.copy()
     bad[0, 1, 2] = np.nan
     with pytest.raises(ValueError, match="qd contains NaN"):
