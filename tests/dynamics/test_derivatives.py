@@ -160,7 +160,8 @@ def test_batch_contract_and_bad_input(rng):
     np.testing.assert_array_equal(one[1], dqd[1, 2])
     a, b, c = forward_dynamics_derivatives(model, q, qd, qdd)
     assert a.shape == b.shape == c.shape == (2, 3, 7, 7)
-    for x, y in zip(forward_dynamics_derivatives(model, q[0, 1], qd[0, 1], qdd[0, 1]), (a, b, c), strict=True):
+    one = forward_dynamics_derivatives(model, q[0, 1], qd[0, 1], qdd[0, 1])
+    for x, y in zip(one, (a, b, c), strict=True):
         np.testing.assert_array_equal(x, y[0, 1])
     with pytest.raises(ValueError, match="qdd contains NaN"):
         inverse_dynamics_derivatives(model, q[0, 0], qd[0, 0], np.full(7, np.nan))
