@@ -539,8 +539,9 @@ def test_regressor_holds_on_an_imported_robot(tmp_path, rng):
 def test_general_kernel_path_equals_the_dh_paths_on_random_arms(convention, seed, tmp_path):
     """The general link transform (URDF joints) against standard and modified DH: the same random
     arm exported and imported, rotors and friction restored from extras, gives the same FK,
-    Jacobian, B, inverse dynamics with a wrench, forward dynamics with a wrench and Euler and RK4
-    steps, to round-off."""
+    Jacobian, B, inverse dynamics with a wrench, forward dynamics with a wrench, Euler and RK4
+    steps, and the simulation kernel against a contact plane (torque and PD control), to
+    round-off."""
     rng = np.random.default_rng(seed)
     model = random_arm(rng, convention)
     path = tmp_path / "arm.urdf"
@@ -567,3 +568,23 @@ def test_general_kernel_path_equals_the_dh_paths_on_random_arms(convention, seed
         b = D.step(model, q, qd, tau, 1e-3, method=method)
         close(a.q, b.q)
         close(a.qd, b.qd, rtol=1e-8)
+    # the simulation kernel with the contact plane on: a plane 3 cm into each tool, torque and PD
+    # position control, both integrators; same states, same contact wrenches
+    from armgym.dynamics.simulator import Simulator
+
+    normals = rng.normal(size=(8, 3))
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    tips = D.forward_kinematics(model, q)[:, :3, 3]
+    for method in ("semi_implicit_euler", "rk4"):
+        for control, u in (("torque", tau), ("position", q + 0.1)):
+            out = []
+            for m in (general, model):
+                sim = Simulator(m, 8, 1e-3, substeps=2, integrator=method, control=control, kp=50.0, kd=5.0)
+                sim.q[:], sim.qd[:] = q, 0.1 * qd  # slow enough to stay in contact over the step
+                for i in range(8):
+                    sim.set_surface(i, normals[i], tips[i] + 0.03 * normals[i], 2e3, 20.0, 0.3)
+                assert sim.step(np.ascontiguousarray(u))
+                out.append((sim.q.copy(), sim.qd.copy(), sim.wrench.copy()))
+            assert (np.abs(out[1][2]).sum(axis=1) > 0).sum() >= 6  # most tools still touch the plane
+            for x, y in zip(*out, strict=True):
+                close(x, y, rtol=1e-8)
