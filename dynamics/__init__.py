@@ -4,6 +4,13 @@ Pure functions of a frozen :class:`RobotModel` and batched arrays (leading dims 
 """
 
 from armgym.dynamics import _numba_cache  # first: where numba caches kernels (before numba)
+from armgym.dynamics.derivatives import (
+    StepDerivatives,
+    forward_dynamics_derivatives,
+    forward_dynamics_parameter_derivatives,
+    inverse_dynamics_derivatives,
+    step_derivatives,
+)
 from armgym.dynamics.dh import NotDHError, to_dh
 from armgym.dynamics.equations_of_motion import (
     DynamicsError,
@@ -100,6 +107,7 @@ __all__ = [
     "RobotFileError",
     "RobotModel",
     "SingularityReport",
+    "StepDerivatives",
     "StepResult",
     "URDFError",
     "analytical_jacobian",
@@ -117,6 +125,8 @@ __all__ = [
     "euler_rate_matrix",
     "euler_zyz_to_matrix",
     "forward_dynamics",
+    "forward_dynamics_derivatives",
+    "forward_dynamics_parameter_derivatives",
     "forward_kinematics",
     "friction_torque",
     "geometric_jacobian",
@@ -129,6 +139,7 @@ __all__ = [
     "ik_three_link_planar",
     "inertia_matrix",
     "inverse_dynamics",
+    "inverse_dynamics_derivatives",
     "inverse_transform",
     "jacobian_derivative",
     "jacobian_subspaces",
@@ -159,6 +170,7 @@ __all__ = [
     "singularity_report",
     "skew",
     "step",
+    "step_derivatives",
     "to_dh",
     "to_urdf",
     "total_energy",

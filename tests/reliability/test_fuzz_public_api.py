@@ -73,6 +73,22 @@ SPEC = {
         (("p", (2,)), ("phi", ())),
     ),
     "inertia_matrix": (_with("puma560", dyn.inertia_matrix), (("q", ("n",)),)),
+    "inverse_dynamics_derivatives": (
+        _with("puma560", dyn.inverse_dynamics_derivatives),
+        (("q", ("n",)), ("qd", ("n",)), ("qdd", ("n",)), ("h", (6,))),
+    ),
+    "forward_dynamics_derivatives": (
+        _with("puma560", dyn.forward_dynamics_derivatives),
+        (("q", ("n",)), ("qd", ("n",)), ("tau", ("n",)), ("h", (6,))),
+    ),
+    "forward_dynamics_parameter_derivatives": (
+        _with("puma560", dyn.forward_dynamics_parameter_derivatives),
+        (("q", ("n",)), ("qd", ("n",)), ("tau", ("n",)), ("h", (6,))),
+    ),
+    "step_derivatives": (
+        lambda q, qd, tau: dyn.step_derivatives(PUMA, q, qd, tau, 1e-3).dx,
+        (("q", ("n",)), ("qd", ("n",)), ("tau", ("n",))),
+    ),
     "inverse_dynamics": (
         _with("puma560", dyn.inverse_dynamics),
         (("q", ("n",)), ("qd", ("n",)), ("qdd", ("n",)), ("h", (6,))),
