@@ -20,6 +20,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from numpy.typing import NDArray
 
+from armgym.dynamics.kinematics import forward_kinematics
 from armgym.dynamics.robot import RobotModel
 from armgym.dynamics.simulator import all_finite
 from armgym.envs import checks
@@ -91,8 +92,15 @@ class ArmTask:
         carries the position and, for Track, the velocity."""
         raise NotImplementedError
 
-    def _reset_one(self, i: int, rng: np.random.Generator, options: Mapping[str, Any]) -> None:
+    def _reset_one(self, i: int, rng: np.random.Generator, options: Mapping[str, Any], start: Array) -> None:
+        """Draw env i's task (goal, path, surface) from its generator ``rng`` and its checked
+        ``options``; ``start`` (4, 4) is its tool pose at the start state, which
+        :meth:`_set_start` has drawn (the poses of all resetting envs are computed at once)."""
         raise NotImplementedError
+
+    def _finish_resets(self, idx: Sequence[int]) -> None:
+        """What the resets of the envs ``idx`` leave to compute for all of them at once (after
+        every :meth:`_reset_one`): nothing by default."""
 
     def _measure(self, tool: Array) -> dict[str, Array]:
         """What the task measures at the tool poses ``tool`` (N, 4, 4): named arrays (N, ...)."""
@@ -200,8 +208,14 @@ class ArmTask:
         rows = self.option_rows(idx, options)
         self.physics.randomize_models(idx, [self.rngs[i] for i in idx])
         for k, i in enumerate(idx):
-            self._reset_one(i, self.rngs[i], rows[k])
+            self._set_start(i, self.rngs[i], rows[k])
+        # the start poses of every resetting env in one call (one call per env cost more than the
+        # rest of a reset: about 30 us each, at 4096 envs about a millisecond per env step)
+        starts = forward_kinematics(self.model, self.physics.q[list(idx)])
+        for k, i in enumerate(idx):
+            self._reset_one(i, self.rngs[i], rows[k], starts[k])
             self.t[i] = 0
+        self._finish_resets(idx)
         tool = self.physics.tool_poses()
         obs = self._observe(tool, self._measure(tool))
         self.last_obs[list(idx)] = obs[list(idx)]

@@ -8,7 +8,6 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from armgym.dynamics import forward_kinematics
 from armgym.envs import checks
 from armgym.envs.base import ArmEnv, ArmTask, ArmVectorEnv, _checked
 from armgym.envs.trajectories import Paths, evaluate_with_preview, random_plane, reference_now
@@ -115,9 +114,8 @@ class ContactTask(ArmTask):
         )
         return low, high
 
-    def _reset_one(self, i: int, rng: np.random.Generator, options: Mapping[str, Any]) -> None:
-        self._set_start(i, rng, options)
-        start = forward_kinematics(self.model, self.physics.q[i])[:3, 3]
+    def _reset_one(self, i: int, rng: np.random.Generator, options: Mapping[str, Any], start: Array) -> None:
+        start = start[:3, 3]
         if self.planar:  # surface normal against gravity (in the robot's plane), path along it
             g = -np.array(self.model.gravity, float)
             g[2] = 0.0  # the in-plane part; +y when gravity is normal to the plane (arm laid flat)

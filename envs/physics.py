@@ -245,5 +245,7 @@ class ArmPhysics:
         )
 
     def sample_q(self, rng: np.random.Generator) -> Array:
-        """Uniform joint positions inside the (capped) limits, (n,)."""
-        return rng.uniform(self.q_low, self.q_high)
+        """Uniform joint positions inside the (capped) limits, (n,): ``rng.uniform(q_low, q_high)``,
+        the same numbers from the same stream, written out (``uniform`` with array bounds costs
+        6x as much, a few microseconds per reset)."""
+        return self.q_low + (self.q_high - self.q_low) * rng.random(self.n)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any, ClassVar
 
 import numpy as np
@@ -36,6 +36,8 @@ class ReachTask(ArmTask):
         super().__init__(num_envs, **kwargs)
         self.goal_pos = np.zeros((num_envs, 3))
         self.goal_rot = np.tile(np.eye(3), (num_envs, 1, 1))
+        self._goal_q = np.zeros((num_envs, self.n))  # the joint positions each random goal is drawn at
+        self._drawn: list[int] = []  # envs whose goal is drawn but not yet computed
 
     def observation_layout(self) -> list[tuple[str, int]]:
         parts = [*self.physics.joint_feature_layout(), ("tool", 3), ("target_delta", 3)]
@@ -63,16 +65,24 @@ class ReachTask(ArmTask):
     def render_items(self, i: int) -> list[tuple[str, Any]]:
         return [("point", self.goal_pos[i])]
 
-    def _reset_one(self, i: int, rng: np.random.Generator, options: Mapping[str, Array]) -> None:
-        self._set_start(i, rng, options)
+    def _reset_one(
+        self, i: int, rng: np.random.Generator, options: Mapping[str, Array], start: Array
+    ) -> None:
         goal = options.get("goal")
-        if goal is None:  # a pose the arm reaches: forward kinematics of random joint positions
-            T = forward_kinematics(self.model, self.physics.sample_q(rng))
-            self.goal_pos[i], self.goal_rot[i] = T[:3, 3], T[:3, :3]
+        if goal is None:  # a pose the arm reaches: forward kinematics of random joint positions,
+            # all resetting envs' at once (:meth:`_finish_resets`)
+            self._goal_q[i] = self.physics.sample_q(rng)
+            self._drawn.append(i)
         elif self.goal_kind == "position":
             self.goal_pos[i] = goal
         else:
             self.goal_pos[i], self.goal_rot[i] = goal[:3, 3], goal[:3, :3]
+
+    def _finish_resets(self, idx: Sequence[int]) -> None:
+        if self._drawn:
+            T = forward_kinematics(self.model, self._goal_q[self._drawn])
+            self.goal_pos[self._drawn], self.goal_rot[self._drawn] = T[:, :3, 3], T[:, :3, :3]
+            self._drawn = []
 
     def check_options(self, options: Mapping[str, Array]) -> dict[str, Array]:
         """``goal``: a position (3,) [m] (``goal="position"``) or a pose (4, 4) with a rotation

@@ -71,11 +71,8 @@ class TrackTask(ArmTask):
         high = np.concatenate([jh, np.full(3, r), np.full(3, 4 * r), np.full(3, vmax), np.full(k, 4 * r)])
         return low, high
 
-    def _reset_one(self, i: int, rng: np.random.Generator, options: Mapping[str, Any]) -> None:
-        self._set_start(i, rng, options)
-        from armgym.dynamics import forward_kinematics
-
-        start = forward_kinematics(self.model, self.physics.q[i])[:3, 3]
+    def _reset_one(self, i: int, rng: np.random.Generator, options: Mapping[str, Any], start: Array) -> None:
+        start = start[:3, 3]
         u, v = random_plane(rng, self.planar)
         kind = self.path_kinds[rng.integers(len(self.path_kinds))]
         size = self.path_size * self.physics.reach(within_limits=True) * rng.uniform(0.5, 1.0)
