@@ -201,6 +201,16 @@ class Simulator:
         kernels.tool_poses(self._P, self.n, self.q, out)
         return out
 
+    def observe(self, qd_scale: Array) -> tuple[Array, Array]:
+        """Tool poses (N, 4, 4) and joint features (N, 2 n_R + n_P + n) at the current state, in one
+        compiled pass on all threads (fresh arrays): cos q and sin q of the revolute joints, q of
+        the prismatic ones, and qd * ``qd_scale`` (n,)."""
+        rev = self.model.revolute
+        tools = np.empty((self.num_envs, 4, 4))
+        features = np.empty((self.num_envs, self.n + int(rev.sum()) + self.n))
+        kernels.observe_states(self._P, self.n, self.q, self.qd, rev, qd_scale, tools, features)
+        return tools, features
+
 
 def actuation_torque(
     control: str, q: Array, qd: Array, u: Array, kp: Array, kd: Array, tau_max: Array

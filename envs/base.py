@@ -216,7 +216,7 @@ class ArmTask:
             self._reset_one(i, self.rngs[i], rows[k], starts[k])
             self.t[i] = 0
         self._finish_resets(idx)
-        tool = self.physics.tool_poses()
+        tool = self.physics.observe()
         obs = self._observe(tool, self._measure(tool))
         self.last_obs[list(idx)] = obs[list(idx)]
         return obs
@@ -246,7 +246,7 @@ class ArmTask:
         self._before_step()
         numerical, out_of_range = self.physics.step(self.physics.command(a), self.rngs)
         self.t += 1
-        tool = self.physics.tool_poses()
+        tool = self.physics.observe()
         measured = self._measure(tool)
         obs = self._observe(tool, measured)
         success = self._success(measured)

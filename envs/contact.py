@@ -160,7 +160,7 @@ class ContactTask(ArmTask):
     def _observe(self, tool: Array, measured: Mapping[str, Array]) -> Array:
         delta = measured["delta"]
         parts = [
-            self.physics.joint_features(),
+            self.physics.features,
             tool[:, :3, 3],
             delta[:, 0],
             delta[:, 1:].reshape(self.num_envs, -1),

@@ -95,6 +95,8 @@ class ArmPhysics:
         self.tau_max = m.torque_limits.copy()
         self.qd_max = m.velocity_limits.copy()
         self._inv_qd_max = 1.0 / self.qd_max
+        #: the joint features at the state of the last :meth:`observe`
+        self.features = np.zeros((self.num_envs, 2 * self.n + int(m.revolute.sum())))
         self._all_revolute = bool(m.revolute.all())
         B_mid = np.diag(inertia_matrix(m, 0.5 * (self.q_low + self.q_high)))
         if kp is None:
@@ -234,8 +236,17 @@ class ArmPhysics:
         """Tool poses (N, 4, 4) at the current state (a fresh array)."""
         return self.sim.tool_poses()
 
+    def observe(self) -> Array:
+        """Tool poses (N, 4, 4) at the current state, and :attr:`features` (the
+        :meth:`joint_features`) computed with them in one compiled pass: what the envs read after
+        every step and reset (the numpy path took two thirds of a two-link env's non-physics time
+        at 4096 envs)."""
+        tools, self.features = self.sim.observe(self._inv_qd_max)
+        return tools
+
     def joint_features(self) -> Array:
-        """(cos q, sin q) for revolute joints, q for prismatic ones, and qd / qd_max: (N, 2 n_R + n_P + n)."""
+        """(cos q, sin q) for revolute joints, q for prismatic ones, and qd / qd_max: (N, 2 n_R + n_P + n)
+        (numpy; the envs read the same from :attr:`features`, filled by :meth:`observe`)."""
         rev = self.model.revolute
         if self._all_revolute:
             return np.concatenate((np.cos(self.q), np.sin(self.q), self.qd * self._inv_qd_max), axis=1)

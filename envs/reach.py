@@ -132,7 +132,7 @@ class ReachTask(ArmTask):
         return out
 
     def _observe(self, tool: Array, measured: Mapping[str, Array]) -> Array:
-        parts = [self.physics.joint_features(), tool[:, :3, 3], measured["delta"]]
+        parts = [self.physics.features, tool[:, :3, 3], measured["delta"]]
         if self.goal_kind == "pose":
             parts += [
                 matrix_to_quaternion(tool[:, :3, :3]),

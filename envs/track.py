@@ -120,7 +120,7 @@ class TrackTask(ArmTask):
     def _observe(self, tool: Array, measured: Mapping[str, Array]) -> Array:
         delta = measured["delta"]
         parts = [
-            self.physics.joint_features(),
+            self.physics.features,
             tool[:, :3, 3],
             delta[:, 0],
             measured["reference_velocity"],

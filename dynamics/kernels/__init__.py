@@ -41,7 +41,7 @@ from armgym.dynamics.kernels.drivers import (
     inverse_dynamics_derivatives_one,
     inverse_dynamics_one,
 )
-from armgym.dynamics.kernels.simulation import tool_poses
+from armgym.dynamics.kernels.simulation import observe_states, tool_poses
 
 __all__ = [
     "FORWARD_DYNAMICS",
@@ -59,5 +59,6 @@ __all__ = [
     "STATUS_OUT_OF_RANGE",
     "Drivers",
     "all_finite",
+    "observe_states",
     "tool_poses",
 ]

@@ -10,7 +10,7 @@ The readable twins of the actuation and contact laws are
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from armgym.dynamics.kernels.common import (
     JIT,
@@ -300,21 +300,57 @@ def simulate_state(i, ws, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode,
     return 1 if st != STATUS_OK else 0
 
 
+@njit(inline="always", **JIT)
+def tool_pose(P, n, q, ws, out):
+    """The tool pose (4, 4) in the base frame at q, into ``out``."""
+    frames(P, n, q, ws)
+    R = ws.R
+    for r in range(3):
+        for c in range(3):
+            out[r, c] = (
+                R[n - 1, r, 0] * P[G_TOOL + c]
+                + R[n - 1, r, 1] * P[G_TOOL + 4 + c]
+                + R[n - 1, r, 2] * P[G_TOOL + 8 + c]
+            )
+        out[r, 3] = ws.pe[r]
+    out[3, 0] = out[3, 1] = out[3, 2] = 0.0
+    out[3, 3] = 1.0
+
+
 @njit(**JIT)
 def tool_poses(P2, n, Q, out):
     """Tool poses (N, 4, 4) in the base frame for a (N, n) batch (P2 as in ``SIMULATE``)."""
     ws = workspace(n)
     for i in range(Q.shape[0]):
-        P = P2[i] if P2.shape[0] > 1 else P2[0]
-        frames(P, n, Q[i], ws)
-        R = ws.R
-        for r in range(3):
-            for c in range(3):
-                out[i, r, c] = (
-                    R[n - 1, r, 0] * P[G_TOOL + c]
-                    + R[n - 1, r, 1] * P[G_TOOL + 4 + c]
-                    + R[n - 1, r, 2] * P[G_TOOL + 8 + c]
-                )
-            out[i, r, 3] = ws.pe[r]
-        out[i, 3, 0] = out[i, 3, 1] = out[i, 3, 2] = 0.0
-        out[i, 3, 3] = 1.0
+        tool_pose(P2[i] if P2.shape[0] > 1 else P2[0], n, Q[i], ws, out[i])
+
+
+@njit(parallel=True, **JIT)
+def observe_states(P2, n, Q, QD, revolute, qd_scale, tools, features):
+    """What an env observes of its robots, in one pass on all threads: tool poses (N, 4, 4) and
+    joint features (N, 2 n_R + n_P + n): cos q and sin q of the revolute joints, q of the prismatic
+    ones, qd * qd_scale (``revolute`` (n,) bool, ``qd_scale`` (n,)); P2 as in ``SIMULATE``."""
+    N = Q.shape[0]
+    nchunk = min(N, 64)
+    size = (N + nchunk - 1) // nchunk
+    for c in prange(nchunk):
+        ws = workspace(n)
+        for i in range(c * size, min(N, (c + 1) * size)):
+            q = Q[i]
+            tool_pose(P2[i] if P2.shape[0] > 1 else P2[0], n, q, ws, tools[i])
+            f = features[i]
+            k = 0
+            for j in range(n):
+                if revolute[j]:
+                    f[k] = np.cos(q[j])
+                    k += 1
+            for j in range(n):
+                if revolute[j]:
+                    f[k] = np.sin(q[j])
+                    k += 1
+            for j in range(n):
+                if not revolute[j]:
+                    f[k] = q[j]
+                    k += 1
+            for j in range(n):
+                f[k + j] = QD[i, j] * qd_scale[j]

@@ -121,3 +121,23 @@ def test_sb3_adapter_trains_a_model():
     model.learn(total_timesteps=256)
     action, _ = model.predict(vec.reset(), deterministic=True)
     assert action.shape == (8, 2)
+
+
+@pytest.mark.parametrize("robot", ["two_link_planar", "stanford", "puma560", "panda", "random"])
+def test_the_fused_observation_pass_equals_the_numpy_path(robot):
+    """``ArmPhysics.observe`` (tool poses and joint features in one compiled pass, what every env
+    reads) against :meth:`ArmPhysics.tool_poses` and the numpy :meth:`ArmPhysics.joint_features`,
+    to round-off, on random states; per-env models (domain randomisation) included. The random
+    arm has prismatic joints."""
+    from armgym.envs.physics import ArmPhysics
+    from tests.conftest import random_arm, random_state
+
+    model = random_arm(np.random.default_rng(5)) if robot == "random" else robot
+    for randomize in (None, {"mass": 0.2}):
+        ph = ArmPhysics(model, num_envs=70, randomize=randomize)  # >= 64: the threaded path
+        ph.randomize_models(range(70), [np.random.default_rng(i) for i in range(70)])
+        rng = np.random.default_rng(0)
+        ph.q[:], ph.qd[:], _ = random_state(ph.model, rng, (70,))
+        tools = ph.observe()
+        np.testing.assert_allclose(tools, ph.tool_poses(), rtol=0, atol=1e-14)
+        np.testing.assert_allclose(ph.features, ph.joint_features(), rtol=0, atol=1e-15)
