@@ -23,9 +23,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from armgym.dynamics import kernels
-from armgym.dynamics._validate import positive
 from armgym.dynamics.equations_of_motion import _NO_WRENCH, _batch, _one_state, packed_with, raise_for_status
-from armgym.dynamics.integrators import METHODS
+from armgym.dynamics.integrators import check_step_arguments
 from armgym.dynamics.parameters import PARAMETERS_PER_JOINT
 from armgym.dynamics.regressor import regressor
 from armgym.dynamics.robot import RobotModel
@@ -167,11 +166,7 @@ def step_derivatives(
     docstring): where no Coulomb joint's velocity changes sign within the step, the state equals
     that of :func:`~armgym.dynamics.step` to round-off.
     """
-    if method not in METHODS:
-        raise ValueError(f"method must be one of {sorted(METHODS)}, got {method!r}")
-    dt = positive("dt", dt)
-    if isinstance(substeps, bool) or not isinstance(substeps, int | np.integer) or substeps < 1:
-        raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
+    dt = check_step_arguments(dt, substeps, method)
     n = model.n
     names = ("q", "qd", "tau", "h")
     batch, (Q, QD, TAU, H) = _batch(

@@ -47,6 +47,17 @@ class StepResult(NamedTuple):
     status: NDArray[np.int64]
 
 
+def check_step_arguments(dt: float, substeps: int, method: str) -> float:
+    """dt as a float, after ``ValueError`` naming a bad ``dt`` (> 0), ``substeps`` (an integer
+    >= 1) or ``method`` (one of :data:`METHODS`)."""
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {sorted(METHODS)}, got {method!r}")
+    dt = positive("dt", dt)
+    if isinstance(substeps, bool) or not isinstance(substeps, int | np.integer) or substeps < 1:
+        raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
+    return dt
+
+
 def step(
     model: RobotModel,
     q: ArrayLike,
@@ -63,11 +74,7 @@ def step(
     dt [s] > 0; substeps >= 1; method in :data:`METHODS`; ``params`` (13 n,) replaces the model's
     dynamic parameters (:func:`~armgym.dynamics.dynamic_parameters` order). Inputs are not modified.
     """
-    if method not in METHODS:
-        raise ValueError(f"method must be one of {sorted(METHODS)}, got {method!r}")
-    dt = positive("dt", dt)
-    if isinstance(substeps, bool) or not isinstance(substeps, int | np.integer) or substeps < 1:
-        raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
+    dt = check_step_arguments(dt, substeps, method)
     n = model.n
     names = ("q", "qd", "tau", "h")
     batch, (Q, QD, TAU, H) = _batch(
