@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import armgym.envs  # noqa: F401
+from armgym.dynamics import library_robots
 from armgym.envs import ENV_IDS
 from armgym.envs.reach import ReachEnv, ReachVectorEnv
 from armgym.envs.sb3 import SB3VecEnv
@@ -123,12 +124,12 @@ def test_sb3_adapter_trains_a_model():
     assert action.shape == (8, 2)
 
 
-@pytest.mark.parametrize("robot", ["two_link_planar", "stanford", "puma560", "panda", "random"])
+@pytest.mark.parametrize("robot", [*library_robots(), "random"])
 def test_the_fused_observation_pass_equals_the_numpy_path(robot):
     """``ArmPhysics.observe`` (tool poses and joint features in one compiled pass, what every env
     reads) against :meth:`ArmPhysics.tool_poses` and the numpy :meth:`ArmPhysics.joint_features`,
-    to round-off, on random states; per-env models (domain randomisation) included. The random
-    arm has prismatic joints."""
+    to round-off, on random states, for every library robot and a random arm with prismatic joints;
+    per-env models (domain randomisation) included."""
     from armgym.envs.physics import ArmPhysics
     from tests.conftest import random_arm, random_state
 
