@@ -275,7 +275,7 @@ def build_parser() -> argparse.ArgumentParser:
             "--baselines",
             nargs="*",
             default=None,
-            help="pd_gravity clik_pd clik_ct osc_ct force_ct (Contact) or module:attribute",
+            help="pd_gravity clik_pd clik_ct osc_ct mpc force_ct (Contact) or module:attribute",
         )
         p.add_argument("--model-error", nargs="*", type=float, default=[0.0], help="relative model errors")
         p.add_argument("--runs", nargs="*", default=None, help="run folders of `armgym train`")

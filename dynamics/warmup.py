@@ -57,21 +57,25 @@ def _simulation(N: int) -> None:
     sim.step(u)
     sim.step(u, np.zeros((N, 6)))
     sim.tool_poses()
-    sim.observe(np.ones(m.n))
+    if N == 1:  # the envs' observation pass (threaded whatever the batch): compiled once, here
+        sim.observe(np.ones(m.n))
     D.step(m, q, qd, u, 1e-3)
 
 
-def _derivatives(N: int) -> None:
+def _derivatives() -> None:
+    """Both drivers of the derivatives in one process: they call the same separately compiled
+    per-state functions, which two processes would each compile."""
     from armgym import dynamics as D
     from armgym.dynamics.derivatives import forward_dynamics_derivatives, inverse_dynamics_derivatives
 
     m = D.load_robot("two_link_planar")
-    q, qd, x = _states(m.n, N)
-    for f in (inverse_dynamics_derivatives, forward_dynamics_derivatives):
-        f(m, q, qd, x)
-        f(m, q, qd, x, h=np.ones((N, 6)))
-        if N == 1:  # one state as vectors: the one-state kernels
-            f(m, q[0], qd[0], x[0])
+    for N in _SIZES.values():
+        q, qd, x = _states(m.n, N)
+        for f in (inverse_dynamics_derivatives, forward_dynamics_derivatives):
+            f(m, q, qd, x)
+            f(m, q, qd, x, h=np.ones((N, 6)))
+            if N == 1:  # one state as vectors: the one-state kernels
+                f(m, q[0], qd[0], x[0])
 
 
 _SIZES = {"parallel": PARALLEL_MIN_BATCH, "serial": 1}  # the batch size that picks each driver
@@ -79,8 +83,8 @@ _FUNCTIONS = ("forward_dynamics", "inverse_dynamics", "inertia_matrix")
 #: name -> (function, arguments), the longest first (the simulation compiles the integrator too)
 TASKS: dict[str, tuple[Callable[..., None], tuple]] = {
     **{f"simulate_{kind}": (_simulation, (N,)) for kind, N in _SIZES.items()},
+    "derivatives": (_derivatives, ()),
     **{f"{f}_{kind}": (_dynamics, (f, N)) for kind, N in _SIZES.items() for f in _FUNCTIONS},
-    **{f"derivatives_{kind}": (_derivatives, (N,)) for kind, N in _SIZES.items()},
 }
 
 

@@ -141,8 +141,8 @@ def test_identification_by_gradient_descent_through_the_simulator_agrees_with_le
         return np.abs(ls.project(fitted) - ls.project(truth)).max() / np.abs(ls.project(truth)).max()
 
     assert error() > 0.1  # the start is far off
-    for _ in range(5):
+    for _ in range(2):
         opt.step(loss_fn)
-    # measured 1.3e-5 after these 5 rounds (loss 2e-9 from 1e3); the last digits come slowly, along
-    # the identifiable combinations the short predictions barely excite
+    # measured 1.3e-5 after the first round already (loss 2e-9 from 3e4); the last digits come
+    # slowly (1.2e-5 after 12 rounds), along combinations the short predictions barely excite
     assert error() < 1e-4, error()
