@@ -203,12 +203,13 @@ class Simulator:
 
     def observe(self, qd_scale: Array) -> tuple[Array, Array]:
         """Tool poses (N, 4, 4) and joint features (N, 2 n_R + n_P + n) at the current state, in one
-        compiled pass on all threads (fresh arrays): cos q and sin q of the revolute joints, q of
-        the prismatic ones, and qd * ``qd_scale`` (n,)."""
+        compiled pass (threaded for a large batch; fresh arrays): cos q and sin q of the revolute
+        joints, q of the prismatic ones, and qd * ``qd_scale`` (n,)."""
         rev = self.model.revolute
         tools = np.empty((self.num_envs, 4, 4))
         features = np.empty((self.num_envs, self.n + int(rev.sum()) + self.n))
-        kernels.observe_states(self._P, self.n, self.q, self.qd, rev, qd_scale, tools, features)
+        N = self.num_envs
+        kernels.OBSERVE.pick(N)(0, N, self.n, self._P, self.q, self.qd, rev, qd_scale, tools, features)
         return tools, features
 
 

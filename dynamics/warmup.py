@@ -57,8 +57,7 @@ def _simulation(N: int) -> None:
     sim.step(u)
     sim.step(u, np.zeros((N, 6)))
     sim.tool_poses()
-    if N == 1:  # the envs' observation pass (threaded whatever the batch): compiled once, here
-        sim.observe(np.ones(m.n))
+    sim.observe(np.ones(m.n))
     D.step(m, q, qd, u, 1e-3)
 
 

@@ -33,6 +33,7 @@ from armgym.dynamics.kernels.drivers import (
     INERTIA_MATRIX,
     INVERSE_DYNAMICS,
     INVERSE_DYNAMICS_DERIVATIVES,
+    OBSERVE,
     PARALLEL_MIN_BATCH,
     SIMULATE,
     Drivers,
@@ -41,7 +42,7 @@ from armgym.dynamics.kernels.drivers import (
     inverse_dynamics_derivatives_one,
     inverse_dynamics_one,
 )
-from armgym.dynamics.kernels.simulation import observe_states, tool_poses
+from armgym.dynamics.kernels.simulation import tool_poses
 
 __all__ = [
     "FORWARD_DYNAMICS",
@@ -49,6 +50,7 @@ __all__ = [
     "INERTIA_MATRIX",
     "INVERSE_DYNAMICS",
     "INVERSE_DYNAMICS_DERIVATIVES",
+    "OBSERVE",
     "PARALLEL_MIN_BATCH",
     "SIMULATE",
     "STATUS_BAD_INPUT",
@@ -59,6 +61,5 @@ __all__ = [
     "STATUS_OUT_OF_RANGE",
     "Drivers",
     "all_finite",
-    "observe_states",
     "tool_poses",
 ]

@@ -33,7 +33,7 @@ from armgym.dynamics.kernels.derivatives import (
 from armgym.dynamics.kernels.forward import forward_dynamics
 from armgym.dynamics.kernels.kinematics import body_inertias, frames
 from armgym.dynamics.kernels.newton_euler import crba, inverse_dynamics
-from armgym.dynamics.kernels.simulation import simulate_state
+from armgym.dynamics.kernels.simulation import observe_state, simulate_state
 
 #: batches at least this large run on threads (64 chunks at most); smaller ones on one
 PARALLEL_MIN_BATCH = 64
@@ -147,6 +147,9 @@ INERTIA_MATRIX = batched(inertia_matrix_state)
 #: records (PLANE_* columns). Hout (N, 6) receives the contact wrench at the end (a (0, 6) array
 #: skips it). A failed state keeps its value from before the step.
 SIMULATE = batched(simulate_state)
+#: ``(lo, hi, n, P2, Q, QD, revolute, qd_scale, tools, features)``: the tool poses (N, 4, 4) and
+#: joint features of what an env observes (``simulation.observe_state``)
+OBSERVE = batched(observe_state)
 #: ``(lo, hi, n, P, Q, QD, QDD, H, has_h, DQ, DQD, status)``: DQ[i], DQD[i] (n, n) = d tau / d q,
 #: d tau / d qd of inverse dynamics at state i, friction included (``derivatives``)
 INVERSE_DYNAMICS_DERIVATIVES = batched(inverse_dynamics_derivatives_state)

@@ -10,7 +10,7 @@ The readable twins of the actuation and contact laws are
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from armgym.dynamics.kernels.common import (
     JIT,
@@ -325,32 +325,27 @@ def tool_poses(P2, n, Q, out):
         tool_pose(P2[i] if P2.shape[0] > 1 else P2[0], n, Q[i], ws, out[i])
 
 
-@njit(parallel=True, **JIT)
-def observe_states(P2, n, Q, QD, revolute, qd_scale, tools, features):
-    """What an env observes of its robots, in one pass on all threads: tool poses (N, 4, 4) and
-    joint features (N, 2 n_R + n_P + n): cos q and sin q of the revolute joints, q of the prismatic
-    ones, qd * qd_scale (``revolute`` (n,) bool, ``qd_scale`` (n,)); P2 as in ``SIMULATE``."""
-    N = Q.shape[0]
-    nchunk = min(N, 64)
-    size = (N + nchunk - 1) // nchunk
-    for c in prange(nchunk):
-        ws = workspace(n)
-        for i in range(c * size, min(N, (c + 1) * size)):
-            q = Q[i]
-            tool_pose(P2[i] if P2.shape[0] > 1 else P2[0], n, q, ws, tools[i])
-            f = features[i]
-            k = 0
-            for j in range(n):
-                if revolute[j]:
-                    f[k] = np.cos(q[j])
-                    k += 1
-            for j in range(n):
-                if revolute[j]:
-                    f[k] = np.sin(q[j])
-                    k += 1
-            for j in range(n):
-                if not revolute[j]:
-                    f[k] = q[j]
-                    k += 1
-            for j in range(n):
-                f[k + j] = QD[i, j] * qd_scale[j]
+@njit(inline="always", **JIT)
+def observe_state(i, ws, n, P2, Q, QD, revolute, qd_scale, tools, features):
+    """What an env observes of robot i (``drivers.OBSERVE``): its tool pose (4, 4) and joint
+    features (2 n_R + n_P + n,): cos q and sin q of the revolute joints, q of the prismatic ones,
+    qd * qd_scale (``revolute`` (n,) bool, ``qd_scale`` (n,)); P2 as in ``SIMULATE``. Returns 0."""
+    q = Q[i]
+    tool_pose(P2[i] if P2.shape[0] > 1 else P2[0], n, q, ws, tools[i])
+    f = features[i]
+    k = 0
+    for j in range(n):
+        if revolute[j]:
+            f[k] = np.cos(q[j])
+            k += 1
+    for j in range(n):
+        if revolute[j]:
+            f[k] = np.sin(q[j])
+            k += 1
+    for j in range(n):
+        if not revolute[j]:
+            f[k] = q[j]
+            k += 1
+    for j in range(n):
+        f[k + j] = QD[i, j] * qd_scale[j]
+    return 0

@@ -134,11 +134,11 @@ def test_the_fused_observation_pass_equals_the_numpy_path(robot):
     from tests.conftest import random_arm, random_state
 
     model = random_arm(np.random.default_rng(5)) if robot == "random" else robot
-    for randomize in (None, {"mass": 0.2}):
-        ph = ArmPhysics(model, num_envs=70, randomize=randomize)  # >= 64: the threaded path
-        ph.randomize_models(range(70), [np.random.default_rng(i) for i in range(70)])
+    for N, randomize in ((70, None), (70, {"mass": 0.2}), (3, None)):  # 70 >= 64: the threaded driver
+        ph = ArmPhysics(model, num_envs=N, randomize=randomize)
+        ph.randomize_models(range(N), [np.random.default_rng(i) for i in range(N)])
         rng = np.random.default_rng(0)
-        ph.q[:], ph.qd[:], _ = random_state(ph.model, rng, (70,))
+        ph.q[:], ph.qd[:], _ = random_state(ph.model, rng, (N,))
         tools = ph.observe()
         np.testing.assert_allclose(tools, ph.tool_poses(), rtol=0, atol=1e-14)
         np.testing.assert_allclose(ph.features, ph.joint_features(), rtol=0, atol=1e-15)
