@@ -159,6 +159,12 @@ FORWARD_DYNAMICS_DERIVATIVES = batched(forward_dynamics_derivatives_state)
 
 
 _FD_SERIAL, _ID_SERIAL = FORWARD_DYNAMICS.serial, INVERSE_DYNAMICS.serial
+_IDD_SERIAL, _FDD_SERIAL = INVERSE_DYNAMICS_DERIVATIVES.serial, FORWARD_DYNAMICS_DERIVATIVES.serial
+
+# The one-state kernels below call the serial drivers with the state range, the flags and the
+# gravity scale as computed values, not as constants: numba types a constant argument as a literal
+# and compiled each serial driver a second time for those literal types (measured: the
+# warm-up's in-process drivers then had two signatures each, and a cold start paid both).
 
 
 @njit(**JIT)
@@ -167,9 +173,9 @@ def forward_dynamics_one(n, P, q, qd, tau, H, out):
     (1, n) views, made in compiled code (from Python the views and the status array cost about
     1 us of a 4 us call); returns the state's status."""
     status = np.empty(1, np.int64)
-    _FD_SERIAL(
-        0, 1, n, P, q.reshape(1, n), qd.reshape(1, n), tau.reshape(1, n), H, False, out.reshape(1, n), status
-    )
+    lo = n - n
+    Q, QD, TAU = q.reshape(1, n), qd.reshape(1, n), tau.reshape(1, n)
+    _FD_SERIAL(lo, lo + 1, n, P, Q, QD, TAU, H, n < 0, out.reshape(1, n), status)
     return status[0]
 
 
@@ -177,33 +183,19 @@ def forward_dynamics_one(n, P, q, qd, tau, H, out):
 def inverse_dynamics_one(n, P, q, qd, qdd, H, out):
     """As :func:`forward_dynamics_one`, for inverse dynamics with friction and full gravity."""
     status = np.empty(1, np.int64)
-    _ID_SERIAL(
-        0,
-        1,
-        n,
-        P,
-        q.reshape(1, n),
-        qd.reshape(1, n),
-        qdd.reshape(1, n),
-        H,
-        False,
-        True,
-        1.0,
-        out.reshape(1, n),
-        status,
-    )
+    lo = n - n
+    Q, QD, QDD = q.reshape(1, n), qd.reshape(1, n), qdd.reshape(1, n)
+    _ID_SERIAL(lo, lo + 1, n, P, Q, QD, QDD, H, n < 0, n > 0, float(lo + 1), out.reshape(1, n), status)
     return status[0]
-
-
-_IDD_SERIAL, _FDD_SERIAL = INVERSE_DYNAMICS_DERIVATIVES.serial, FORWARD_DYNAMICS_DERIVATIVES.serial
 
 
 @njit(**JIT)
 def inverse_dynamics_derivatives_one(n, P, q, qd, qdd, H, dq, dqd):
     """As :func:`forward_dynamics_one`, for the derivatives of inverse dynamics (dq, dqd (n, n))."""
     status = np.empty(1, np.int64)
+    lo = n - n
     Q, QD, QDD = q.reshape(1, n), qd.reshape(1, n), qdd.reshape(1, n)
-    _IDD_SERIAL(0, 1, n, P, Q, QD, QDD, H, False, dq.reshape(1, n, n), dqd.reshape(1, n, n), status)
+    _IDD_SERIAL(lo, lo + 1, n, P, Q, QD, QDD, H, n < 0, dq.reshape(1, n, n), dqd.reshape(1, n, n), status)
     return status[0]
 
 
@@ -211,10 +203,9 @@ def inverse_dynamics_derivatives_one(n, P, q, qd, qdd, H, dq, dqd):
 def forward_dynamics_derivatives_one(n, P, q, qd, tau, H, qdd, dq, dqd, dtau):
     """As :func:`forward_dynamics_one`, for qdd and its derivatives (dq, dqd, dtau (n, n))."""
     status = np.empty(1, np.int64)
+    lo = n - n
     Q, QD, TAU = q.reshape(1, n), qd.reshape(1, n), tau.reshape(1, n)
     shape = (1, n, n)
-    _FDD_SERIAL(
-        0, 1, n, P, Q, QD, TAU, H, False, qdd.reshape(1, n), dq.reshape(shape), dqd.reshape(shape),
-        dtau.reshape(shape), status,
-    )  # fmt: skip
+    D, DD, DT = dq.reshape(shape), dqd.reshape(shape), dtau.reshape(shape)
+    _FDD_SERIAL(lo, lo + 1, n, P, Q, QD, TAU, H, n < 0, qdd.reshape(1, n), D, DD, DT, status)
     return status[0]
