@@ -111,6 +111,9 @@ class Simulator:
         # read-only, as every packed model is: the kernels then meet one array type and are
         # compiled once (numba compiles a kernel again for each mutability of its arguments)
         self._P.setflags(write=False)
+        # the joint kinds for the observation pass, read-only like _P (and for the same reason)
+        self._revolute = np.array(model.revolute, dtype=np.bool_)
+        self._revolute.setflags(write=False)
         self._plane = np.zeros((self.num_envs, L.PLANE_SIZE))
         self.q = np.zeros((self.num_envs, n))
         self.qd = np.zeros((self.num_envs, n))
@@ -121,6 +124,7 @@ class Simulator:
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
         self._P.setflags(write=False)  # an unpickled array comes back writable
+        self._revolute.setflags(write=False)
 
     # ---------------------------------------------------------------- what it owns, by name
 
@@ -205,11 +209,11 @@ class Simulator:
         """Tool poses (N, 4, 4) and joint features (N, 2 n_R + n_P + n) at the current state, in one
         compiled pass (threaded for a large batch; fresh arrays): cos q and sin q of the revolute
         joints, q of the prismatic ones, and qd * ``qd_scale`` (n,)."""
-        rev = self.model.revolute
-        tools = np.empty((self.num_envs, 4, 4))
-        features = np.empty((self.num_envs, self.n + int(rev.sum()) + self.n))
-        N = self.num_envs
-        kernels.OBSERVE.pick(N)(0, N, self.n, self._P, self.q, self.qd, rev, qd_scale, tools, features)
+        rev, N = self._revolute, self.num_envs
+        scale = np.array(qd_scale, dtype=np.float64)  # a fresh writable vector: one array type
+        tools = np.empty((N, 4, 4))
+        features = np.empty((N, self.n + int(rev.sum()) + self.n))
+        kernels.OBSERVE.pick(N)(0, N, self.n, self._P, self.q, self.qd, rev, scale, tools, features)
         return tools, features
 
 

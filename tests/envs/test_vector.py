@@ -142,3 +142,19 @@ def test_the_fused_observation_pass_equals_the_numpy_path(robot):
         tools = ph.observe()
         np.testing.assert_allclose(tools, ph.tool_poses(), rtol=0, atol=1e-14)
         np.testing.assert_allclose(ph.features, ph.joint_features(), rtol=0, atol=1e-15)
+
+
+def test_a_pickled_env_meets_the_kernels_with_the_same_array_types():
+    """An unpickled env (SB3 and Ray ship envs pickled) calls the compiled kernels with the array
+    types of a fresh one: numba would otherwise compile them again, for writable copies."""
+    import pickle
+
+    from armgym.dynamics import kernels
+
+    env = gym.make("armgym/Reach-v0")
+    env.reset(seed=0)
+    env.step(np.zeros(2, np.float32))
+    before = {k: len(getattr(kernels, k).serial.signatures) for k in ("OBSERVE", "SIMULATE")}
+    clone = pickle.loads(pickle.dumps(env.unwrapped))
+    clone.step(np.zeros(2, np.float32))
+    assert {k: len(getattr(kernels, k).serial.signatures) for k in before} == before
