@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from armgym.agents.control import Baseline
-from armgym.dynamics import forward_kinematics, geometric_jacobian, gravity_torque
+from armgym.dynamics import DynamicsError, forward_kinematics, geometric_jacobian, gravity_torque
 from armgym.dynamics.derivatives import step_derivatives
 from armgym.dynamics.integrators import step
 from armgym.envs import checks
@@ -97,7 +97,15 @@ class ILQR(Baseline):
 
     def rollout(self, q0: Array, qd0: Array, U: Array, derivatives: bool) -> tuple[Array, ...]:
         """States Q, QD (N, H + 1, n) under U (N, H, n) [N m], and (with ``derivatives``) the
-        step Jacobians A (N, H, 2n, 2n), B (N, H, 2n, n); a state whose step fails stays put."""
+        step Jacobians A (N, H, 2n, 2n), B (N, H, 2n, n); a state whose step fails stays put
+        (with derivatives: the whole batch's step of that stage is then taken without them, A = I
+        and B = 0, so that a wrong model that loses positive definiteness does not stop the
+        controller).
+
+        The derivative rollout's states are those of :func:`~armgym.dynamics.derivatives.step_derivatives`,
+        which leaves out the impulse that stops a Coulomb joint reversing within a step; the line
+        search simulates with :func:`~armgym.dynamics.step`, which applies it. The two differ only
+        at such reversals."""
         N, H, n = U.shape
         Q, QD = np.empty((N, H + 1, n)), np.empty((N, H + 1, n))
         Q[:, 0], QD[:, 0] = q0, qd0
@@ -106,12 +114,15 @@ class ILQR(Baseline):
         for t in range(H):
             if derivatives:
                 args = (self.sim_dt, self.substeps, self.method)
-                d = step_derivatives(self.model, Q[:, t], QD[:, t], U[:, t], *args)
-                Q[:, t + 1], QD[:, t + 1], A[:, t], B[:, t] = d.q, d.qd, d.dx, d.dtau
-            else:
-                r = step(self.model, Q[:, t], QD[:, t], U[:, t], self.sim_dt, self.substeps, self.method)
-                Q[:, t + 1] = np.where(r.ok[:, None], r.q, Q[:, t])
-                QD[:, t + 1] = np.where(r.ok[:, None], r.qd, QD[:, t])
+                try:
+                    d = step_derivatives(self.model, Q[:, t], QD[:, t], U[:, t], *args)
+                    Q[:, t + 1], QD[:, t + 1], A[:, t], B[:, t] = d.q, d.qd, d.dx, d.dtau
+                    continue
+                except DynamicsError:
+                    A[:, t], B[:, t] = np.eye(2 * n), 0.0
+            r = step(self.model, Q[:, t], QD[:, t], U[:, t], self.sim_dt, self.substeps, self.method)
+            Q[:, t + 1] = np.where(r.ok[:, None], r.q, Q[:, t])
+            QD[:, t + 1] = np.where(r.ok[:, None], r.qd, QD[:, t])
         return Q, QD, A, B
 
     def cost(self, Q: Array, QD: Array, U: Array, R: Array) -> Array:

@@ -12,7 +12,8 @@ derivatives of :mod:`armgym.dynamics.derivatives` (no finite differences, no tra
     qdd = DT.forward_dynamics(m, q, torch.zeros(2, dtype=torch.float64), torch.ones(2, dtype=torch.float64))
     qdd.sum().backward()  # q.grad = sum_i d qdd_i / d q
 
-Tensors are float64 on the CPU, of shape (..., n) with the same batch shape (``params``: (13 n,),
+The backward passes are first-order (``once_differentiable``: a second derivative through them
+raises). Tensors are float64 on the CPU, of shape (..., n) with the same batch shape (``params``: (13 n,),
 shared by the batch, or None for the model's own). The kernels run on the CPU only and this machine
 has no GPU: a CUDA (or any non-CPU) tensor is refused with a ``ValueError`` rather than copied
 behind your back; move it with ``.cpu()`` yourself. Needs torch (``pip install armgym[rl]``).
@@ -24,6 +25,7 @@ from typing import Any
 
 import numpy as np
 import torch
+from torch.autograd.function import once_differentiable
 
 from armgym.dynamics import kernels
 from armgym.dynamics.derivatives import _forward, inverse_dynamics_derivatives, step_derivatives
@@ -102,10 +104,13 @@ class _ForwardDynamics(torch.autograd.Function):
         qdd, dq, dqd, dtau = _forward(P, n, batch, Q, QD, TAU, np.zeros((1, 6)), False)
         shape = batch + (n, n)
         ctx.model, ctx.params = model, _np(params)
-        ctx.saved = (Q, QD, qdd, dq.reshape(shape), dqd.reshape(shape), dtau.reshape(shape))
+        # copies: the inputs' own memory may change before backward (torch's version check does
+        # not see numpy views)
+        ctx.saved = (Q.copy(), QD.copy(), qdd, dq.reshape(shape), dqd.reshape(shape), dtau.reshape(shape))
         return torch.from_numpy(qdd.reshape(batch + (n,)))
 
     @staticmethod
+    @once_differentiable
     def backward(ctx, g):
         Q, QD, qdd, dq, dqd, dtau = ctx.saved
         g = g.contiguous()
@@ -132,10 +137,11 @@ class _InverseDynamics(torch.autograd.Function):
         if kernels.INVERSE_DYNAMICS.pick(N)(0, N, n, P, *args):
             raise_for_status(status, batch, ("q", "qd", "qdd"))
         ctx.model, ctx.params, ctx.batch = model, p, batch
-        ctx.saved = (Q, QD, QDD)
+        ctx.saved = (Q.copy(), QD.copy(), QDD.copy())  # copies, as in _ForwardDynamics
         return torch.from_numpy(out.reshape(batch + (n,)))
 
     @staticmethod
+    @once_differentiable
     def backward(ctx, g):
         Q, QD, QDD = ctx.saved
         model, batch, n = ctx.model, ctx.batch, ctx.model.n
@@ -176,10 +182,12 @@ class _Step(torch.autograd.Function):
                 f"the step failed for {bad.size} state(s) (first at flat index {bad[0]}, status"
                 f" {int(r.status.reshape(-1)[bad[0]])}): the state did not advance"
             )
-        ctx.args = (model, _np(q), _np(qd), _np(tau), dt, substeps, method, p)
+        copies = tuple(np.array(_np(t)) for t in (q, qd, tau))  # as in _ForwardDynamics
+        ctx.args = (model, *copies, dt, substeps, method, None if p is None else p.copy())
         return torch.from_numpy(r.q), torch.from_numpy(r.qd)
 
     @staticmethod
+    @once_differentiable
     def backward(ctx, gq, gqd):
         model, q, qd, tau, dt, substeps, method, p = ctx.args
         n = model.n

@@ -146,3 +146,24 @@ def test_identification_by_gradient_descent_through_the_simulator_agrees_with_le
     # measured 1.3e-5 after the first round already (loss 2e-9 from 3e4); the last digits come
     # slowly (1.2e-5 after 12 rounds), along combinations the short predictions barely excite
     assert error() < 1e-4, error()
+
+
+def test_backward_uses_the_inputs_as_they_were_at_forward():
+    """An input changed in place after the forward pass does not change the gradient (the inputs
+    are saved as copies), and a second derivative is refused rather than silently wrong."""
+    model, q, qd, _, tau = setup("puma560")
+    grads = []
+    for change in (False, True):
+        tq = torch.tensor(q, requires_grad=True)
+        tqd, ttau = torch.tensor(qd), torch.tensor(tau)
+        out = DT.forward_dynamics(model, tq, tqd, ttau)
+        if change:
+            tqd.add_(1.0)
+            ttau.mul_(2.0)
+        out.sum().backward()
+        grads.append(tq.grad.numpy().copy())
+    np.testing.assert_array_equal(grads[0], grads[1])
+    tq = torch.tensor(q, requires_grad=True)
+    (g,) = torch.autograd.grad(DT.inverse_dynamics(model, tq, tq, tq).sum(), tq, create_graph=True)
+    with pytest.raises(RuntimeError):
+        g.sum().backward()
