@@ -125,11 +125,16 @@ class ILQR(Baseline):
             QD[:, t + 1] = np.where(r.ok[:, None], r.qd, QD[:, t])
         return Q, QD, A, B
 
-    def cost(self, Q: Array, QD: Array, U: Array, R: Array) -> Array:
-        """Total cost (N,) of a rollout (module docstring)."""
+    def position_errors(self, Q: Array, R: Array) -> Array:
+        """p(q_t) - r_t (N, H, len(rows)) on the task rows, t = 1..H, for states Q (N, H + 1, n)."""
         N, H1, n = Q.shape
         p = forward_kinematics(self.model, Q[:, 1:].reshape(-1, n))[:, :3, 3].reshape(N, H1 - 1, 3)
-        e = (p - R)[..., self.rows]
+        return (p - R)[..., self.rows]
+
+    def cost(self, Q: Array, QD: Array, U: Array, R: Array, e: Array | None = None) -> Array:
+        """Total cost (N,) of a rollout (module docstring); ``e``: its :meth:`position_errors`,
+        when already computed."""
+        e = self.position_errors(Q, R) if e is None else e
         v = QD[:, 1:] / self.qd_max
         u = U / self.tau_max
         return self.w_p * (e**2).sum((1, 2)) + self.w_v * (v**2).sum((1, 2)) + self.w_u * (u**2).sum((1, 2))
@@ -141,11 +146,10 @@ class ILQR(Baseline):
         lim = self.tau_max
         for _ in range(self.iterations):
             Q, QD, A, B = self.rollout(q0, qd0, U, derivatives=True)
-            J0 = self.cost(Q, QD, U, R)
+            e = self.position_errors(Q, R)
+            J0 = self.cost(Q, QD, U, R, e)
             flat = Q[:, 1:].reshape(-1, n)
-            p = forward_kinematics(self.model, flat)[:, :3, 3].reshape(N, H, 3)
             Jp = geometric_jacobian(self.model, flat)[:, :3][:, rows].reshape(N, H, len(rows), n)
-            e = (p - R)[..., rows]
             # Gauss-Newton state cost at x_t, t = 1..H: gradient and Hessian (N, H, 2n), (N, H, 2n, 2n)
             lx = np.zeros((N, H, 2 * n))
             lxx = np.zeros((N, H, 2 * n, 2 * n))

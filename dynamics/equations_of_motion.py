@@ -170,12 +170,19 @@ def inverse_dynamics(
         if h is not None:
             tau += contact_torque(model, Q, H)
         return tau.reshape(batch + (n,))
+    return inverse_dynamics_flat(packed(model), n, batch, Q, QD, QDD, H, h is not None)
+
+
+def inverse_dynamics_flat(
+    P: Array, n: int, batch: tuple[int, ...], Q: Array, QD: Array, QDD: Array, H: Array, has_h: bool
+) -> Array:
+    """The compiled inverse dynamics (friction, full gravity) of flat (N, n) arrays from
+    :func:`_batch` for the packed model ``P``, shaped ``batch + (n,)``; raises for a failed state."""
     N = len(Q)
     out = np.empty((N, n))
     status = np.empty(N, dtype=np.int64)
-    kernel = kernels.INVERSE_DYNAMICS.pick(N)
-    if kernel(0, N, n, packed(model), Q, QD, QDD, H, h is not None, True, 1.0, out, status):
-        raise_for_status(status, batch, names)
+    if kernels.INVERSE_DYNAMICS.pick(N)(0, N, n, P, Q, QD, QDD, H, has_h, True, 1.0, out, status):
+        raise_for_status(status, batch, ("q", "qd", "qdd", "h"))
     return out.reshape(batch + (n,))
 
 
@@ -222,10 +229,16 @@ def inertia_matrix(model: RobotModel, q: ArrayLike, method: str = "crba") -> Arr
     if method != "crba":
         raise ValueError(f"method must be 'crba' or 'lagrangian', got {method!r}")
     batch, (Q,) = _batch(model, (q, "q", n), check_finite=False)
+    return inertia_matrix_flat(packed(model), n, batch, Q)
+
+
+def inertia_matrix_flat(P: Array, n: int, batch: tuple[int, ...], Q: Array) -> Array:
+    """The compiled B(q) of flat (N, n) joint positions for the packed model ``P``, shaped
+    ``batch + (n, n)``; raises for a failed state."""
     N = len(Q)
     out = np.empty((N, n, n))
     status = np.empty(N, dtype=np.int64)
-    if kernels.INERTIA_MATRIX.pick(N)(0, N, n, packed(model), Q, out, status):
+    if kernels.INERTIA_MATRIX.pick(N)(0, N, n, P, Q, out, status):
         raise_for_status(status, batch, ("q",))
     return out.reshape(batch + (n, n))
 

@@ -27,9 +27,14 @@ import numpy as np
 import torch
 from torch.autograd.function import once_differentiable
 
-from armgym.dynamics import kernels
+from armgym.dynamics._validate import DynamicsError
 from armgym.dynamics.derivatives import _forward, inverse_dynamics_derivatives, step_derivatives
-from armgym.dynamics.equations_of_motion import _batch, inertia_matrix, packed_with, raise_for_status
+from armgym.dynamics.equations_of_motion import (
+    _batch,
+    inertia_matrix_flat,
+    inverse_dynamics_flat,
+    packed_with,
+)
 from armgym.dynamics.integrators import step as _step
 from armgym.dynamics.parameters import PARAMETERS_PER_JOINT
 from armgym.dynamics.regressor import regressor
@@ -131,14 +136,10 @@ class _InverseDynamics(torch.autograd.Function):
         p = _np(params)
         P = packed_with(model, p)
         Q, QD, QDD = _flat(model, _np(q), _np(qd), _np(qdd))
-        N = len(Q)
-        out, status = np.empty((N, n)), np.empty(N, dtype=np.int64)
-        args = (Q, QD, QDD, np.zeros((1, 6)), False, True, 1.0, out, status)
-        if kernels.INVERSE_DYNAMICS.pick(N)(0, N, n, P, *args):
-            raise_for_status(status, batch, ("q", "qd", "qdd"))
+        out = inverse_dynamics_flat(P, n, batch, Q, QD, QDD, np.zeros((1, 6)), False)
         ctx.model, ctx.params, ctx.batch = model, p, batch
         ctx.saved = (Q.copy(), QD.copy(), QDD.copy())  # copies, as in _ForwardDynamics
-        return torch.from_numpy(out.reshape(batch + (n,)))
+        return torch.from_numpy(out)
 
     @staticmethod
     @once_differentiable
@@ -153,20 +154,11 @@ class _InverseDynamics(torch.autograd.Function):
                 if ctx.needs_input_grad[i]:
                     out[i] = _vjp(g, J.reshape(batch + (n, n)))
         if ctx.needs_input_grad[2]:
-            B = _inertia(model, Q, ctx.params).reshape(batch + (n, n))
+            B = inertia_matrix_flat(packed_with(model, ctx.params), n, batch, Q)
             out[2] = _vjp(g, B)
         if ctx.needs_input_grad[3]:
             out[3] = _param_grad(g, regressor(model, Q, QD, QDD).reshape(batch + (n, -1)))
         return tuple(out)
-
-
-def _inertia(model: RobotModel, Q: np.ndarray, params: np.ndarray | None) -> np.ndarray:
-    if params is None:
-        return inertia_matrix(model, Q)
-    N, n = Q.shape
-    out, status = np.empty((N, n, n)), np.empty(N, dtype=np.int64)
-    kernels.INERTIA_MATRIX.pick(N)(0, N, n, packed_with(model, params), Q, out, status)
-    return out
 
 
 class _Step(torch.autograd.Function):
@@ -175,8 +167,6 @@ class _Step(torch.autograd.Function):
         p = _np(params)
         r = _step(model, _np(q), _np(qd), _np(tau), dt, substeps, method, params=p)
         if not r.ok.all():
-            from armgym.dynamics import DynamicsError
-
             bad = np.flatnonzero(~r.ok.reshape(-1))
             raise DynamicsError(
                 f"the step failed for {bad.size} state(s) (first at flat index {bad[0]}, status"
