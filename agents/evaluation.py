@@ -7,6 +7,13 @@ distance or tracking error at the last step), ``rms_error`` [m] over the episode
 succeed are left out of its mean and counted in ``never``); on Contact also ``force_error`` [N],
 the RMS of f_n - f_d over the episode (``final_error`` and ``rms_error`` are then the tracking
 error along the surface).
+
+Over a block of held-out episodes (:func:`evaluate_blocks`) every metric is the mean over the
+episodes, and the two errors are also given as the median over the episodes,
+``final_error_median`` and ``rms_error_median``. The median is Track's headline: about a fifth of
+Track's random paths leave the arm's workspace for part of the way, and on those every policy,
+computed torque included, has the same 0.08 to 0.3 m error, which then makes up most of the mean
+(two-link arm, the benchmark's 64 episodes: 0.020 m of computed torque's 0.023 m mean).
 """
 
 from __future__ import annotations
@@ -27,6 +34,8 @@ METRIC_GOALS = {
     "success": "max",
     "final_error": "min",
     "rms_error": "min",
+    "final_error_median": "min",
+    "rms_error_median": "min",
     "effort": "min",
     "time_to_goal": "min",
 }
@@ -92,13 +101,16 @@ def evaluate_blocks(
 ) -> dict[str, float]:
     """Mean of each metric over ``len(seeds)`` blocks of ``episodes`` seeded episodes (block s:
     seeds s .. s+episodes-1); ``time_to_goal`` over the episodes that reach the goal (NaN if
-    none), ``never`` the fraction that never does."""
+    none), ``never`` the fraction that never does; ``final_error_median`` and
+    ``rms_error_median`` the medians of those errors over all the episodes."""
     per = [evaluate(factory, env_id, env_kwargs, episodes, s) for s in seeds]
     out = {k: np.concatenate([r[k] for r in per]) for k in METRICS}
     reached = np.isfinite(out["time_to_goal"])
     summary = {k: float(np.mean(v)) for k, v in out.items() if k != "time_to_goal"}
     summary["time_to_goal"] = float(np.mean(out["time_to_goal"][reached])) if reached.any() else float("nan")
     summary["never"] = float(np.mean(~reached))
+    for k in ("final_error", "rms_error"):
+        summary[f"{k}_median"] = float(np.median(out[k]))
     return summary
 
 

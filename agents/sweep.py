@@ -52,7 +52,16 @@ TRIAL_COLUMNS = (
     "model_error",
     "timesteps",
 )
-RESULT_METRICS = ("success", "final_error", "rms_error", "effort", "time_to_goal", "never")
+RESULT_METRICS = (
+    "success",
+    "final_error",
+    "rms_error",
+    "final_error_median",
+    "rms_error_median",
+    "effort",
+    "time_to_goal",
+    "never",
+)
 
 
 @dataclass(frozen=True)
@@ -129,14 +138,13 @@ def run_trial(config: dict[str, Any]) -> None:
     checkpoint = tune.get_checkpoint()
     with checkpoint.as_directory() if checkpoint else contextlib.nullcontext() as resume:
         history = json.loads((Path(resume) / "history.json").read_text()) if resume else []
-        residual = (
-            {"baseline": trial["residual"], "scale": trial["residual_scale"]} if "residual" in trial else None
-        )
 
         def policy_class(model, normalizer):
-            # the control mode the run trains with, from the config it wrote before learning
-            trained_on = yaml.safe_load((run / "config.yaml").read_text())["env_kwargs"]
-            return TrainedPolicy(model, normalizer, residual, trained_on.get("control", "torque"))
+            # the control mode and the residual (its scale resolved) the run trains with, from the
+            # config it wrote before learning
+            trained = yaml.safe_load((run / "config.yaml").read_text())
+            control = trained["env_kwargs"].get("control", "torque")
+            return TrainedPolicy(model, normalizer, trained.get("residual"), control)
 
         reporter = _reporter(held_out, policy_class, settings["eval_every"], history, trial["timesteps"])
         train(
@@ -155,7 +163,7 @@ def run_trial(config: dict[str, Any]) -> None:
                 hyperparameters=hyper,
                 resume=resume,
                 residual=trial.get("residual"),
-                residual_scale=trial.get("residual_scale", 0.25),
+                residual_scale=trial.get("residual_scale"),
             ),
             callbacks=[reporter],
         )

@@ -11,6 +11,7 @@ A sweep file has these keys (only ``envs`` and ``agents`` are required)::
       - osc_ct                      #   ... or an analytic baseline (armgym.agents.baselines.BASELINES)
       - {name: ppo_lr3e-4, algo: ppo, hyperparameters: {learning_rate: 0.0003}, config: my.yaml}
       - {name: ppo_residual, algo: ppo, residual: "osc_ct:0.3", residual_scale: 0.25}  # residual RL
+                                    #   (scale default: the config's ENV_ID+residual section, else 0.25)
       - {name: clik_pinv, baseline: clik_ct, kwargs: {method: pseudo_inverse}}
       - {name: mine, baseline: "my_package.controllers:MyController"}   # module:attribute
     model_errors: [0.0, 0.3]        # baselines only: relative model errors (one trial each)
@@ -21,7 +22,7 @@ A sweep file has these keys (only ``envs`` and ``agents`` are required)::
     evaluation:                     # the same episodes for every policy of the sweep
       seeds: [1000000, 1001000]     # block seeds: block s runs the episodes seeded s .. s+episodes-1
       episodes: 16
-      metric: null                  # headline metric: success, or rms_error for armgym/Track-v0
+      metric: null                  # headline metric: success, or rms_error_median on armgym/Track-v0
     resources: {cpus_per_trial: 1, max_concurrent: null}
     retries: {max_failures: 2}      # reruns of a failed trial (from its last checkpoint)
     report: {reps: 10000, seed: 0}  # bootstrap replications and their seed
@@ -55,8 +56,9 @@ from armgym.agents.evaluation import METRIC_GOALS
 from armgym.agents.training import ALGOS, load_hyperparameters
 from armgym.configs import read
 
-#: the headline metric of an env id where it is not ``success``
-DEFAULT_METRIC = {"armgym/Track-v0": "rms_error"}
+#: the headline metric of an env id where it is not ``success``: on Track the median over the
+#: held-out episodes (``armgym.agents.evaluation``: the mean is mostly paths out of reach)
+DEFAULT_METRIC = {"armgym/Track-v0": "rms_error_median"}
 SPACE_KINDS = ("uniform", "loguniform", "choice", "randint")
 
 
@@ -75,7 +77,7 @@ class Agent:
     config: str | None = None  # zoo-layout hyperparameter file; default configs/training/<algo>.yaml
     kwargs: dict[str, Any] = field(default_factory=dict)  # baseline constructor keywords
     residual: str | None = None  # training agents: BASELINE[:MODEL_ERROR] the policy is a residual on
-    residual_scale: float = 0.25
+    residual_scale: float | None = None  # None: the training config's, else 0.25
 
     @property
     def trains(self) -> bool:
@@ -146,7 +148,9 @@ class Sweep:
                             }
                         )
                         if agent.residual:  # only then: the ids of other trials stay as they were
-                            out[-1].update(residual=agent.residual, residual_scale=agent.residual_scale)
+                            out[-1].update(residual=agent.residual)
+                            if agent.residual_scale is not None:
+                                out[-1].update(residual_scale=agent.residual_scale)
         for t in out:
             t["id"] = trial_id(t)
         return out
@@ -328,7 +332,7 @@ def _agent(c: _Checker, a: Any, key: str) -> Agent:
             f"{key}.hyperparameters",
             f"keys of the {a['algo']} config (unknown: {sorted(unknown)}; known: {sorted(known)})",
         )
-        residual, scale = a.get("residual"), a.get("residual_scale", 0.25)
+        residual, scale = a.get("residual"), a.get("residual_scale")
         if residual is not None:
             from armgym.agents.residual import parse_residual
 
@@ -337,7 +341,8 @@ def _agent(c: _Checker, a: Any, key: str) -> Agent:
             except ValueError as err:
                 c.fail(f"{key}.residual", f"BASELINE[:MODEL_ERROR] ({err})")
         c.check(
-            isinstance(scale, int | float) and not isinstance(scale, bool) and 0 < scale <= 2,
+            scale is None
+            or (isinstance(scale, int | float) and not isinstance(scale, bool) and 0 < scale <= 2),
             f"{key}.residual_scale",
             "a number in (0, 2]",
         )
@@ -347,7 +352,7 @@ def _agent(c: _Checker, a: Any, key: str) -> Agent:
             hyperparameters=hyper,
             config=a.get("config"),
             residual=residual,
-            residual_scale=float(scale),
+            residual_scale=None if scale is None else float(scale),
         )
     b = a["baseline"]
     c.check(isinstance(b, str), f"{key}.baseline", "a string")

@@ -7,7 +7,7 @@ deterministic run: its interval is that of the evaluation episodes' mean, a poin
 - the interquartile mean (IQM) and the mean of every metric, each with a 95 % stratified-bootstrap
   confidence interval (``rliable.library.get_interval_estimates``, percentile method);
 - the probability that each learned agent beats each baseline on the env's headline metric
-  (``success``; ``rms_error`` on Track, lower is better), with its 95 % interval;
+  (``success``; ``rms_error_median`` on Track, lower is better), with its 95 % interval;
 - performance profiles (fraction of runs past each threshold, with bands) and learning curves
   (IQM of the held-out headline metric against env steps, with bands).
 
@@ -33,7 +33,15 @@ from armgym.agents.sweep import read_trials_csv
 from armgym.agents.sweep_config import Sweep, parse_sweep
 from armgym.benchmarks.tables import markdown_table
 
-REPORT_METRICS = ("success", "final_error", "rms_error", "effort", "time_to_goal")
+REPORT_METRICS = (
+    "success",
+    "final_error",
+    "rms_error",
+    "final_error_median",
+    "rms_error_median",
+    "effort",
+    "time_to_goal",
+)
 
 
 @dataclass(frozen=True)

@@ -25,7 +25,15 @@ import numpy as np
 import yaml
 
 ALGOS = ("ppo", "sac", "td3")
-RUN_KEYS = {"policy", "n_envs", "normalize", "policy_kwargs", "action_noise_std", "env_kwargs"}
+RUN_KEYS = {
+    "policy",
+    "n_envs",
+    "normalize",
+    "policy_kwargs",
+    "action_noise_std",
+    "env_kwargs",
+    "residual_scale",
+}
 
 
 def _flag(help: str, **cli: Any) -> Any:
@@ -66,17 +74,22 @@ class TrainArgs:
             metavar="BASELINE[:MODEL_ERROR]",
         ),
     )
-    residual_scale: float = field(
-        default=0.25, metadata=_flag("bound of the residual, a fraction of each torque limit")
+    residual_scale: float | None = field(
+        default=None,
+        metadata=_flag(
+            "bound of the residual, a fraction of each torque limit (default: the config's"
+            " residual_scale, else 0.25)"
+        ),
     )
 
 
 def load_hyperparameters(
-    algo: str, env_id: str, path: str | None = None, robot: str | None = None
+    algo: str, env_id: str, path: str | None = None, robot: str | None = None, residual: bool = False
 ) -> dict[str, Any]:
     """``default`` updated by the env id's section of the zoo-layout YAML (safe loader), then by
-    the ``ENV_ID@ROBOT`` section for that robot (a library name, or a robot file's stem) if the
-    file has one; ``env_kwargs`` are merged key by key."""
+    the ``ENV_ID@ROBOT`` section for that robot (a library name, or a robot file's stem) and, for
+    a residual run, by the ``ENV_ID+residual`` section, each if the file has it; ``env_kwargs``
+    are merged key by key. A section may set ``residual_scale``, the residual's bound."""
     if algo not in ALGOS:
         raise ValueError(f"--algo must be one of {ALGOS}, got {algo!r}")
     text = (
@@ -89,6 +102,7 @@ def load_hyperparameters(
         raise ValueError(f"{path or algo + '.yaml'}: needs a 'default' section (rl-baselines3-zoo layout)")
     params = dict(data["default"])
     sections = [env_id] + ([f"{env_id}@{Path(robot).stem}"] if robot else [])
+    sections += [f"{env_id}+residual"] if residual else []
     for section in sections:
         values = dict(data.get(section) or {})
         if "env_kwargs" in values:
@@ -164,7 +178,7 @@ def train(args: TrainArgs, callbacks: Sequence[Any] = ()) -> Path:
     from stable_baselines3.common.noise import NormalActionNoise
 
     robot = args.robot or args.env_kwargs.get("robot")
-    params = load_hyperparameters(args.algo, args.env, args.config, robot)
+    params = load_hyperparameters(args.algo, args.env, args.config, robot, residual=bool(args.residual))
     params.update(args.hyperparameters)
     env_kwargs = {**(params.get("env_kwargs") or {}), **args.env_kwargs}
     if args.robot:
@@ -187,17 +201,21 @@ def train(args: TrainArgs, callbacks: Sequence[Any] = ()) -> Path:
         "n_envs": n_envs,
         "hyperparameters": params,
     }
+    scale = None
     if args.residual:
-        from armgym.agents.residual import parse_residual
+        from armgym.agents.residual import DEFAULT_SCALE, parse_residual
+        from armgym.envs import checks
 
         parse_residual(args.residual)  # a bad spec fails before the run folder fills
-        resolved["residual"] = {"baseline": args.residual, "scale": float(args.residual_scale)}
+        given = args.residual_scale if args.residual_scale is not None else params.get("residual_scale")
+        scale = checks.positive("residual scale", DEFAULT_SCALE if given is None else given, high=2.0)
+        resolved["residual"] = {"baseline": args.residual, "scale": scale}
     _atomic_write(
         run / "config.yaml", lambda tmp: Path(tmp).write_text(yaml.safe_dump(resolved, sort_keys=False))
     )
 
     gamma = float(params.get("gamma", 0.99))
-    residual = (args.residual, args.residual_scale)
+    residual = (args.residual, scale)
     env = make_vec(args.env, n_envs, env_kwargs, args.seed, normalize, True, gamma, *residual)
     cls = algorithm_class(args.algo)
     if args.resume:

@@ -2,7 +2,8 @@
 # agent trained with 5 seeds for the demo's 1.5 M env steps on the two-link arm, beside the
 # computed-torque controllers with the exact and a 30 % wrong model, on the benchmark's 64
 # held-out episodes. `armgym sweep track` (local, 2 cores: about 8 minutes); keys:
-# armgym.agents.sweep_config. The headline metric is the RMS tracking error.
+# armgym.agents.sweep_config. The headline metric is the median over the episodes of the RMS
+# tracking error (armgym.agents.evaluation: about a fifth of the paths leave the workspace).
 name: track
 envs:
   armgym/Track-v0: {}

@@ -254,6 +254,8 @@ def test_report_intervals_are_rliables_and_the_estimates_are_right(tmp_path):
                 "success": rng.uniform(0, 1),
                 "final_error": rng.uniform(0, 0.1),
                 "rms_error": rng.uniform(0, 1),
+                "final_error_median": rng.uniform(0, 0.1),
+                "rms_error_median": rng.uniform(0, 1),
                 "effort": rng.uniform(0, 1),
                 "time_to_goal": rng.uniform(0, 2),
                 "never": 0.0,
@@ -382,7 +384,7 @@ def test_shipped_sweeps_are_valid_and_benchmark_has_five_seeds():
     residual = load_sweep("residual")
     assert len(residual.seeds) >= 5 and residual.agents[0].residual == "clik_pd:0.3"
     track = load_sweep("track")
-    assert len(track.seeds) >= 5 and track.metric_of("armgym/Track-v0") == "rms_error"
+    assert len(track.seeds) >= 5 and track.metric_of("armgym/Track-v0") == "rms_error_median"
 
 
 def test_resume_refuses_another_sweep_file_and_resource_overrides(tmp_path):

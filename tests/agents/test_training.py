@@ -3,6 +3,7 @@ are never overwritten without --force; an interrupted run leaves a loadable chec
 
 from __future__ import annotations
 
+import gymnasium as gym
 import numpy as np
 import pytest
 import yaml
@@ -297,6 +298,57 @@ def test_a_robot_section_overrides_the_env_section_and_its_control_mode_travels_
     assert main([*cli, "--control", "position"]) == 0
     with pytest.raises(ValueError, match=r"control='position'"):
         main(cli)
+
+
+def test_a_residual_section_applies_to_residual_runs_only_and_sets_their_default_scale(tmp_path):
+    """``ENV_ID+residual`` updates the env's (and robot's) sections for a residual run; its
+    ``residual_scale`` is the run's bound unless ``--residual-scale`` gives one, and is never
+    passed to the algorithm."""
+    from armgym.agents.training import load_hyperparameters
+
+    config = tmp_path / "ppo.yaml"
+    config.write_text(
+        yaml.safe_dump(
+            {
+                "default": {"n_steps": 16, "batch_size": 32, "normalize": False},
+                "armgym/Track-v0": {"gamma": 0.95, "env_kwargs": {"reward_weights": {"success": 2.0}}},
+                "armgym/Track-v0+residual": {
+                    "gamma": 0.9,
+                    "residual_scale": 0.1,
+                    "env_kwargs": {"reward_weights": {"success": 0.0}},
+                },
+            }
+        )
+    )
+    plain = load_hyperparameters("ppo", "armgym/Track-v0", str(config))
+    assert plain["gamma"] == 0.95 and "residual_scale" not in plain
+    assert plain["env_kwargs"] == {"reward_weights": {"success": 2.0}}
+    res = load_hyperparameters("ppo", "armgym/Track-v0", str(config), residual=True)
+    assert res["gamma"] == 0.9 and res["residual_scale"] == 0.1
+    assert res["env_kwargs"] == {"reward_weights": {"success": 0.0}}
+    common = dict(env="armgym/Track-v0", timesteps=32, n_envs=2, config=str(config), progress_bar=False)
+    for given, expected in ((None, 0.1), (0.3, 0.3)):
+        run = train(
+            TrainArgs(
+                **common,
+                eval_freq=0,
+                out=str(tmp_path / f"r{given}"),
+                residual="clik_ct:0.3",
+                residual_scale=given,
+            )
+        )
+        saved = yaml.safe_load((run / "config.yaml").read_text())
+        assert saved["residual"] == {"baseline": "clik_ct:0.3", "scale": expected}
+        assert saved["env_kwargs"] == {"reward_weights": {"success": 0.0}}
+        assert (
+            load_run(run)[0]
+            .for_env(gym.make_vec("armgym/Track-v0", num_envs=1, vectorization_mode="vector_entry_point"))
+            .scale
+            == expected
+        )
+    plain_run = train(TrainArgs(**common, eval_freq=0, out=str(tmp_path / "plain")))
+    saved = yaml.safe_load((plain_run / "config.yaml").read_text())
+    assert "residual" not in saved and saved["hyperparameters"]["gamma"] == 0.95
 
 
 def test_training_resumes_from_a_checkpoint_folder_with_its_replay_buffer(tmp_path):
