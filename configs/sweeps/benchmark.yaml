@@ -1,13 +1,14 @@
 # The README's benchmark as a sweep: the default agent (PPO, configs/training/ppo.yaml) trained
 # with 5 seeds on Reach and Track (the demo's budgets), beside the analytic baselines with the
-# exact and a 30 % wrong model, all on the same 64 held-out episodes per env.
+# exact and a 30 % wrong model (the iLQR planner `mpc` among them), all on the same 64 held-out
+# episodes per env. On Track the headline is the median over the episodes of the RMS error.
 # `armgym sweep benchmark` (local, 2 cores: about 30 minutes); keys: armgym.agents.sweep_config.
 name: benchmark
 envs:
   armgym/Reach-v0: {}
   armgym/Track-v0: {}
 robots: [two_link_planar]
-agents: [ppo, osc_ct, clik_ct, pd_gravity]
+agents: [ppo, mpc, osc_ct, clik_ct, clik_pd, pd_gravity]
 model_errors: [0.0, 0.3]
 seeds: [0, 1, 2, 3, 4]
 budget:

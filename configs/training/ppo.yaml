@@ -31,13 +31,18 @@ default:
 #   88 %, 0.031 m; a linearly decaying learning rate instead: 41 %).
 # - staggering the episode starts of the 512 envs (so that each rollout of 32 steps sees every
 #   phase of the 200-step episodes) did not help (14 % vs 12 % at 3 M without gSDE).
+# - a shorter horizon, on the benchmark's 64 held-out episodes at 6 M steps (success, median
+#   final error): gamma 0.99 0.938 and 0.019 m (seed 0); 0.98 0.984 and 0.020 m (seed 0), 0.969
+#   and 0.022 m (seed 1); 0.95 0.984 and 0.023 m (seed 0). The misses at 0.99 are goals near the
+#   base that the arm reaches with its elbow folded (q2 near +-2.5 rad) and then drifts away from.
+#   A distance weight of 3 instead of 1: 0.938 and 0.017 m at 0.99, 0.984 and 0.024 m at 0.98.
 armgym/Reach-v0:
   n_envs: 512
   n_steps: 32
   batch_size: 4096
   n_epochs: 10
   learning_rate: 0.001
-  gamma: 0.99
+  gamma: 0.98
   use_sde: true
   sde_sample_freq: 8
   target_kl: 0.02
@@ -54,9 +59,11 @@ armgym/Reach-v0:
 # log std of -3.5: 0.00 at 5 M; a learning rate of 3e-4: 0.44 to 0.56 from 5 M to 8 M steps
 # (training evaluations). A trained policy refuses an env with another control mode: make
 # the evaluation env with control="position" (a sweep: in its env kwargs).
-armgym/Reach-v0@puma560:
+armgym/Reach-v0@puma560:  # measured with gamma 0.99, before the Reach section's 0.98
+  gamma: 0.99
   env_kwargs: {control: position}
 armgym/Reach-v0@panda:
+  gamma: 0.99
   env_kwargs: {control: position}
 # Track with the same setting and the success bonus (2 while within the 0.05 m tolerance).
 # Measured on the benchmark's 64 held-out episodes, seed 0, RMS tracking error mean / median over
@@ -65,18 +72,43 @@ armgym/Reach-v0@panda:
 # 0.072 / 0.025 m at 1.5 M, 0.067 / 0.031 m at 3 M, 0.063 / 0.030 m at 6 M (success 0.78 to
 # 0.80). A training tolerance of 0.02 m for the bonus: 0.082 / 0.032 m at 3 M. (Before target_kl,
 # with gSDE noise drawn once per rollout: a median of 0.063 m at 1.5 M; plain Gaussian noise 0.92 m.)
+# A shorter horizon (seed 0, 1.5 M steps, mean / median / success): gamma 0.99 0.072 / 0.025 m /
+# 0.78; 0.95 0.053 / 0.023 m / 0.88; 0.9 0.107 / 0.020 m / 0.83 (some episodes leave the path for
+# good). 0.95 at 6 M steps: 0.099 / 0.040 m. An initial log std of -3: 0.080 / 0.059 m; a tracking
+# weight of 5: 0.078 / 0.038 m; the env's joint position control: 0.158 / 0.048 m.
 armgym/Track-v0:
   n_envs: 512
   n_steps: 32
   batch_size: 4096
   n_epochs: 10
   learning_rate: 0.001
-  gamma: 0.99
+  gamma: 0.95
   use_sde: true
   sde_sample_freq: 8
   target_kl: 0.02
   policy_kwargs: {net_arch: [128, 128], log_std_init: -2.0}
   env_kwargs: {reward_weights: {success: 2.0}}
+# A residual on a Track controller (`armgym train --residual clik_ct:0.3`; this section updates
+# the one above for residual runs). Measured on the benchmark's 64 held-out episodes, seed 0, a
+# residual on clik_ct with a 30 % wrong model; the median over the episodes of the RMS tracking
+# error (the controller alone 0.0201 m, with the exact model 0.0035 m):
+# - with the Track section as it is (success bonus, control penalty, gamma 0.99, bound 0.25),
+#   1.5 M steps: 0.028 m, worse than the controller. The bonus is paid on nearly every step the
+#   controller already follows, and the penalty is on the controller's whole torque;
+# - without bonus and penalty: 0.0168 m; bound 0.1 of the torque limits: 0.0114 m; with an
+#   initial log std of -3 as well: 0.0095 m (3 M steps 0.0096, learning rate 3e-4 0.0094; the
+#   controller's action as an extra observation, bound 0.25: 0.0125 m);
+# - a shorter horizon is what lets it learn the correction (bound 0.1, 1.5 M steps): gamma 0.95
+#   0.0071 m, 0.9 0.0066 m, 0.8 0.0071 m;
+# - gamma 0.9, 0.75 M steps (half of PPO's Track budget), by bound: 0.1 0.0078 m, 0.2 0.0059 m,
+#   0.25 0.0053 m, 0.35 0.0049 m (success 0.938, the exact controller's), 0.5 0.0050 m; 0.35 at
+#   1.5 M steps 0.0045 m. At 0.35 with the initial log std -2: 0.0057 m (success 0.922); with
+#   the success bonus and the control penalty back: 0.0300 m.
+armgym/Track-v0+residual:
+  gamma: 0.9
+  residual_scale: 0.35
+  policy_kwargs: {net_arch: [128, 128], log_std_init: -3.0}
+  env_kwargs: {reward_weights: {success: 0.0, control: 0.0}}
 # Contact (two-link arm, f_d = 20 N) with the same setting, measured on the benchmark's 64
 # held-out episodes: 3 M steps from scratch reach no success; the agent learns to lift the tool
 # off the surface (RMS force error 20.0 N = f_d, the force term is flat there). With the

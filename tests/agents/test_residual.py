@@ -157,3 +157,42 @@ def test_residual_on_a_wrong_model_recovers_the_exact_model_success(tmp_path):
     wrong = evaluate(lambda venv: clik_pd(venv, model_error=0.3), env, episodes=64, seed=1_000_000)
     assert learned["success"].mean() >= exact["success"].mean()
     assert learned["success"].mean() > wrong["success"].mean()
+
+
+@pytest.mark.slow
+def test_residual_on_a_wrong_model_halves_its_track_error_with_fewer_steps_than_from_scratch(tmp_path):
+    """#15: PPO learning a residual on CLIK + computed torque with a 30 % wrong model (ppo.yaml's
+    Track+residual section), 0.75 M steps (half of what PPO from scratch gets on Track; about
+    40 s here), follows the held-out paths with at most half the wrong-model controller's median
+    RMS error (seed 0 measured 0.0049 m against 0.0201 m) and succeeds at least as often as the
+    controller with the exact model."""
+    from armgym.agents.demo import TRAINING
+    from armgym.agents.training import TrainArgs, train
+
+    env, steps = "armgym/Track-v0", 750_000
+    assert steps < TRAINING[env]
+    run = train(
+        TrainArgs(
+            env=env,
+            timesteps=steps,
+            residual="clik_ct:0.3",
+            out=str(tmp_path / "run"),
+            progress_bar=False,
+            eval_freq=0,
+        )
+    )
+    policy, _ = load_run(run)
+    assert policy.residual == {"baseline": "clik_ct:0.3", "scale": 0.35}  # the config's section
+
+    def held_out(factory):  # the benchmark's 64 episodes
+        per = [
+            evaluate(factory, env, episodes=16, seed=s) for s in (1_000_000, 1_001_000, 1_002_000, 1_003_000)
+        ]
+        return {k: np.concatenate([p[k] for p in per]) for k in per[0]}
+
+    clik_ct = BASELINES["clik_ct"]
+    learned = held_out(lambda venv: policy.for_env(venv))
+    exact = held_out(lambda venv: clik_ct(venv))
+    wrong = held_out(lambda venv: clik_ct(venv, model_error=0.3))
+    assert np.median(learned["rms_error"]) <= 0.5 * np.median(wrong["rms_error"])
+    assert learned["success"].mean() >= exact["success"].mean()

@@ -370,7 +370,7 @@ def test_the_cli_reports_a_bad_sweep_file_by_key_without_a_traceback(tmp_path, c
     assert "bad.yaml: budget.timestep: unknown key" in err and "Traceback" not in err
     assert main(["sweep", "no_such_sweep"]) == 2
     assert (
-        "unknown sweep 'no_such_sweep'; library sweeps: benchmark, residual, smoke, track"
+        "unknown sweep 'no_such_sweep'; library sweeps: benchmark, residual, residual_track, smoke, track"
         in capsys.readouterr().err
     )
 
@@ -385,6 +385,10 @@ def test_shipped_sweeps_are_valid_and_benchmark_has_five_seeds():
     assert len(residual.seeds) >= 5 and residual.agents[0].residual == "clik_pd:0.3"
     track = load_sweep("track")
     assert len(track.seeds) >= 5 and track.metric_of("armgym/Track-v0") == "rms_error_median"
+    residual_track = load_sweep("residual_track")
+    assert len(residual_track.seeds) >= 5 and residual_track.agents[0].residual == "clik_ct:0.3"
+    # its scale is the training config's Track+residual section's, not set in the sweep file
+    assert residual_track.agents[0].residual_scale is None
 
 
 def test_resume_refuses_another_sweep_file_and_resource_overrides(tmp_path):
