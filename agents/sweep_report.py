@@ -29,19 +29,11 @@ import numpy as np
 import yaml
 
 from armgym.agents.evaluation import METRIC_GOALS
-from armgym.agents.sweep import read_trials_csv
+from armgym.agents.sweep import RESULT_METRICS, read_trials_csv
 from armgym.agents.sweep_config import Sweep, parse_sweep
 from armgym.benchmarks.tables import markdown_table
 
-REPORT_METRICS = (
-    "success",
-    "final_error",
-    "rms_error",
-    "final_error_median",
-    "rms_error_median",
-    "effort",
-    "time_to_goal",
-)
+REPORT_METRICS = tuple(m for m in RESULT_METRICS if m != "never")  # never: a fraction, not aggregated
 
 
 @dataclass(frozen=True)

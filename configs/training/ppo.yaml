@@ -36,6 +36,10 @@ default:
 #   and 0.022 m (seed 1); 0.95 0.984 and 0.023 m (seed 0). The misses at 0.99 are goals near the
 #   base that the arm reaches with its elbow folded (q2 near +-2.5 rad) and then drifts away from.
 #   A distance weight of 3 instead of 1: 0.938 and 0.017 m at 0.99, 0.984 and 0.024 m at 0.98.
+# - paying the bonus closer to the goal than the 0.05 m success criterion (training env only:
+#   every evaluation uses 0.05 m), seed 0, gamma 0.98: within 0.03 m 0.953 and 0.010 m; within
+#   0.04 m 0.953 and 0.007 m, with a bonus of 3 instead of 2 1.000 and 0.014 m; within 0.04 m at
+#   gamma 0.95, bonus 2: 0.969 and 0.014 m.
 armgym/Reach-v0:
   n_envs: 512
   n_steps: 32
@@ -47,7 +51,7 @@ armgym/Reach-v0:
   sde_sample_freq: 8
   target_kl: 0.02
   policy_kwargs: {net_arch: [128, 128], log_std_init: -2.0}
-  env_kwargs: {reward_weights: {success: 2.0}}
+  env_kwargs: {success_tolerance: 0.04, reward_weights: {success: 3.0}}
 # The PUMA 560 and the Panda learn Reach with the env's joint position control (the action is a
 # joint target inside the limits, held by the env's inner PD loop; the policy must learn the
 # gravity offsets), not with torques. Measured on the benchmark's 64 held-out episodes, seed 0:
@@ -59,12 +63,12 @@ armgym/Reach-v0:
 # log std of -3.5: 0.00 at 5 M; a learning rate of 3e-4: 0.44 to 0.56 from 5 M to 8 M steps
 # (training evaluations). A trained policy refuses an env with another control mode: make
 # the evaluation env with control="position" (a sweep: in its env kwargs).
-armgym/Reach-v0@puma560:  # measured with gamma 0.99, before the Reach section's 0.98
+armgym/Reach-v0@puma560:  # as measured: before the Reach section's gamma and bonus changed
   gamma: 0.99
-  env_kwargs: {control: position}
+  env_kwargs: {control: position, success_tolerance: 0.05, reward_weights: {success: 2.0}}
 armgym/Reach-v0@panda:
   gamma: 0.99
-  env_kwargs: {control: position}
+  env_kwargs: {control: position, success_tolerance: 0.05, reward_weights: {success: 2.0}}
 # Track with the same setting and the success bonus (2 while within the 0.05 m tolerance).
 # Measured on the benchmark's 64 held-out episodes, seed 0, RMS tracking error mean / median over
 # episodes: without the bonus 1.5 M steps gave 0.123 m IQM over 5 seeds, and 6 M steps no better
