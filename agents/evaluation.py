@@ -10,10 +10,11 @@ error along the surface).
 
 Over a block of held-out episodes (:func:`evaluate_blocks`) every metric is the mean over the
 episodes, and the two errors are also given as the median over the episodes,
-``final_error_median`` and ``rms_error_median``. The median is Track's headline: about a fifth of
-Track's random paths leave the arm's workspace for part of the way, and on those every policy,
-computed torque included, has the same 0.08 to 0.3 m error, which then makes up most of the mean
-(two-link arm, the benchmark's 64 episodes: 0.020 m of computed torque's 0.023 m mean).
+``final_error_median`` and ``rms_error_median``. The median is Track's headline: some of
+Track's random paths leave the arm's reach for part of the way, and on those every policy's error
+is at least the distance by which the reference is out of reach. Two-link arm, the benchmark's 64
+episodes: 14 such paths, out of reach by 0.009 to 0.27 m (RMS over the episode), which makes
+0.0188 m of computed torque's 0.0233 m mean.
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 # with 5 seeds on Reach and Track (the demo's budgets), beside the analytic baselines with the
 # exact and a 30 % wrong model (the iLQR planner `mpc` among them), all on the same 64 held-out
 # episodes per env. On Track the headline is the median over the episodes of the RMS error.
-# `armgym sweep benchmark` (local, 2 cores: about 30 minutes); keys: armgym.agents.sweep_config.
+# `armgym sweep benchmark` (local, 2 cores: 22 minutes here); keys: armgym.agents.sweep_config.
 name: benchmark
 envs:
   armgym/Reach-v0: {}

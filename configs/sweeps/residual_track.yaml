@@ -1,10 +1,11 @@
 # Residual RL on Track: PPO learning a residual on CLIK + computed torque with a 30 % wrong model
 # (configs/training/ppo.yaml's armgym/Track-v0+residual section: bound 0.35 of the torque limits,
 # gamma 0.9, no success bonus, no control penalty), 5 seeds x 0.75 M env steps on the two-link
-# arm (half of PPO's Track budget), beside
-# that controller with the exact and the wrong model, on the benchmark's 64 held-out episodes.
-# `armgym sweep residual_track` (local, 2 cores); keys: armgym.agents.sweep_config. The headline
-# metric is the median over the episodes of the RMS tracking error.
+# arm (half of PPO's Track budget), beside that controller with the exact and the wrong model, on
+# the benchmark's 64 held-out episodes. `armgym sweep residual_track` (local, 2 cores: 4 minutes
+# here); keys: armgym.agents.sweep_config. The headline metric is the median over the episodes of
+# the RMS tracking error. Measured: IQM 0.0048 m [0.0046, 0.0049] against 0.0201 m for the
+# wrong-model controller and 0.0035 m for the exact one; success 0.938, the exact one's.
 name: residual_track
 envs:
   armgym/Track-v0: {}

@@ -63,7 +63,9 @@ armgym/Reach-v0:
 # log std of -3.5: 0.00 at 5 M; a learning rate of 3e-4: 0.44 to 0.56 from 5 M to 8 M steps
 # (training evaluations). A trained policy refuses an env with another control mode: make
 # the evaluation env with control="position" (a sweep: in its env kwargs).
-armgym/Reach-v0@puma560:  # as measured: before the Reach section's gamma and bonus changed
+# With the two-link arm's newer Reach setting (gamma 0.98, bonus 3 within 0.04 m), 10 M steps,
+# seed 0: PUMA 0.672 (median final error 0.026 m), Panda 0.797 (0.020 m); so both keep this one.
+armgym/Reach-v0@puma560:  # as measured above: gamma 0.99, bonus 2 at the 0.05 m criterion
   gamma: 0.99
   env_kwargs: {control: position, success_tolerance: 0.05, reward_weights: {success: 2.0}}
 armgym/Reach-v0@panda:

@@ -12,6 +12,7 @@ import pytest
 from armgym.agents.demo import TRAINING
 from armgym.agents.evaluation import evaluate
 from armgym.agents.training import TrainArgs, load_run, train
+from tests.conftest import held_out
 
 
 class RandomPolicy:
@@ -25,6 +26,9 @@ class RandomPolicy:
 
 @pytest.mark.slow
 def test_default_agent_learns_reach_to_a_high_success_rate(tmp_path):
+    """#15's Reach threshold at the demo's budget (6 M steps, about 2.5 min), on the benchmark's
+    held-out episodes: success >= 0.95 and a median final error <= 0.02 m. Seed 0 measured 1.000
+    and 0.0135 m (the 5-seed sweep: IQM 0.979 and 0.0134 m)."""
     env = "armgym/Reach-v0"
     run = train(
         TrainArgs(
@@ -36,11 +40,11 @@ def test_default_agent_learns_reach_to_a_high_success_rate(tmp_path):
         )
     )
     policy, _ = load_run(run)
-    trained = evaluate(lambda venv: policy, env, episodes=64, seed=123)
-    random = evaluate(lambda venv: RandomPolicy(venv), env, episodes=64, seed=123)
+    trained = held_out(lambda venv: policy, env)
+    random = held_out(lambda venv: RandomPolicy(venv), env)
     # before gSDE (plain Gaussian action noise) the same budget gave 25 % and 0.15 m
-    assert trained["success"].mean() >= max(0.7, random["success"].mean() + 0.5)
-    assert np.median(trained["final_error"]) < 0.05  # the success tolerance
+    assert trained["success"].mean() >= max(0.95, random["success"].mean() + 0.5)
+    assert np.median(trained["final_error"]) <= 0.02
 
 
 def _trained(tmp_path, env, steps, **kwargs):
@@ -54,11 +58,13 @@ def _trained(tmp_path, env, steps, **kwargs):
 
 @pytest.mark.slow
 def test_default_agent_follows_track_paths_within_a_few_centimetres(tmp_path):
-    """1.5 M steps (about 1 min): seed 0 measured a median RMS error of 0.025 m over the held-out
-    episodes, success 0.78 (without the success bonus: 0.11 m, 0.22)."""
+    """1.5 M steps (about 1 min): seed 0 measured a median RMS error of 0.0225 m over the
+    benchmark's held-out episodes, success 0.875 (gamma 0.99: 0.025 m, 0.78; without the success
+    bonus: 0.11 m, 0.22). Not #15's Track threshold (1.5x computed torque), which only the
+    residual agent meets (tests/agents/test_residual.py)."""
     env = "armgym/Track-v0"
     policy = _trained(tmp_path, env, TRAINING[env])
-    trained = evaluate(policy.for_env, env, episodes=64, seed=1_000_000)
+    trained = held_out(policy.for_env, env)
     assert np.median(trained["rms_error"]) < 0.035
     assert trained["success"].mean() >= 0.7
 

@@ -168,6 +168,7 @@ def test_residual_on_a_wrong_model_halves_its_track_error_with_fewer_steps_than_
     controller with the exact model."""
     from armgym.agents.demo import TRAINING
     from armgym.agents.training import TrainArgs, train
+    from tests.conftest import held_out
 
     env, steps = "armgym/Track-v0", 750_000
     assert steps < TRAINING[env]
@@ -184,15 +185,9 @@ def test_residual_on_a_wrong_model_halves_its_track_error_with_fewer_steps_than_
     policy, _ = load_run(run)
     assert policy.residual == {"baseline": "clik_ct:0.3", "scale": 0.35}  # the config's section
 
-    def held_out(factory):  # the benchmark's 64 episodes
-        per = [
-            evaluate(factory, env, episodes=16, seed=s) for s in (1_000_000, 1_001_000, 1_002_000, 1_003_000)
-        ]
-        return {k: np.concatenate([p[k] for p in per]) for k in per[0]}
-
     clik_ct = BASELINES["clik_ct"]
-    learned = held_out(lambda venv: policy.for_env(venv))
-    exact = held_out(lambda venv: clik_ct(venv))
-    wrong = held_out(lambda venv: clik_ct(venv, model_error=0.3))
+    learned = held_out(lambda venv: policy.for_env(venv), env)
+    exact = held_out(lambda venv: clik_ct(venv), env)
+    wrong = held_out(lambda venv: clik_ct(venv, model_error=0.3), env)
     assert np.median(learned["rms_error"]) <= 0.5 * np.median(wrong["rms_error"])
     assert learned["success"].mean() >= exact["success"].mean()
