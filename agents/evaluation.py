@@ -93,6 +93,19 @@ def evaluate(
     return out
 
 
+def evaluate_episodes(
+    factory: PolicyFactory,
+    env_id: str,
+    env_kwargs: dict[str, Any] | None,
+    episodes: int,
+    seeds: Sequence[int],
+) -> dict[str, np.ndarray]:
+    """Per-episode metrics of ``len(seeds)`` blocks of ``episodes`` seeded episodes (block s:
+    seeds s .. s+episodes-1), concatenated: arrays (len(seeds) * episodes,)."""
+    per = [evaluate(factory, env_id, env_kwargs, episodes, s) for s in seeds]
+    return {k: np.concatenate([r[k] for r in per]) for k in per[0]}
+
+
 def evaluate_blocks(
     factory: PolicyFactory,
     env_id: str,
@@ -104,8 +117,8 @@ def evaluate_blocks(
     seeds s .. s+episodes-1); ``time_to_goal`` over the episodes that reach the goal (NaN if
     none), ``never`` the fraction that never does; ``final_error_median`` and
     ``rms_error_median`` the medians of those errors over all the episodes."""
-    per = [evaluate(factory, env_id, env_kwargs, episodes, s) for s in seeds]
-    out = {k: np.concatenate([r[k] for r in per]) for k in METRICS}
+    per_episode = evaluate_episodes(factory, env_id, env_kwargs, episodes, seeds)
+    out = {k: per_episode[k] for k in METRICS}
     reached = np.isfinite(out["time_to_goal"])
     summary = {k: float(np.mean(v)) for k, v in out.items() if k != "time_to_goal"}
     summary["time_to_goal"] = float(np.mean(out["time_to_goal"][reached])) if reached.any() else float("nan")

@@ -85,7 +85,6 @@ HELD_OUT_BLOCKS = (1_000_000, 1_001_000, 1_002_000, 1_003_000)
 def held_out(factory, env_id: str, env_kwargs: dict | None = None) -> dict[str, np.ndarray]:
     """Per-episode metrics of ``factory``'s policy on the benchmark's 64 held-out episodes, the
     ones every sweep row and README number is measured on."""
-    from armgym.agents.evaluation import evaluate
+    from armgym.agents.evaluation import evaluate_episodes
 
-    per = [evaluate(factory, env_id, env_kwargs, 16, s) for s in HELD_OUT_BLOCKS]
-    return {k: np.concatenate([p[k] for p in per]) for k in per[0]}
+    return evaluate_episodes(factory, env_id, env_kwargs, 16, HELD_OUT_BLOCKS)
