@@ -104,6 +104,8 @@ def _evaluate(args: argparse.Namespace) -> int:
     kwargs = {"robot": args.robot} if args.robot else {}
     if args.control:
         kwargs["control"] = args.control
+    if args.gravity_compensation:
+        kwargs["gravity_compensation"] = True
     if args.command == "benchmark":
         from armgym.agents.report import write_report
 
@@ -270,6 +272,11 @@ def build_parser() -> argparse.ArgumentParser:
             "--control",
             default=None,
             help="the env's control mode (default torque; baselines need torque, a run its training's mode)",
+        )
+        p.add_argument(
+            "--gravity-compensation",
+            action="store_true",
+            help="position/velocity control with g(q) added to the PD law (a run trained with it needs it)",
         )
         p.add_argument(
             "--baselines",

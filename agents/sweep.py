@@ -120,9 +120,12 @@ def run_trial(config: dict[str, Any]) -> None:
     if trial["robot"]:
         env_kwargs["robot"] = trial["robot"]
 
-    def held_out(factory) -> dict[str, float]:
+    def held_out(factory, actuation: dict[str, Any] | None = None) -> dict[str, float]:
+        # a trained policy is evaluated with the actuation it learned with (its config's control
+        # mode, the sweep's where the sweep sets one); the task's kwargs are the sweep's
+        kwargs = {**env_kwargs, **(actuation or {})}
         return evaluate_blocks(
-            factory, trial["env"], env_kwargs, settings["eval_episodes"], settings["eval_seeds"]
+            factory, trial["env"], kwargs, settings["eval_episodes"], settings["eval_seeds"]
         )
 
     if trial["baseline"]:
@@ -132,7 +135,7 @@ def run_trial(config: dict[str, Any]) -> None:
         tune.report({**final, "timesteps": 0, "done": True})
         return
 
-    from armgym.agents.training import TrainArgs, TrainedPolicy, load_run, train
+    from armgym.agents.training import TrainArgs, TrainedPolicy, load_run, train, trained_actuation
 
     hyper = {**trial["hyperparameters"], **config.get("hyperparameters", {})}
     checkpoint = tune.get_checkpoint()
@@ -143,8 +146,7 @@ def run_trial(config: dict[str, Any]) -> None:
             # the control mode and the residual (its scale resolved) the run trains with, from the
             # config it wrote before learning
             trained = yaml.safe_load((run / "config.yaml").read_text())
-            control = trained["env_kwargs"].get("control", "torque")
-            return TrainedPolicy(model, normalizer, trained.get("residual"), control)
+            return TrainedPolicy(model, normalizer, trained.get("residual"), **trained_actuation(trained))
 
         reporter = _reporter(held_out, policy_class, settings["eval_every"], history, trial["timesteps"])
         train(
@@ -168,7 +170,7 @@ def run_trial(config: dict[str, Any]) -> None:
             callbacks=[reporter],
         )
     policy, _ = load_run(run)
-    final = held_out(policy.for_env)
+    final = held_out(policy.for_env, policy.actuation)
     curve = [*reporter.history, {"timesteps": trial["timesteps"], **final}]
     _write_json(run / "metrics.json", {"trial": trial, "final": final, "curve": curve})
     tune.report({**final, "timesteps": trial["timesteps"], "done": True})
@@ -206,7 +208,7 @@ def _reporter(held_out, policy_class, every: int, history: list[dict], total: in
                 self.next += every
                 normalizer = self.model.get_vec_normalize_env()
                 policy = policy_class(self.model, normalizer)
-                metrics = {"timesteps": int(self.num_timesteps), **held_out(policy.for_env)}
+                metrics = {"timesteps": int(self.num_timesteps), **held_out(policy.for_env, policy.actuation)}
                 self.history.append(metrics)
                 with tempfile.TemporaryDirectory(prefix="armgym-ckpt-") as tmp:
                     save_run(self.model, normalizer, Path(tmp))

@@ -299,6 +299,13 @@ class TrainedPolicy:
     normalizer: Any | None
     residual: dict[str, Any] | None = None  # {"baseline": "NAME[:ERR]", "scale": s} of a residual run
     control: str = "torque"  # the env's control mode it was trained with (what its actions mean)
+    gravity_compensation: bool = False  # whether that env added g(q) to its PD law
+
+    @property
+    def actuation(self) -> dict[str, Any]:
+        """The env kwargs that say what the policy's actions mean: ``control`` and
+        ``gravity_compensation``, as it was trained (evaluate it on an env made with them)."""
+        return {"control": self.control, "gravity_compensation": self.gravity_compensation}
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         obs = self.normalizer.normalize_obs(observation) if self.normalizer is not None else observation
@@ -307,15 +314,17 @@ class TrainedPolicy:
     def for_env(self, venv: Any) -> Any:
         """The policy to run on ``venv``: itself, or for a residual run the baseline built on
         ``venv`` plus this policy's scaled residual (:class:`armgym.agents.residual.ResidualPolicy`).
-        ``ValueError`` if ``venv``'s control mode is not the one the policy was trained with (the
-        action spaces are the same Box, so nothing else would notice)."""
+        ``ValueError`` if ``venv``'s :attr:`actuation` (control mode, gravity compensation) is not
+        the one the policy was trained with (the action spaces are the same Box, so nothing else
+        would notice)."""
         physics = getattr(getattr(getattr(venv, "unwrapped", venv), "task", None), "physics", None)
-        control = getattr(physics, "control", None)  # None: not an armgym env, nothing to check
-        if control is not None and control != self.control:
-            raise ValueError(
-                f"this policy was trained with control={self.control!r}; evaluate it on an env made with"
-                f" control={self.control!r}, not {control!r}"
-            )
+        if physics is not None:  # None: not an armgym env, nothing to check
+            for key, trained in self.actuation.items():
+                if getattr(physics, key) != trained:
+                    raise ValueError(
+                        f"this policy was trained with {key}={trained!r}; evaluate it on an env made with"
+                        f" {key}={trained!r}, not {getattr(physics, key)!r}"
+                    )
         if not self.residual:
             return self
         from armgym.agents.baselines import baseline_class
@@ -338,5 +347,14 @@ def load_run(run: str | Path) -> tuple[TrainedPolicy, dict[str, Any]]:
         with open(run / "vecnormalize.pkl", "rb") as fh:  # a pickle: trusted runs only
             normalizer = pickle.load(fh)
         normalizer.training = False
-    control = (config.get("env_kwargs") or {}).get("control", "torque")
-    return TrainedPolicy(model, normalizer, config.get("residual"), control), config
+    return TrainedPolicy(model, normalizer, config.get("residual"), **trained_actuation(config)), config
+
+
+def trained_actuation(config: dict[str, Any]) -> dict[str, Any]:
+    """``control`` and ``gravity_compensation`` of a run's resolved config (its env kwargs, with
+    the envs' defaults): what :class:`TrainedPolicy` needs to know of the env it learned on."""
+    env_kwargs = config.get("env_kwargs") or {}
+    return {
+        "control": env_kwargs.get("control", "torque"),
+        "gravity_compensation": bool(env_kwargs.get("gravity_compensation", False)),
+    }

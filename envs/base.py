@@ -343,6 +343,8 @@ COMMON_ARGUMENTS = """\
       "friction": 0.2}`` (seeded).
     - ``kp`` (None): PD position gains (n,), default from the inertia at mid-range.
     - ``kd`` (None): PD damping / velocity gains (n,).
+    - ``gravity_compensation`` (False): with position or velocity control, add the model's g(q)
+      (at each env step's start) to the PD law, so the arm holds a commanded pose without sagging.
     - ``render_mode`` (None): ``"rgb_array"`` or ``"human"``.
 """
 

@@ -11,6 +11,14 @@ control       command                                      applied torque (every
 ``velocity``  qd* = a * qd_max                              sat(K_D (qd* - qd), tau_max)
 ============  ===========================================  ==========================================
 
+With ``gravity_compensation`` (position and velocity control) the PD law gets the feed-forward
+g(q_k) of the nominal model, evaluated at the state q_k at the start of each env step (the control
+rate, as a robot's controller would) and held over its ``frame_skip`` integration steps:
+sat(K_P (q* - q) - K_D qd + g(q_k), tau_max), or sat(K_D (qd* - qd) + g(q_k), tau_max). The arm
+then holds a commanded pose without sagging under gravity, as the position interfaces of real arms
+(the Panda's among them) do. It is applied as a shift of the PD target by g(q_k) / K_P (or / K_D),
+which is the same torque, saturation included.
+
 Default PD gains give each joint, with the inertia B_jj it sees at the middle of its range, a
 critically damped response at 10 rad/s (position) or a 20 rad/s velocity loop.
 """
@@ -23,7 +31,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from armgym.dynamics import RobotModel, inertia_matrix, load_robot
+from armgym.dynamics import RobotModel, gravity_torque, inertia_matrix, load_robot
 from armgym.dynamics.integrators import METHODS
 from armgym.dynamics.simulator import CONTROLS, OK, OUT_OF_RANGE, Simulator
 from armgym.envs import checks
@@ -51,6 +59,8 @@ class ArmPhysics:
             "friction": 0.2}``: each link's mass and inertia (its rotor's included) and its friction are
             scaled by a factor uniform in [1 - s, 1 + s].
         kp, kd: PD gains (n,) overriding the defaults.
+        gravity_compensation: add g(q) to the PD law of ``"position"`` or ``"velocity"`` control
+            (module docstring); needs positive gains.
     """
 
     def __init__(
@@ -65,8 +75,15 @@ class ArmPhysics:
         randomize: Mapping[str, float] | None = None,
         kp: Sequence[float] | None = None,
         kd: Sequence[float] | None = None,
+        gravity_compensation: bool = False,
     ) -> None:
         choice("control", control, CONTROLS)
+        self.gravity_compensation = checks.flag("gravity_compensation", gravity_compensation)
+        if self.gravity_compensation and control == "torque":
+            raise ValueError(
+                "gravity_compensation applies to control='position' or 'velocity' (their PD law gets"
+                " g(q)); with control='torque' the action is the whole joint torque"
+            )
         choice("integrator", integrator, METHODS)
         frame_skip = checks.integer("frame_skip", frame_skip, 1, 10_000)
         num_envs = checks.integer("num_envs", num_envs, 1)
@@ -107,6 +124,14 @@ class ArmPhysics:
             kd = checks.vector("kd", kd, self.n, low=0.0, high=1e12)
         else:
             kd = B_mid * (2 * 10.0 if control == "position" else 20.0)
+        if self.gravity_compensation:
+            gain, gain_name = (kp, "kp") if control == "position" else (kd, "kd")
+            if np.any(gain <= 0):
+                raise ValueError(
+                    f"gravity_compensation needs every {gain_name} > 0 (it shifts the PD target by"
+                    f" g(q) / {gain_name}), got {gain_name}={np.round(gain, 6).tolist()}"
+                )
+            self._inv_gc_gain = 1.0 / gain
         # prismatic joints are not stopped by their limits in the model; far beyond them the
         # episode ends (``out_of_range``) so that observations stay inside their declared bounds
         span = self.q_high - self.q_low
@@ -159,12 +184,17 @@ class ArmPhysics:
     # ------------------------------------------------------------------ commands and models
 
     def command(self, action: Array) -> Array:
-        """Commands (N, n) from actions (N, n) already clipped to [-1, 1]."""
+        """Commands (N, n) from actions (N, n) already clipped to [-1, 1], at the current state
+        (which gravity compensation reads)."""
         if self.control == "torque":
             return action * self.tau_max
         if self.control == "position":
-            return 0.5 * (self.q_low + self.q_high) + action * 0.5 * (self.q_high - self.q_low)
-        return action * self.qd_max
+            u = 0.5 * (self.q_low + self.q_high) + action * 0.5 * (self.q_high - self.q_low)
+        else:
+            u = action * self.qd_max
+        if self.gravity_compensation:
+            u = u + gravity_torque(self.model, self.q) * self._inv_gc_gain
+        return u
 
     def randomize_models(self, idx: Sequence[int], rngs: Sequence[np.random.Generator]) -> None:
         """Draw new masses and friction for the envs in ``idx`` (one generator each)."""

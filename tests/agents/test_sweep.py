@@ -121,6 +121,34 @@ def test_a_residual_agent_trains_on_its_baseline_and_is_evaluated_as_baseline_pl
         assert rows["ppo_res"][k] == pytest.approx(expected[k], rel=1e-12), k
 
 
+def test_a_policy_trained_with_position_control_is_evaluated_with_it_beside_torque_baselines(
+    local_ray, tmp_path
+):
+    """A training section that changes what an action means (gravity-compensated position
+    control) travels with the run: the sweep evaluates the policy on an env with that actuation
+    and the task kwargs of the sweep, and the baseline beside it on the sweep's torque env."""
+    config = tmp_path / "ppo.yaml"
+    section = {**TINY_PPO, "env_kwargs": {"control": "position", "gravity_compensation": True}}
+    config.write_text(yaml.safe_dump({"default": {"normalize": False}, "armgym/Reach-v0@puma560": section}))
+    agent = {"name": "ppo_pos", "algo": "ppo", "config": str(config)}
+    sweep = parse_sweep(tiny(agents=[agent, "pd_gravity"], robots=["puma560"], seeds=[0], model_errors=[0.0]))
+    result = run_sweep(sweep, tmp_path / "s", verbose=0)
+    rows = {r["agent"]: r for r in read_trials_csv(result.folder / "trials.csv")}
+    assert [rows[a]["status"] for a in ("ppo_pos", "pd_gravity")] == ["done", "done"], rows
+    policy, _ = load_run(result.folder / "runs" / rows["ppo_pos"]["id"])
+    assert policy.actuation == {"control": "position", "gravity_compensation": True}
+    task = {**ENV["armgym/Reach-v0"], "robot": "puma560"}
+    expected = evaluate_blocks(
+        policy.for_env, "armgym/Reach-v0", {**task, **policy.actuation}, 4, [1_000_000]
+    )
+    from armgym.agents.baselines import PDGravity
+
+    baseline = evaluate_blocks(lambda venv: PDGravity(venv), "armgym/Reach-v0", task, 4, [1_000_000])
+    for k in ("success", "final_error", "rms_error", "effort"):
+        assert rows["ppo_pos"][k] == pytest.approx(expected[k], rel=1e-12), k
+        assert rows["pd_gravity"][k] == pytest.approx(baseline[k], rel=1e-12), k
+
+
 def _assert_nothing_listens_beyond_loopback() -> None:
     """No socket of this process or of Ray's processes (its children) listens beyond 127.0.0.1."""
     import ipaddress

@@ -257,7 +257,8 @@ def test_zoo_env_kwargs_reach_the_training_env(tmp_path):
 
 def test_a_robot_section_overrides_the_env_section_and_its_control_mode_travels_with_the_run(tmp_path):
     """``ENV_ID@ROBOT`` updates the env id's section (env kwargs key by key) for that robot only;
-    a run trained with position control refuses a torque-controlled env (same action Box)."""
+    a run trained with gravity-compensated position control refuses a torque-controlled env and a
+    position-controlled one without the compensation (same action Box)."""
     from armgym.agents.training import load_hyperparameters
 
     config = tmp_path / "ppo.yaml"
@@ -266,7 +267,10 @@ def test_a_robot_section_overrides_the_env_section_and_its_control_mode_travels_
             {
                 "default": {"n_steps": 16, "batch_size": 32, "normalize": False, "gamma": 0.9},
                 "armgym/Reach-v0": {"gamma": 0.95, "env_kwargs": {"reward_weights": {"success": 3.0}}},
-                "armgym/Reach-v0@three_link_planar": {"n_steps": 8, "env_kwargs": {"control": "position"}},
+                "armgym/Reach-v0@three_link_planar": {
+                    "n_steps": 8,
+                    "env_kwargs": {"control": "position", "gravity_compensation": True},
+                },
             }
         )
     )
@@ -275,7 +279,11 @@ def test_a_robot_section_overrides_the_env_section_and_its_control_mode_travels_
     for robot in ("three_link_planar", "configs/robots/three_link_planar.yaml"):
         p = load_hyperparameters("ppo", "armgym/Reach-v0", str(config), robot)
         assert p["n_steps"] == 8 and p["gamma"] == 0.95
-        assert p["env_kwargs"] == {"reward_weights": {"success": 3.0}, "control": "position"}
+        assert p["env_kwargs"] == {
+            "reward_weights": {"success": 3.0},
+            "control": "position",
+            "gravity_compensation": True,
+        }
     run = train(
         TrainArgs(
             timesteps=32,
@@ -289,15 +297,21 @@ def test_a_robot_section_overrides_the_env_section_and_its_control_mode_travels_
     )
     assert yaml.safe_load((run / "config.yaml").read_text())["env_kwargs"]["control"] == "position"
     policy, _ = load_run(run)
+    assert policy.actuation == {"control": "position", "gravity_compensation": True}
     env = {"robot": "three_link_planar"}
-    a = evaluate(policy.for_env, "armgym/Reach-v0", {**env, "control": "position"}, episodes=2, seed=0)
+    trained_env = {**env, **policy.actuation}
+    a = evaluate(policy.for_env, "armgym/Reach-v0", trained_env, episodes=2, seed=0)
     assert np.isfinite(a["final_error"]).all()
     with pytest.raises(ValueError, match=r"control='position'.*not 'torque'"):
         evaluate(policy.for_env, "armgym/Reach-v0", env, episodes=2, seed=0)
+    with pytest.raises(ValueError, match=r"gravity_compensation=True.*not False"):
+        evaluate(policy.for_env, "armgym/Reach-v0", {**env, "control": "position"}, episodes=2, seed=0)
     cli = ["evaluate", "--robot", "three_link_planar", "--runs", str(run), "--seeds", "0", "--episodes", "2"]
-    assert main([*cli, "--control", "position"]) == 0
+    assert main([*cli, "--control", "position", "--gravity-compensation"]) == 0
     with pytest.raises(ValueError, match=r"control='position'"):
         main(cli)
+    with pytest.raises(ValueError, match=r"gravity_compensation=True"):
+        main([*cli, "--control", "position"])
 
 
 def test_a_residual_section_applies_to_residual_runs_only_and_sets_their_default_scale(tmp_path):

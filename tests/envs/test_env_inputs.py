@@ -121,6 +121,7 @@ def _good_value(name: str, env_id: str):
         "reward_weights": {"control": 0.1},
         "success_tolerance": 0.1,
         "terminate_on_success": True,
+        "gravity_compensation": True,
         "disturbance_std": [1.0, 0.1],
         "randomize": {"mass": 0.2},
         "kp": None,

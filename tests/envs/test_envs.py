@@ -145,6 +145,77 @@ def test_position_control_settles_where_pd_balances_gravity():
     assert np.abs(target - q).max() > 0.01  # the gravity offset is really there
 
 
+@pytest.mark.parametrize("control", ["position", "velocity"])
+def test_gravity_compensation_holds_the_commanded_pose(control):
+    """With g(q) added to the PD law the arm comes to rest at the position target itself (no
+    gravity offset), and a zero velocity command holds a pose at rest exactly."""
+    env = gym.make(
+        "armgym/Reach-v0",
+        robot="two_link_planar",
+        control=control,
+        gravity_compensation=True,
+        max_episode_steps=400,
+    ).unwrapped
+    env.reset(seed=0, options={"q0": [0.3, -0.4]})
+    ph = env.task.physics
+    if control == "velocity":
+        q0 = ph.q[0].copy()
+        for _ in range(100):
+            env.step(np.zeros(2))
+        np.testing.assert_allclose(ph.q[0], q0, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(ph.qd[0], 0.0, atol=1e-12)
+        return
+    a = np.array([0.2, -0.3])
+    target = 0.5 * (ph.q_low + ph.q_high) + a * 0.5 * (ph.q_high - ph.q_low)
+    for _ in range(300):
+        env.step(a)
+    np.testing.assert_allclose(ph.q[0], target, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(ph.qd[0], 0.0, atol=1e-6)
+
+
+@pytest.mark.parametrize("control", ["position", "velocity"])
+@pytest.mark.parametrize("robot", ["puma560", "panda"])
+def test_gravity_compensation_is_the_pd_law_plus_gravity_at_the_step_start(robot, control):
+    """One env step (one integration step) with the compensation equals a torque-controlled step
+    of sat(K_P (q* - q) - K_D qd + g(q)) (velocity: sat(K_D (qd* - qd) + g(q))) from the same
+    state, computed here from the model's gravity, the env's gains and its torque limits."""
+    from armgym.dynamics import gravity_torque
+
+    kw = {"robot": robot, "frame_skip": 1}
+    pd = gym.make("armgym/Reach-v0", control=control, gravity_compensation=True, **kw).unwrapped
+    tq = gym.make("armgym/Reach-v0", control="torque", **kw).unwrapped
+    ph = pd.task.physics
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        q0 = rng.uniform(ph.q_low, ph.q_high)
+        qd0 = rng.uniform(-0.5, 0.5, ph.n) * ph.qd_max
+        a = rng.uniform(-1, 1, ph.n)
+        options = {"q0": q0, "qd0": qd0}
+        pd.reset(seed=0, options=options)
+        tq.reset(seed=0, options=options)
+        kp, kd, _ = ph.sim.gains
+        g = gravity_torque(ph.model, q0)
+        if control == "position":
+            q_star = 0.5 * (ph.q_low + ph.q_high) + a * 0.5 * (ph.q_high - ph.q_low)
+            tau = kp * (q_star - q0) - kd * qd0 + g
+        else:
+            tau = kd * (a * ph.qd_max - qd0) + g
+        tau = np.clip(tau, -ph.tau_max, ph.tau_max)
+        pd.step(a)
+        tq.step(tau / ph.tau_max)
+        np.testing.assert_allclose(ph.q[0], tq.task.physics.q[0], rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(ph.qd[0], tq.task.physics.qd[0], rtol=1e-9, atol=1e-9)
+
+
+def test_gravity_compensation_arguments_are_checked():
+    with pytest.raises(ValueError, match=r"gravity_compensation applies to control='position' or 'velocity'"):
+        gym.make("armgym/Reach-v0", gravity_compensation=True)
+    with pytest.raises(ValueError, match=r"gravity_compensation needs every kp > 0.*kp=\[0.0, 50.0\]"):
+        gym.make("armgym/Reach-v0", control="position", kp=[0.0, 50.0], gravity_compensation=True)
+    with pytest.raises(TypeError, match="gravity_compensation must be True or False, got 'yes'"):
+        gym.make("armgym/Reach-v0", control="position", gravity_compensation="yes")
+
+
 def test_pickle_round_trip():
     env = gym.make("armgym/Track-v0", robot="panda")
     env.reset(seed=5)
