@@ -30,6 +30,8 @@ import armgym.envs  # noqa: F401
 
 PolicyFactory = Callable[[Any], Any]  # venv -> object with predict(obs, state, episode_start, deterministic)
 METRICS = ("success", "final_error", "rms_error", "effort", "time_to_goal")
+#: the errors also summarised by their median over the episodes (``final_error_median``, ...)
+MEDIAN_METRICS = ("final_error", "rms_error")
 #: whether a larger ("max") or a smaller ("min") value of each metric is better
 METRIC_GOALS = {
     "success": "max",
@@ -123,7 +125,7 @@ def evaluate_blocks(
     summary = {k: float(np.mean(v)) for k, v in out.items() if k != "time_to_goal"}
     summary["time_to_goal"] = float(np.mean(out["time_to_goal"][reached])) if reached.any() else float("nan")
     summary["never"] = float(np.mean(~reached))
-    for k in ("final_error", "rms_error"):
+    for k in MEDIAN_METRICS:
         summary[f"{k}_median"] = float(np.median(out[k]))
     return summary
 
@@ -143,7 +145,8 @@ def benchmark(
     episodes: int = 16,
 ) -> list[BenchmarkRow]:
     """Every policy on the same seeded episodes of every env: mean and spread across seeds of the
-    per-seed means."""
+    per-seed means (and of the per-seed medians over the episodes, ``final_error_median`` and
+    ``rms_error_median``)."""
     rows = []
     for env_id, kwargs in envs.items():
         for name, factory in policies.items():
@@ -155,6 +158,9 @@ def benchmark(
                     float(np.nanmean(means)) if np.isfinite(means).any() else float("nan"),
                     float(np.nanstd(means)) if np.isfinite(means).any() else float("nan"),
                 )
+            for k in MEDIAN_METRICS:
+                medians = [np.median(r[k]) for r in per_seed]
+                values[f"{k}_median"] = (float(np.mean(medians)), float(np.std(medians)))
             never = int(sum(np.sum(~np.isfinite(r["time_to_goal"])) for r in per_seed))
             rows.append(BenchmarkRow(env_id, name, values, never))
     return rows
@@ -164,7 +170,9 @@ def benchmark(
 COLUMNS = (
     ("success", "success", "{:.2f}"),
     ("final_error", "final error [m]", "{:.4f}"),
+    ("final_error_median", "median final error [m]", "{:.4f}"),
     ("rms_error", "RMS error [m]", "{:.4f}"),
+    ("rms_error_median", "median RMS error [m]", "{:.4f}"),
     ("force_error", "RMS force error [N]", "{:.2f}"),
     ("effort", "effort", "{:.3f}"),
     ("time_to_goal", "time to goal [s]", "{:.2f}"),

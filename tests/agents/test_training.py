@@ -104,21 +104,26 @@ def test_benchmark_numbers_match_an_independent_evaluation_loop():
     )
     assert len(rows) == 1 and rows[0].policy == "osc"
     # independent loop: single envs, the same seeds
-    finals, successes = [], []
+    finals, successes, rms = [], [], []
     for i in range(4):
         env = gym.make("armgym/Reach-v0")
         obs, _ = env.reset(seed=i)
         vec_like = gym.make_vec("armgym/Reach-v0", num_envs=1, vectorization_mode="vector_entry_point")
         policy = OperationalSpaceCT(vec_like)
-        done, first = False, True
+        done, first, distances = False, True, []
         while not done:
             a, _ = policy.predict(obs[None], None, np.array([first]))
             obs, _, te, tr, info = env.step(a[0])
             done, first = te or tr, False
+            distances.append(info["distance"])
         finals.append(info["distance"])
         successes.append(info["is_success"])
-    assert rows[0].values["final_error"][0] == pytest.approx(np.mean(finals), rel=1e-9, abs=1e-12)
-    assert rows[0].values["success"][0] == pytest.approx(np.mean(successes))
+        rms.append(np.sqrt(np.mean(np.square(distances))))
+    values = rows[0].values
+    assert values["final_error"][0] == pytest.approx(np.mean(finals), rel=1e-9, abs=1e-12)
+    assert values["final_error_median"][0] == pytest.approx(np.median(finals), rel=1e-9, abs=1e-12)
+    assert values["rms_error_median"][0] == pytest.approx(np.median(rms), rel=1e-9, abs=1e-12)
+    assert values["success"][0] == pytest.approx(np.mean(successes))
 
 
 def test_sigint_during_training_leaves_a_loadable_checkpoint(tmp_path):
