@@ -61,16 +61,33 @@ armgym/Reach-v0:
 # relative to the current q (q + 0.2 a: 0.02 at 5 M) do not learn: at a zero action the arm
 # falls under gravity. With position control, 256 x 256 networks: 0.05 at 4 M; an initial
 # log std of -3.5: 0.00 at 5 M; a learning rate of 3e-4: 0.44 to 0.56 from 5 M to 8 M steps
-# (training evaluations). A trained policy refuses an env with another control mode: make
-# the evaluation env with control="position" (a sweep: in its env kwargs).
+# (training evaluations). A trained policy refuses an env with another control mode or gravity
+# compensation: evaluate it with `armgym evaluate --control position --gravity-compensation` (a
+# sweep evaluates it with the actuation it learned with).
 # With the two-link arm's newer Reach setting (gamma 0.98, bonus 3 within 0.04 m), 10 M steps,
 # seed 0: PUMA 0.672 (median final error 0.026 m), Panda 0.797 (0.020 m); so both keep this one.
+# Gravity compensation (g(q) added to the PD law, `gravity_compensation: true`): without it the
+# arm settles where K_P (q* - q) = g(q), which puts the tool 3.7 cm (PUMA) and 14 cm (Panda) from
+# where q* would, median over 256 random poses, against a 5 cm success criterion. With it, seed 0,
+# 10 M steps: PUMA 0.781 (median final error 0.026 m; held-out success while training 0.81 at
+# 5 M), Panda 0.828 (0.028 m). Tried with it on the PUMA, seed 0: the two-link setting 0.609;
+# gamma 0.99 with the bonus 3 within 0.04 m 0.656; 64-step rollouts (batch 8192) 0.750; velocity
+# control 0.05 (it still does not learn). The Panda with the two-link setting: 0.828, median
+# 0.019 m but a mean of 0.066 m.
 armgym/Reach-v0@puma560:  # as measured above: gamma 0.99, bonus 2 at the 0.05 m criterion
   gamma: 0.99
-  env_kwargs: {control: position, success_tolerance: 0.05, reward_weights: {success: 2.0}}
+  env_kwargs:
+    control: position
+    gravity_compensation: true
+    success_tolerance: 0.05
+    reward_weights: {success: 2.0}
 armgym/Reach-v0@panda:
   gamma: 0.99
-  env_kwargs: {control: position, success_tolerance: 0.05, reward_weights: {success: 2.0}}
+  env_kwargs:
+    control: position
+    gravity_compensation: true
+    success_tolerance: 0.05
+    reward_weights: {success: 2.0}
 # Track with the same setting and the success bonus (2 while within the 0.05 m tolerance).
 # Measured on the benchmark's 64 held-out episodes, seed 0, RMS tracking error mean / median over
 # episodes: without the bonus 1.5 M steps gave 0.123 m IQM over 5 seeds, and 6 M steps no better

@@ -417,6 +417,8 @@ def test_shipped_sweeps_are_valid_and_benchmark_has_five_seeds():
     assert len(residual_track.seeds) >= 5 and residual_track.agents[0].residual == "clik_ct:0.3"
     # its scale is the training config's Track+residual section's, not set in the sweep file
     assert residual_track.agents[0].residual_scale is None
+    arms = load_sweep("arms")
+    assert len(arms.seeds) >= 5 and set(arms.robots) == {"puma560", "panda"}
 
 
 def test_resume_refuses_another_sweep_file_and_resource_overrides(tmp_path):

@@ -1,0 +1,22 @@
+# Reach on the bigger arms: the default agent (configs/training/ppo.yaml's armgym/Reach-v0@puma560
+# and @panda sections: gravity-compensated joint position control) trained with 5 seeds for
+# 10 M env steps on the PUMA 560 and the Panda, beside the analytic controllers with the exact and
+# a 30 % wrong model (torque control), all on the benchmark's 64 held-out episodes. Each trained
+# policy is evaluated with the actuation it learned with (armgym.agents.sweep_config).
+# `armgym sweep arms` (local, 2 cores: about an hour here); keys: armgym.agents.sweep_config.
+name: arms
+envs:
+  armgym/Reach-v0: {}
+robots: [puma560, panda]
+agents: [ppo, clik_ct, osc_ct, pd_gravity]
+model_errors: [0.0, 0.3]
+seeds: [0, 1, 2, 3, 4]
+budget:
+  timesteps: 10000000
+  eval_every: 2000000
+evaluation:
+  seeds: [1000000, 1001000, 1002000, 1003000]
+  episodes: 16
+resources: {cpus_per_trial: 2, max_concurrent: 1}
+retries: {max_failures: 2}
+report: {reps: 10000, seed: 0}
