@@ -116,9 +116,11 @@ def test_sb3_adapter_matches_dummy_vec_env():
 
 def test_sb3_adapter_trains_a_model():
     from stable_baselines3 import PPO
+    from stable_baselines3.common.logger import Logger
 
     vec = SB3VecEnv(ReachVectorEnv(num_envs=8, max_episode_steps=20))
     model = PPO("MlpPolicy", vec, n_steps=16, batch_size=64, n_epochs=1, verbose=0, seed=0)
+    model.set_logger(Logger(None, []))  # SB3's default logger would make an empty SB3-* folder in /tmp
     model.learn(total_timesteps=256)
     action, _ = model.predict(vec.reset(), deterministic=True)
     assert action.shape == (8, 2)
