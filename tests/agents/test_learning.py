@@ -84,3 +84,17 @@ def test_the_demo_contact_agent_regulates_the_force_better_than_the_controller_i
         lambda venv: BASELINES["force_ct"](venv, model_error=0.3), env, episodes=64, seed=1_000_000
     )
     assert np.median(learned["force_error"]) < 0.5 * np.median(wrong["force_error"])
+
+
+@pytest.mark.slow
+def test_the_panda_learns_reach_with_gravity_compensated_position_control(tmp_path):
+    """#15's bigger-arm threshold on the Panda: success >= 0.8 on the benchmark's held-out
+    episodes after 10 M steps (about 5 min) of the default agent with its Panda section
+    (gravity-compensated joint position control). Seed 0 measured 0.828 (without the gravity
+    compensation 0.77). The PUMA 560 is not at 0.8 (configs/sweeps/arms.yaml), so it has no
+    threshold here."""
+    env = "armgym/Reach-v0"
+    policy = _trained(tmp_path, env, 10_000_000, robot="panda")
+    assert policy.actuation == {"control": "position", "gravity_compensation": True}
+    trained = held_out(policy.for_env, env, {"robot": "panda", **policy.actuation})
+    assert trained["success"].mean() >= 0.8
