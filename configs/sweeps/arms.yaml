@@ -5,7 +5,8 @@
 # policy is evaluated with the actuation it learned with (armgym.agents.sweep_config).
 # `armgym sweep arms` (local, 2 cores: 50 minutes here); keys: armgym.agents.sweep_config.
 # Measured: success IQM PUMA 0.667 [0.604, 0.750], Panda 0.823 [0.766, 0.854]; every controller
-# 1.000 with either model. Both learning curves are still rising at 10 M steps.
+# 1.000 with either model. Both learning curves are still rising at 10 M steps; the five Panda
+# runs resumed to 15 M steps (armgym train --resume) reach 0.880 [0.854, 0.901].
 name: arms
 envs:
   armgym/Reach-v0: {}
