@@ -72,8 +72,8 @@ armgym/Reach-v0:
 # 10 M steps: PUMA 0.781 (median final error 0.026 m; held-out success while training 0.81 at
 # 5 M), Panda 0.828 (0.028 m). Tried with it on the PUMA, seed 0: the two-link setting 0.609;
 # gamma 0.99 with the bonus 3 within 0.04 m 0.656; 64-step rollouts (batch 8192) 0.750; velocity
-# control 0.00 (at most 0.06 in the training evaluations: it still does not learn). The Panda with the two-link setting: 0.828, median
-# 0.019 m but a mean of 0.066 m. `armgym sweep arms` (5 seeds, 10 M steps): PUMA IQM 0.667
+# control 0.00 (at most 0.06 in the training evaluations: it still does not learn). The Panda
+# with the two-link setting: 0.828, median 0.019 m but a mean of 0.066 m. `armgym sweep arms` (5 seeds, 10 M steps): PUMA IQM 0.667
 # [0.604, 0.750], Panda 0.823 [0.766, 0.854], both still rising; the five Panda runs resumed to
 # 15 M steps: 0.880 [0.854, 0.901] (every seed 0.844 to 0.906).
 armgym/Reach-v0@puma560:  # as measured above: gamma 0.99, bonus 2 at the 0.05 m criterion
