@@ -397,10 +397,11 @@ def test_the_cli_reports_a_bad_sweep_file_by_key_without_a_traceback(tmp_path, c
     err = capsys.readouterr().err
     assert "bad.yaml: budget.timestep: unknown key" in err and "Traceback" not in err
     assert main(["sweep", "no_such_sweep"]) == 2
-    assert (
-        "unknown sweep 'no_such_sweep'; library sweeps: benchmark, residual, residual_track, smoke, track"
-        in capsys.readouterr().err
-    )
+    from armgym.configs import names
+
+    shipped = sorted(p.stem for p in (Path(__file__).parents[2] / "configs" / "sweeps").glob("*.yaml"))
+    assert list(names("sweeps")) == shipped and "benchmark" in shipped
+    assert f"unknown sweep 'no_such_sweep'; library sweeps: {', '.join(shipped)}" in capsys.readouterr().err
 
 
 def test_shipped_sweeps_are_valid_and_benchmark_has_five_seeds():
