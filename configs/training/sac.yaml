@@ -23,6 +23,8 @@ default:
 # which PPO needed here: 0.22 after 10 min (291 k steps: each step costs twice as much).
 # Measured again after the simulation's Euler substeps were inlined (#17), same config: 0.92
 # (seed 0, 672 k env steps in 10 min, mean final error 0.031 m) and 0.89 (seed 1, 637 k, 0.040 m).
+# Seeds 2, 3 and 4: 0.86 (650 k), 0.797 (659 k) and 0.875 (685 k); the 5 seeds' IQM 0.875
+# [0.818, 0.911].
 armgym/Reach-v0:
   n_envs: 16
   gradient_steps: 2
