@@ -22,6 +22,8 @@ default:
 # the same run reached 0.50 (333 k steps). Measured again after the simulation's Euler substeps
 # were inlined (#17), same config: 0.875 on both seeds (1.13 M and 1.11 M env steps in 10 min,
 # mean final error 0.029 and 0.027 m; held-out success while training 0.94 to 1.0 from 0.7 M on).
+# Seeds 2, 3 and 4: 0.938 (915 k steps), 0.938 (1.03 M) and 0.953 (1.04 M); the 5 seeds' IQM
+# 0.917 [0.875, 0.948].
 armgym/Reach-v0:
   n_envs: 16
   gradient_steps: 2
