@@ -290,6 +290,11 @@ def algorithm_class(algo: str) -> Any:
     return {"ppo": PPO, "sac": SAC, "td3": TD3}[algo]
 
 
+#: the env kwargs that say what an action means, with the envs' defaults: a policy trained with
+#: one set refuses an env made with another (the action Box is the same)
+ACTUATION = {"control": "torque", "gravity_compensation": False}
+
+
 @dataclass
 class TrainedPolicy:
     """A saved run as a batched policy with SB3's ``predict`` signature (observations normalised
@@ -298,14 +303,15 @@ class TrainedPolicy:
     model: Any
     normalizer: Any | None
     residual: dict[str, Any] | None = None  # {"baseline": "NAME[:ERR]", "scale": s} of a residual run
-    control: str = "torque"  # the env's control mode it was trained with (what its actions mean)
-    gravity_compensation: bool = False  # whether that env added g(q) to its PD law
+    # what its actions mean: the env's control mode, and whether that env added g(q) to its PD law
+    control: str = ACTUATION["control"]
+    gravity_compensation: bool = ACTUATION["gravity_compensation"]
 
     @property
     def actuation(self) -> dict[str, Any]:
-        """The env kwargs that say what the policy's actions mean: ``control`` and
-        ``gravity_compensation``, as it was trained (evaluate it on an env made with them)."""
-        return {"control": self.control, "gravity_compensation": self.gravity_compensation}
+        """The env kwargs that say what the policy's actions mean (:data:`ACTUATION`), as it was
+        trained: evaluate it on an env made with them."""
+        return {key: getattr(self, key) for key in ACTUATION}
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         obs = self.normalizer.normalize_obs(observation) if self.normalizer is not None else observation
@@ -351,10 +357,7 @@ def load_run(run: str | Path) -> tuple[TrainedPolicy, dict[str, Any]]:
 
 
 def trained_actuation(config: dict[str, Any]) -> dict[str, Any]:
-    """``control`` and ``gravity_compensation`` of a run's resolved config (its env kwargs, with
-    the envs' defaults): what :class:`TrainedPolicy` needs to know of the env it learned on."""
+    """The :data:`ACTUATION` of a run's resolved config (its env kwargs, else the envs'
+    defaults): what :class:`TrainedPolicy` needs to know of the env it learned on."""
     env_kwargs = config.get("env_kwargs") or {}
-    return {
-        "control": env_kwargs.get("control", "torque"),
-        "gravity_compensation": bool(env_kwargs.get("gravity_compensation", False)),
-    }
+    return {key: env_kwargs.get(key, default) for key, default in ACTUATION.items()}
