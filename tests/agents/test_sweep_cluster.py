@@ -38,19 +38,26 @@ def test_a_lost_worker_node_loses_no_trial(tmp_path):
     }
     out = tmp_path / "s"
     removed = threading.Event()
-    checkpointed: set[str] = set()  # the trials that had a checkpoint when the node went
+    checkpointed: set[str] = set()  # the trials whose first checkpoint Tune held when the node went
+
+    def registered() -> set[str]:
+        # a trial's checkpoint_000001 on disk means Tune registered checkpoint_000000: a function
+        # trial reports synchronously, so it goes on past a report only once the driver has
+        # processed that report's save. A checkpoint folder alone may not yet be registered, and a
+        # trial restarted then starts from nothing (that raced once in CI).
+        return {p.parent.name for p in out.glob("tune/*/checkpoint_*") if int(p.name.split("_")[1]) >= 1}
 
     def remove_worker_when_a_checkpoint_exists():
         deadline = time.time() + 600
-        # every trial started so far (at least two: one per node) has a checkpoint, so the one on the
-        # worker resumes from it (waiting for any two checkpoints raced a trial just started there)
+        # every trial started so far (at least two: one per node) has a registered checkpoint, so
+        # the one on the worker resumes from it (waiting for any two checkpoints raced a trial just
+        # started there)
         while time.time() < deadline:
             started = {p.name for p in out.glob("tune/*") if p.is_dir()}
-            with_checkpoint = {p.parent.name for p in out.glob("tune/*/checkpoint_*")}
-            if len(started) >= 2 and started <= with_checkpoint:
+            if len(started) >= 2 and started <= registered():
                 break
             time.sleep(0.1)
-        checkpointed.update(p.parent.name for p in out.glob("tune/*/checkpoint_*"))
+        checkpointed.update(registered())
         cluster.remove_node(worker)  # the trial running there dies with it
         removed.set()
 
@@ -78,9 +85,8 @@ def test_a_lost_worker_node_loses_no_trial(tmp_path):
         assert [c["timesteps"] for c in curve] == [512, 1024, 1536, 2048, 2560, 3072]
     resumed = [e for e in lost if e.parent.name in checkpointed]
     assert resumed, (lost, checkpointed)
-    for (
-        error
-    ) in resumed:  # the rerun continued from its checkpoint: its first PPO iteration ends past 128 steps
+    # the rerun continued from its checkpoint: its first PPO iteration ends past 128 steps
+    for error in resumed:
         with open(out / "runs" / error.parent.name / "progress.csv") as fh:
             first = next(csv.DictReader(fh))
         assert int(first["time/total_timesteps"]) > 8 * 16, first
