@@ -17,7 +17,8 @@ A sweep file has these keys (only ``envs`` and ``agents`` are required)::
     model_errors: [0.0, 0.3]        # baselines only: relative model errors (one trial each)
     seeds: [0, 1, 2, 3, 4]          # training seeds (one trial each)
     budget:
-      timesteps: 6000000            # env steps per training, or {env id: steps}
+      timesteps: 6000000            # env steps per training, or {env id: steps}, where a key
+                                    #   ENV_ID@ROBOT (a name of robots) sets one robot's budget
       eval_every: 300000            # env steps between held-out evaluations (learning curves)
     evaluation:                     # the same episodes for every policy of the sweep
       seeds: [1000000, 1001000]     # block seeds: block s runs the episodes seeded s .. s+episodes-1
@@ -120,6 +121,11 @@ class Sweep:
         """The headline metric of an env: ``evaluation.metric`` or the env's default."""
         return self.metric or DEFAULT_METRIC.get(env_id, "success")
 
+    def timesteps_of(self, env_id: str, robot: str | None) -> int:
+        """The training budget [env steps] on ``env_id`` with ``robot``: its ``ENV_ID@ROBOT``
+        entry, else the env's."""
+        return _budget(self.timesteps, env_id, robot)
+
     def trials(self) -> list[dict[str, Any]]:
         """One dict per trial (JSON-able): id, env, env_kwargs, robot, agent fields, seed or
         model_error, timesteps. Ids are stable across runs of the same file."""
@@ -143,7 +149,7 @@ class Sweep:
                                 "hyperparameters": agent.hyperparameters,
                                 "config": agent.config,
                                 "kwargs": agent.kwargs,
-                                "timesteps": self.timesteps[env_id] if agent.trains else 0,
+                                "timesteps": self.timesteps_of(env_id, robot) if agent.trains else 0,
                                 **v,
                             }
                         )
@@ -163,6 +169,10 @@ class Sweep:
             "eval_every": self.eval_every,
             "cpus_per_trial": self.cpus_per_trial,
         }
+
+
+def _budget(timesteps: dict[str, int], env_id: str, robot: str | None) -> int:
+    return timesteps.get(f"{env_id}@{robot}", timesteps.get(env_id, 0))
 
 
 def trial_id(t: dict[str, Any]) -> str:
@@ -235,13 +245,18 @@ def parse_sweep(data: Any, label: str = "sweep", default_name: str = "sweep") ->
     budget = c.mapping(data.get("budget", {}), "budget", {"timesteps", "eval_every"})
     steps = budget.get("timesteps", 50_000)
     if isinstance(steps, dict):
-        unknown = set(steps) - set(envs)
-        c.check(not unknown, "budget.timesteps", f"env ids of the sweep (unknown: {sorted(unknown)})")
-        missing = set(envs) - set(steps)
+        per_robot = {f"{e}@{r}" for e in envs for r in robots if r is not None}
+        unknown = set(steps) - set(envs) - per_robot
+        c.check(
+            not unknown,
+            "budget.timesteps",
+            f"env ids of the sweep or ENV_ID@ROBOT with a robot of robots (unknown: {sorted(unknown)})",
+        )
+        missing = {e for e in envs for r in robots if e not in steps and f"{e}@{r}" not in steps}
         c.check(
             not missing or not any(a.trains for a in agents),
             "budget.timesteps",
-            f"a value for {sorted(missing)}",
+            f"a value for {sorted(missing)} (or for each of its robots)",
         )
         timesteps = {k: c.integer(v, f"budget.timesteps.{k}", 1) for k, v in steps.items()}
     else:
@@ -279,7 +294,7 @@ def parse_sweep(data: Any, label: str = "sweep", default_name: str = "sweep") ->
 
     search = None
     if data.get("search") is not None:
-        budget_of = (eval_every, max(timesteps.values()))
+        budget_of = (eval_every, max(_budget(timesteps, e, r) for e in envs for r in robots))
         search = _search(c, data["search"], agents, envs, robots, seeds, budget_of)
     name = data.get("name", default_name)
     c.check(isinstance(name, str) and name != "", "name", "a non-empty string")

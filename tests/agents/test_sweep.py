@@ -330,6 +330,15 @@ def test_report_intervals_are_rliables_and_the_estimates_are_right(tmp_path):
         ({"budgte": {}}, "budgte"),
         ({"budget": {"timestep": 5}}, "budget.timestep"),
         ({"budget": {"timesteps": -5}}, "budget.timesteps"),
+        # a robot budget for a robot the sweep does not run, and one robot of two left without one
+        ({"budget": {"timesteps": {"armgym/Reach-v0@panda": 5}}}, "budget.timesteps"),
+        (
+            {
+                "robots": ["two_link_planar", "puma560"],
+                "budget": {"timesteps": {"armgym/Reach-v0@puma560": 5}},
+            },
+            "budget.timesteps",
+        ),
         ({"agents": ["ppo", "no_such_controller"]}, "agents[1].baseline"),
         ({"agents": ["ppo", "force_ct"]}, "agents[1].baseline"),  # a Contact law on Reach
         ({"agents": [{"algo": "ppo", "residual": "osc_ct:much"}]}, "agents[0].residual"),
@@ -386,6 +395,23 @@ def test_a_bad_sweep_file_names_the_key(change, key, tmp_path):
         path = tmp_path / "bad.yaml"
         path.write_text(yaml.safe_dump(spec))
         load_sweep(str(path))
+
+
+def test_a_robot_budget_overrides_the_envs_for_that_robots_training_trials_only():
+    spec = tiny(
+        robots=["two_link_planar", "puma560"],
+        budget={"timesteps": {"armgym/Reach-v0": 512, "armgym/Reach-v0@puma560": 1024}},
+    )
+    trials = parse_sweep(spec).trials()
+    budgets = {(t["robot"], t["agent"], t["seed"], t["model_error"]): t["timesteps"] for t in trials}
+    assert len(budgets) == len(trials) == 2 * (2 + 2)
+    for (robot, agent, _, _), steps in budgets.items():
+        assert steps == (0 if agent == "pd_gravity" else 1024 if robot == "puma560" else 512)
+    # the ids of the trials without a robot budget are those of the env budget alone
+    plain = parse_sweep(tiny(robots=["two_link_planar", "puma560"])).trials()
+    assert {t["id"] for t in plain if t["robot"] == "two_link_planar"} == {
+        t["id"] for t in trials if t["robot"] == "two_link_planar"
+    }
 
 
 def test_the_cli_reports_a_bad_sweep_file_by_key_without_a_traceback(tmp_path, capsys):
