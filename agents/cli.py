@@ -106,6 +106,8 @@ def _evaluate(args: argparse.Namespace) -> int:
         kwargs["control"] = args.control
     if args.gravity_compensation:
         kwargs["gravity_compensation"] = True
+    if args.pd_bandwidth is not None:
+        kwargs["pd_bandwidth"] = args.pd_bandwidth
     if args.command == "benchmark":
         from armgym.agents.report import write_report
 
@@ -277,6 +279,12 @@ def build_parser() -> argparse.ArgumentParser:
             "--gravity-compensation",
             action="store_true",
             help="position/velocity control with g(q) added to the PD law (a run trained with it needs it)",
+        )
+        p.add_argument(
+            "--pd-bandwidth",
+            type=float,
+            default=None,
+            help="rad/s of the position/velocity PD gains (default 10; a run trained with another needs it)",
         )
         p.add_argument(
             "--baselines",

@@ -24,6 +24,8 @@ from typing import Any
 import numpy as np
 import yaml
 
+from armgym.envs.physics import PD_BANDWIDTH
+
 ALGOS = ("ppo", "sac", "td3")
 RUN_KEYS = {
     "policy",
@@ -292,7 +294,7 @@ def algorithm_class(algo: str) -> Any:
 
 #: the env kwargs that say what an action means, with the envs' defaults: a policy trained with
 #: one set refuses an env made with another (the action Box is the same)
-ACTUATION = {"control": "torque", "gravity_compensation": False}
+ACTUATION = {"control": "torque", "gravity_compensation": False, "pd_bandwidth": PD_BANDWIDTH}
 
 
 @dataclass
@@ -306,6 +308,7 @@ class TrainedPolicy:
     # what its actions mean: the env's control mode, and whether that env added g(q) to its PD law
     control: str = ACTUATION["control"]
     gravity_compensation: bool = ACTUATION["gravity_compensation"]
+    pd_bandwidth: float = ACTUATION["pd_bandwidth"]  # [rad/s] of its PD gains
 
     @property
     def actuation(self) -> dict[str, Any]:

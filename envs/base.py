@@ -345,6 +345,9 @@ COMMON_ARGUMENTS = """\
     - ``kd`` (None): PD damping / velocity gains (n,).
     - ``gravity_compensation`` (False): with position or velocity control, add the model's g(q)
       (at each env step's start) to the PD law, so the arm holds a commanded pose without sagging.
+    - ``pd_bandwidth`` (10.0): [rad/s] of the default PD gains of position and velocity control,
+      K_P = B_jj w^2, K_D = 2 B_jj w (B_jj the joint's inertia at mid-range); a stiffer loop stops
+      closer to its target against Coulomb friction (:mod:`armgym.envs.physics`).
     - ``render_mode`` (None): ``"rgb_array"`` or ``"human"``.
 """
 

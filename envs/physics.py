@@ -20,7 +20,12 @@ then holds a commanded pose without sagging under gravity, as the position inter
 which is the same torque, saturation included.
 
 Default PD gains give each joint, with the inertia B_jj it sees at the middle of its range, a
-critically damped response at 10 rad/s (position) or a 20 rad/s velocity loop.
+critically damped response at the bandwidth w = ``pd_bandwidth`` (10 rad/s by default):
+K_P = B_jj w^2 and K_D = 2 B_jj w, for position control, and a velocity loop K_D = 2 B_jj w. At
+rest a joint with Coulomb friction F_c does not move while |K_P (q* - q)| <= F_c, so position
+control stops short of its target by up to F_c / K_P. On the PUMA 560 that is 0.024 to 0.068 rad
+per joint at 10 rad/s: commanding a Reach goal's own joint positions then leaves the tool a median
+4 cm from it (27 % of goals beyond the 5 cm criterion); at 20 rad/s (0.006 to 0.017 rad) 9 mm.
 """
 
 from __future__ import annotations
@@ -40,6 +45,8 @@ from armgym.envs.checks import choice
 Array = NDArray[np.float64]
 RANDOMIZABLE = ("mass", "friction")
 #: |qd| beyond this many times the joint's velocity limit counts as a numerical blow-up.
+#: the default bandwidth [rad/s] of the PD gains of position and velocity control
+PD_BANDWIDTH = 10.0
 EXPLOSION_FACTOR = 1e3
 
 
@@ -59,6 +66,8 @@ class ArmPhysics:
             "friction": 0.2}``: each link's mass and inertia (its rotor's included) and its friction are
             scaled by a factor uniform in [1 - s, 1 + s].
         kp, kd: PD gains (n,) overriding the defaults.
+        pd_bandwidth: w [rad/s] of the default gains (module docstring), position and velocity
+            control only.
         gravity_compensation: add g(q) to the PD law of ``"position"`` or ``"velocity"`` control
             (module docstring); needs positive gains.
     """
@@ -76,8 +85,15 @@ class ArmPhysics:
         kp: Sequence[float] | None = None,
         kd: Sequence[float] | None = None,
         gravity_compensation: bool = False,
+        pd_bandwidth: float = PD_BANDWIDTH,
     ) -> None:
         choice("control", control, CONTROLS)
+        self.pd_bandwidth = checks.positive("pd_bandwidth", pd_bandwidth, high=1e4)
+        if control == "torque" and self.pd_bandwidth != PD_BANDWIDTH:
+            raise ValueError(
+                "pd_bandwidth sets the PD gains of control='position' or 'velocity'; with"
+                " control='torque' there is no PD loop"
+            )
         self.gravity_compensation = checks.flag("gravity_compensation", gravity_compensation)
         if self.gravity_compensation and control == "torque":
             raise ValueError(
@@ -116,14 +132,9 @@ class ArmPhysics:
         self.features = np.zeros((self.num_envs, 2 * self.n + int(m.revolute.sum())))
         self._all_revolute = bool(m.revolute.all())
         B_mid = np.diag(inertia_matrix(m, 0.5 * (self.q_low + self.q_high)))
-        if kp is None:
-            kp = B_mid * 10.0**2
-        else:
-            kp = checks.vector("kp", kp, self.n, low=0.0, high=1e12)
-        if kd is not None:
-            kd = checks.vector("kd", kd, self.n, low=0.0, high=1e12)
-        else:
-            kd = B_mid * (2 * 10.0 if control == "position" else 20.0)
+        w = self.pd_bandwidth
+        kp = B_mid * w**2 if kp is None else checks.vector("kp", kp, self.n, low=0.0, high=1e12)
+        kd = B_mid * 2 * w if kd is None else checks.vector("kd", kd, self.n, low=0.0, high=1e12)
         if self.gravity_compensation:
             gain, gain_name = (kp, "kp") if control == "position" else (kd, "kd")
             if np.any(gain <= 0):

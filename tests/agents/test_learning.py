@@ -95,6 +95,6 @@ def test_the_panda_learns_reach_with_gravity_compensated_position_control(tmp_pa
     threshold here."""
     env = "armgym/Reach-v0"
     policy = _trained(tmp_path, env, 10_000_000, robot="panda")
-    assert policy.actuation == {"control": "position", "gravity_compensation": True}
+    assert policy.actuation == {"control": "position", "gravity_compensation": True, "pd_bandwidth": 10.0}
     trained = held_out(policy.for_env, env, {"robot": "panda", **policy.actuation})
     assert trained["success"].mean() >= 0.8

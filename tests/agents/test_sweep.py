@@ -136,7 +136,7 @@ def test_a_policy_trained_with_position_control_is_evaluated_with_it_beside_torq
     rows = {r["agent"]: r for r in read_trials_csv(result.folder / "trials.csv")}
     assert [rows[a]["status"] for a in ("ppo_pos", "pd_gravity")] == ["done", "done"], rows
     policy, _ = load_run(result.folder / "runs" / rows["ppo_pos"]["id"])
-    assert policy.actuation == {"control": "position", "gravity_compensation": True}
+    assert policy.actuation == {"control": "position", "gravity_compensation": True, "pd_bandwidth": 10.0}
     task = {**ENV["armgym/Reach-v0"], "robot": "puma560"}
     expected = evaluate_blocks(
         policy.for_env, "armgym/Reach-v0", {**task, **policy.actuation}, 4, [1_000_000]

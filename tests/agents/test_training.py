@@ -274,7 +274,7 @@ def test_a_robot_section_overrides_the_env_section_and_its_control_mode_travels_
                 "armgym/Reach-v0": {"gamma": 0.95, "env_kwargs": {"reward_weights": {"success": 3.0}}},
                 "armgym/Reach-v0@three_link_planar": {
                     "n_steps": 8,
-                    "env_kwargs": {"control": "position", "gravity_compensation": True},
+                    "env_kwargs": {"control": "position", "gravity_compensation": True, "pd_bandwidth": 20.0},
                 },
             }
         )
@@ -288,6 +288,7 @@ def test_a_robot_section_overrides_the_env_section_and_its_control_mode_travels_
             "reward_weights": {"success": 3.0},
             "control": "position",
             "gravity_compensation": True,
+            "pd_bandwidth": 20.0,
         }
     run = train(
         TrainArgs(
@@ -302,7 +303,7 @@ def test_a_robot_section_overrides_the_env_section_and_its_control_mode_travels_
     )
     assert yaml.safe_load((run / "config.yaml").read_text())["env_kwargs"]["control"] == "position"
     policy, _ = load_run(run)
-    assert policy.actuation == {"control": "position", "gravity_compensation": True}
+    assert policy.actuation == {"control": "position", "gravity_compensation": True, "pd_bandwidth": 20.0}
     env = {"robot": "three_link_planar"}
     trained_env = {**env, **policy.actuation}
     a = evaluate(policy.for_env, "armgym/Reach-v0", trained_env, episodes=2, seed=0)
@@ -311,8 +312,13 @@ def test_a_robot_section_overrides_the_env_section_and_its_control_mode_travels_
         evaluate(policy.for_env, "armgym/Reach-v0", env, episodes=2, seed=0)
     with pytest.raises(ValueError, match=r"gravity_compensation=True.*not False"):
         evaluate(policy.for_env, "armgym/Reach-v0", {**env, "control": "position"}, episodes=2, seed=0)
+    position_gc = {**env, "control": "position", "gravity_compensation": True}
+    with pytest.raises(ValueError, match=r"pd_bandwidth=20.0.*not 10.0"):
+        evaluate(policy.for_env, "armgym/Reach-v0", position_gc, episodes=2, seed=0)
     cli = ["evaluate", "--robot", "three_link_planar", "--runs", str(run), "--seeds", "0", "--episodes", "2"]
-    assert main([*cli, "--control", "position", "--gravity-compensation"]) == 0
+    assert main([*cli, "--control", "position", "--gravity-compensation", "--pd-bandwidth", "20"]) == 0
+    with pytest.raises(ValueError, match=r"pd_bandwidth=20.0"):
+        main([*cli, "--control", "position", "--gravity-compensation"])
     with pytest.raises(ValueError, match=r"control='position'"):
         main(cli)
     with pytest.raises(ValueError, match=r"gravity_compensation=True"):

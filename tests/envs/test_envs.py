@@ -216,6 +216,68 @@ def test_gravity_compensation_arguments_are_checked():
         gym.make("armgym/Reach-v0", control="position", gravity_compensation="yes")
 
 
+@pytest.mark.parametrize("control", ["position", "velocity"])
+def test_pd_bandwidth_sets_the_default_gains_from_the_mid_range_inertia(control):
+    """K_P = B_jj w^2 and K_D = 2 B_jj w (velocity: K_D = 2 B_jj w), B_jj the diagonal of B at the
+    middle of the joint ranges; the default w is 10 rad/s; kp or kd given override their half."""
+    from armgym.dynamics import inertia_matrix
+    from armgym.envs.physics import PD_BANDWIDTH, ArmPhysics
+
+    for w in (PD_BANDWIDTH, 27.0):
+        ph = ArmPhysics("puma560", control=control, pd_bandwidth=w)
+        B = np.diag(inertia_matrix(ph.model, 0.5 * (ph.q_low + ph.q_high)))
+        kp, kd, _ = ph.sim.gains
+        np.testing.assert_allclose(kd, 2 * B * w, rtol=1e-14)
+        if control == "position":
+            np.testing.assert_allclose(kp, B * w * w, rtol=1e-14)
+    assert ArmPhysics("puma560", control=control).pd_bandwidth == 10.0
+    kp, kd, _ = ArmPhysics("puma560", control=control, pd_bandwidth=27.0, kd=[5.0] * 6).sim.gains
+    np.testing.assert_array_equal(kd, 5.0)
+
+
+@pytest.mark.parametrize("w", [10.0, 20.0])
+def test_position_control_stops_within_the_coulomb_dead_band_of_its_gains(w):
+    """With gravity compensated, a joint at rest stays put while |K_P (q* - q)| <= F_c: the PUMA
+    commanded to random targets comes to rest (or creeps) with every joint within F_c / K_P of its
+    target, and some joint close to that bound (friction, not the transient, is what is left)."""
+    env = gym.make(
+        "armgym/Reach-v0",
+        robot="puma560",
+        control="position",
+        gravity_compensation=True,
+        pd_bandwidth=w,
+        max_episode_steps=1000,
+    ).unwrapped
+    ph = env.task.physics
+    kp = ph.sim.gains[0]
+    band = ph.model.coulomb / kp
+    rng = np.random.default_rng(0)
+    worst = 0.0
+    for _ in range(4):
+        env.reset(seed=0)
+        a = rng.uniform(-0.8, 0.8, ph.n)
+        target = 0.5 * (ph.q_low + ph.q_high) + a * 0.5 * (ph.q_high - ph.q_low)
+        for _ in range(300):
+            env.step(a)
+        # a joint stopped beyond the band (the others' motion pushed it there) slides back with a
+        # net torque that vanishes at the band's edge, where it sticks and slips by turns: after
+        # 6 s the joints stand or chatter there (below 1e-2 rad/s), within 1 % of the band
+        np.testing.assert_allclose(ph.qd[0], 0.0, atol=1e-2)
+        assert np.all(np.abs(target - ph.q[0]) <= 1.01 * band), (np.abs(target - ph.q[0]), band)
+        worst = max(worst, float(np.max(np.abs(target - ph.q[0]) / band)))
+    assert worst > 0.5
+
+
+def test_pd_bandwidth_is_checked():
+    with pytest.raises(
+        ValueError, match=r"pd_bandwidth sets the PD gains of control='position' or 'velocity'"
+    ):
+        gym.make("armgym/Reach-v0", pd_bandwidth=20.0)
+    for bad in (0.0, -3.0, float("nan")):
+        with pytest.raises(ValueError, match="pd_bandwidth"):
+            gym.make("armgym/Reach-v0", control="position", pd_bandwidth=bad)
+
+
 def test_pickle_round_trip():
     env = gym.make("armgym/Track-v0", robot="panda")
     env.reset(seed=5)
