@@ -15,7 +15,7 @@ agents: [ppo, clik_ct, osc_ct, pd_gravity]
 model_errors: [0.0, 0.3]
 seeds: [0, 1, 2, 3, 4]
 budget:
-  timesteps: 10000000
+  timesteps: {armgym/Reach-v0@puma560: 10000000, armgym/Reach-v0@panda: 15000000}
   eval_every: 2000000
 evaluation:
   seeds: [1000000, 1001000, 1002000, 1003000]

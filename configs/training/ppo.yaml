@@ -76,6 +76,17 @@ armgym/Reach-v0:
 # with the two-link setting: 0.828, median 0.019 m but a mean of 0.066 m. `armgym sweep arms` (5 seeds, 10 M steps): PUMA IQM 0.667
 # [0.604, 0.750], Panda 0.823 [0.766, 0.854], both still rising; the five Panda runs resumed to
 # 15 M steps: 0.880 [0.854, 0.901] (every seed 0.844 to 0.906).
+# The PUMA's friction: at rest a joint of the PD loop stays put while |K_P (q* - q)| <= F_c, and
+# at the default 10 rad/s that dead band is 0.024 to 0.068 rad per joint (waist F_c = 26 N m).
+# Commanding each goal's own joint positions (the policy that knows the answer) reaches only
+# 0.73 of the 64 held-out goals (median 4.0 cm); with `pd_bandwidth: 20` 1.00 (8.6 mm); so the
+# trained 0.78 had learnt to overshoot. Trained with `pd_bandwidth: 20`, seed 0, 10 M steps: 0.750
+# (median 0.028 m), no better: 14 of its 18 misses (one block of 64) are goals 0.15 to 0.19 m
+# from the base axis (the shoulder offset keeps the tool 0.15 m from it), with the elbow folded
+# (q3 near 2 rad) close to the shoulder; the trained policy never reaches them. Targets relative
+# to the current q (q + 0.2 a) with the compensation: 0.00 at 2 M; their torque K_P 0.2 a shrinks
+# with the action and cannot beat the waist's friction near the goal (a J^T e feedback law on
+# them: 0.13 of the goals).
 armgym/Reach-v0@puma560:  # as measured above: gamma 0.99, bonus 2 at the 0.05 m criterion
   gamma: 0.99
   env_kwargs:
