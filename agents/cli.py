@@ -77,11 +77,13 @@ def _train(args: argparse.Namespace) -> int:
     return 0
 
 
-def _policies(args: argparse.Namespace) -> dict:
+def _policies(args: argparse.Namespace) -> tuple[dict, dict]:
+    """The policies of ``--baselines`` and ``--runs``, and each run's actuation (a run is evaluated
+    with the one it was trained with, unless the env flags say otherwise: then it refuses)."""
     from armgym.agents.baselines import baseline_class
     from armgym.agents.training import load_run
 
-    policies = {}
+    policies, actuations = {}, {}
     for name in args.baselines or []:
         try:
             cls = baseline_class(name)
@@ -92,10 +94,12 @@ def _policies(args: argparse.Namespace) -> dict:
             policies[label] = lambda venv, cls=cls, err=err: cls(venv, model_error=err)
     for run in args.runs or []:
         policy, config = load_run(run)
-        policies[f"{config['algo']} ({run})"] = lambda venv, policy=policy: policy.for_env(venv)
+        name = f"{config['algo']} ({run})"
+        policies[name] = lambda venv, policy=policy: policy.for_env(venv)
+        actuations[name] = policy.actuation
     if not policies:
         raise SystemExit("give --baselines and/or --runs")
-    return policies
+    return policies, actuations
 
 
 def _evaluate(args: argparse.Namespace) -> int:
@@ -111,19 +115,24 @@ def _evaluate(args: argparse.Namespace) -> int:
     if args.command == "benchmark":
         from armgym.agents.report import write_report
 
+        policies, actuations = _policies(args)
         report, table = write_report(
-            _policies(args),
+            policies,
             {args.env: kwargs},
             args.out,
             seeds=tuple(args.seeds),
             episodes=args.episodes,
             runs={r: r for r in args.runs or []},
             gifs=not args.no_gifs,
+            actuations=actuations,
         )
         print(table)
         print(f"report: {report}")
         return 0
-    rows = benchmark(_policies(args), {args.env: kwargs}, seeds=args.seeds, episodes=args.episodes)
+    policies, actuations = _policies(args)
+    rows = benchmark(
+        policies, {args.env: kwargs}, seeds=args.seeds, episodes=args.episodes, actuations=actuations
+    )
     print(format_benchmark(rows))
     return 0
 
@@ -273,18 +282,18 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument(
             "--control",
             default=None,
-            help="the env's control mode (default torque; baselines need torque, a run its training's mode)",
+            help="the env's control mode for every policy (default: baselines torque, each run its own)",
         )
         p.add_argument(
             "--gravity-compensation",
             action="store_true",
-            help="position/velocity control with g(q) added to the PD law (a run trained with it needs it)",
+            help="position/velocity control with g(q) added to the PD law (default: each run its own)",
         )
         p.add_argument(
             "--pd-bandwidth",
             type=float,
             default=None,
-            help="rad/s of the position/velocity PD gains (default 10; a run trained with another needs it)",
+            help="rad/s of the position/velocity PD gains (default 10, each run its own)",
         )
         p.add_argument(
             "--baselines",

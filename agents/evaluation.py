@@ -143,13 +143,16 @@ def benchmark(
     envs: dict[str, dict[str, Any]],
     seeds: Sequence[int] = (0, 1, 2),
     episodes: int = 16,
+    actuations: dict[str, dict[str, Any]] | None = None,
 ) -> list[BenchmarkRow]:
     """Every policy on the same seeded episodes of every env: mean and spread across seeds of the
     per-seed means (and of the per-seed medians over the episodes, ``final_error_median`` and
-    ``rms_error_median``)."""
+    ``rms_error_median``). ``actuations``: env kwargs of a policy's own (a trained policy's
+    :attr:`~armgym.agents.training.TrainedPolicy.actuation`), under the env's kwargs."""
     rows = []
-    for env_id, kwargs in envs.items():
+    for env_id, env_kwargs in envs.items():
         for name, factory in policies.items():
+            kwargs = policy_env_kwargs(env_kwargs, actuations, name)
             per_seed = [evaluate(factory, env_id, kwargs, episodes, 1000 * s) for s in seeds]
             values = {}
             for k in [*METRICS, *(["force_error"] if "force_error" in per_seed[0] else [])]:
@@ -164,6 +167,14 @@ def benchmark(
             never = int(sum(np.sum(~np.isfinite(r["time_to_goal"])) for r in per_seed))
             rows.append(BenchmarkRow(env_id, name, values, never))
     return rows
+
+
+def policy_env_kwargs(
+    env_kwargs: dict[str, Any], actuations: dict[str, dict[str, Any]] | None, name: str
+) -> dict[str, Any]:
+    """The env kwargs policy ``name`` runs on: its own actuation, then the env's (which win, and
+    which a trained policy refuses where they say another actuation)."""
+    return {**(actuations or {}).get(name, {}), **env_kwargs}
 
 
 #: the benchmark table's columns: metric, header, number format

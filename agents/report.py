@@ -10,7 +10,7 @@ import gymnasium as gym
 import numpy as np
 
 import armgym.envs  # noqa: F401
-from armgym.agents.evaluation import PolicyFactory, benchmark, format_benchmark
+from armgym.agents.evaluation import PolicyFactory, benchmark, format_benchmark, policy_env_kwargs
 
 
 def rollout(
@@ -50,9 +50,10 @@ def write_report(
     episodes: int = 16,
     runs: dict[str, Path] | None = None,
     gifs: bool = True,
+    actuations: dict[str, dict[str, Any]] | None = None,
 ) -> tuple[Path, str]:
     """Run the benchmark and write ``out/report.md`` with its table, plots and clips; returns the
-    report's path and its table (markdown)."""
+    report's path and its table (markdown). ``actuations``: as :func:`benchmark`'s."""
     import imageio.v2 as imageio
     import matplotlib
 
@@ -61,7 +62,7 @@ def write_report(
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    rows = benchmark(policies, envs, seeds=seeds, episodes=episodes)
+    rows = benchmark(policies, envs, seeds=seeds, episodes=episodes, actuations=actuations)
     table = format_benchmark(rows)
     lines = ["# armgym benchmark", "", table, ""]
     for env_id, kwargs in envs.items():
@@ -69,7 +70,7 @@ def write_report(
         fig_e, ax_e = plt.subplots(figsize=(6, 3.5), dpi=100)
         fig_p, ax_p = plt.subplots(figsize=(4.5, 4.5), dpi=100)
         for name, factory in policies.items():
-            r = rollout(factory, env_id, kwargs, seed=0, frames=gifs)
+            r = rollout(factory, env_id, policy_env_kwargs(kwargs, actuations, name), seed=0, frames=gifs)
             ax_e.plot(r["t"], r["error"], label=name)
             ax_p.plot(r["tool"][:, 0], r["tool"][:, 1], label=name)
             if gifs and r["frames"]:

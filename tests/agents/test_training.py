@@ -315,14 +315,16 @@ def test_a_robot_section_overrides_the_env_section_and_its_control_mode_travels_
     position_gc = {**env, "control": "position", "gravity_compensation": True}
     with pytest.raises(ValueError, match=r"pd_bandwidth=20.0.*not 10.0"):
         evaluate(policy.for_env, "armgym/Reach-v0", position_gc, episodes=2, seed=0)
+    # the CLI evaluates a run with its own actuation, beside torque baselines, unless told otherwise
     cli = ["evaluate", "--robot", "three_link_planar", "--runs", str(run), "--seeds", "0", "--episodes", "2"]
+    assert main([*cli, "--baselines", "pd_gravity"]) == 0
     assert main([*cli, "--control", "position", "--gravity-compensation", "--pd-bandwidth", "20"]) == 0
     with pytest.raises(ValueError, match=r"pd_bandwidth=20.0"):
-        main([*cli, "--control", "position", "--gravity-compensation"])
-    with pytest.raises(ValueError, match=r"control='position'"):
-        main(cli)
-    with pytest.raises(ValueError, match=r"gravity_compensation=True"):
-        main([*cli, "--control", "position"])
+        main([*cli, "--control", "position", "--pd-bandwidth", "10"])
+    with pytest.raises(ValueError, match=r"pd_bandwidth sets the PD gains.*control='torque'"):
+        main([*cli, "--control", "torque"])  # the run's 20 rad/s loop on a torque env
+    rows = benchmark({"run": policy.for_env}, {"armgym/Reach-v0": env}, (0,), 2, {"run": policy.actuation})
+    assert rows[0].values["final_error"][0] == pytest.approx(float(np.mean(a["final_error"])), rel=1e-12)
 
 
 def test_a_residual_section_applies_to_residual_runs_only_and_sets_their_default_scale(tmp_path):
