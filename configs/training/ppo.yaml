@@ -86,7 +86,8 @@ armgym/Reach-v0:
 # (q3 near 2 rad) close to the shoulder; the trained policy never reaches them. Targets relative
 # to the current q (q + 0.2 a) with the compensation: 0.00 at 2 M; their torque K_P 0.2 a shrinks
 # with the action and cannot beat the waist's friction near the goal (a J^T e feedback law on
-# them: 0.13 of the goals).
+# them: 0.13 of the goals). 256 x 256 networks with the compensation: 0.05 at 3 M (stopped), as
+# without it.
 armgym/Reach-v0@puma560:  # as measured above: gamma 0.99, bonus 2 at the 0.05 m criterion
   gamma: 0.99
   env_kwargs:
