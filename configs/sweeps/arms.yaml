@@ -1,12 +1,12 @@
 # Reach on the bigger arms: the default agent (configs/training/ppo.yaml's armgym/Reach-v0@puma560
-# and @panda sections: gravity-compensated joint position control) trained with 5 seeds for
-# 10 M env steps on the PUMA 560 and the Panda, beside the analytic controllers with the exact and
-# a 30 % wrong model (torque control), all on the benchmark's 64 held-out episodes. Each trained
-# policy is evaluated with the actuation it learned with (armgym.agents.sweep_config).
-# `armgym sweep arms` (local, 2 cores: 50 minutes here); keys: armgym.agents.sweep_config.
-# Measured: success IQM PUMA 0.667 [0.604, 0.750], Panda 0.823 [0.766, 0.854]; every controller
-# 1.000 with either model. Both learning curves are still rising at 10 M steps; the five Panda
-# runs resumed to 15 M steps (armgym train --resume) reach 0.880 [0.854, 0.901].
+# and @panda sections: gravity-compensated joint position control) trained with 5 seeds, the PUMA
+# 560 for 10 M env steps and the Panda for 15 M, beside the analytic controllers with the exact
+# and a 30 % wrong model (torque control), all on the benchmark's 64 held-out episodes. Each
+# trained policy is evaluated with the actuation it learned with (armgym.agents.sweep_config).
+# `armgym sweep arms` (local, 2 cores: 80 minutes here); keys: armgym.agents.sweep_config.
+# Measured: success IQM PUMA 0.589 [0.479, 0.766], Panda 0.859 [0.792, 0.917]; every controller
+# 1.000 with either model. The previous session's VM, same code and seeds: PUMA 0.667
+# [0.604, 0.750]; Panda 0.823 [0.766, 0.854] at 10 M, 0.880 [0.854, 0.901] resumed to 15 M.
 name: arms
 envs:
   armgym/Reach-v0: {}

@@ -75,7 +75,10 @@ armgym/Reach-v0:
 # control 0.00 (at most 0.06 in the training evaluations: it still does not learn). The Panda
 # with the two-link setting: 0.828, median 0.019 m but a mean of 0.066 m. `armgym sweep arms` (5 seeds, 10 M steps): PUMA IQM 0.667
 # [0.604, 0.750], Panda 0.823 [0.766, 0.854], both still rising; the five Panda runs resumed to
-# 15 M steps: 0.880 [0.854, 0.901] (every seed 0.844 to 0.906).
+# 15 M steps: 0.880 [0.854, 0.901] (every seed 0.844 to 0.906). The sweep again on another VM,
+# the Panda trained 15 M steps in one go: PUMA 0.589 [0.479, 0.766] (seeds 0.828, 0.641, 0.453,
+# 0.531, 0.594), Panda 0.859 [0.792, 0.917] (0.766, 0.844, 0.938, 0.859, 0.875; seed 0 0.719 at
+# 10 M): a seed's number does not carry over to another machine, the IQM roughly does.
 # The PUMA's friction: at rest a joint of the PD loop stays put while |K_P (q* - q)| <= F_c, and
 # at the default 10 rad/s that dead band is 0.024 to 0.068 rad per joint (waist F_c = 26 N m).
 # Commanding each goal's own joint positions (the policy that knows the answer) reaches only
