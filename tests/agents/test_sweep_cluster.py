@@ -49,14 +49,16 @@ def test_a_lost_worker_node_loses_no_trial(tmp_path):
 
     def remove_worker_when_a_checkpoint_exists():
         deadline = time.time() + 600
-        # every trial started so far (at least two: one per node) has a registered checkpoint, so
-        # the one on the worker resumes from it (waiting for any two checkpoints raced a trial just
-        # started there)
+        # every trial started so far has a registered checkpoint, so the one on the worker resumes
+        # from it (waiting for any two checkpoints raced a trial just started there), and two are
+        # still running (a trial writes metrics.json when it ends), so one of them runs on the
+        # worker (waiting for the checkpoints alone once removed an idle worker, the trials done)
         while time.time() < deadline:
             started = {p.name for p in out.glob("tune/*") if p.is_dir()}
-            if len(started) >= 2 and started <= registered():
+            running = {t for t in started if not (out / "runs" / t / "metrics.json").exists()}
+            if len(running) == 2 and started <= registered():
                 break
-            time.sleep(0.1)
+            time.sleep(0.05)
         checkpointed.update(registered())
         cluster.remove_node(worker)  # the trial running there dies with it
         removed.set()
