@@ -31,7 +31,7 @@ def test_a_lost_worker_node_loses_no_trial(tmp_path):
             {"name": "ppo", "algo": "ppo", "hyperparameters": {"n_envs": 8, "n_steps": 16, "batch_size": 64}},
         ],
         "seeds": [0, 1, 2, 3],
-        "budget": {"timesteps": 3072, "eval_every": 512},
+        "budget": {"timesteps": 4608, "eval_every": 512},  # checkpoint_000001 at 22 % of a trial
         "evaluation": {"seeds": [1_000_000], "episodes": 4},
         "resources": {"cpus_per_trial": 1},
         "retries": {"max_failures": 3},
@@ -49,14 +49,14 @@ def test_a_lost_worker_node_loses_no_trial(tmp_path):
 
     def remove_worker_when_a_checkpoint_exists():
         deadline = time.time() + 600
-        # every trial started so far has a registered checkpoint, so the one on the worker resumes
-        # from it (waiting for any two checkpoints raced a trial just started there), and two are
-        # still running (a trial writes metrics.json when it ends), so one of them runs on the
-        # worker (waiting for the checkpoints alone once removed an idle worker, the trials done)
+        # two trials are running (a trial writes metrics.json when it ends), so one of them runs on
+        # the worker (waiting for checkpoints alone once removed an idle worker, the trials done),
+        # and both have a registered checkpoint, so the one on the worker resumes from it (waiting
+        # for any two checkpoints raced a trial just started there)
         while time.time() < deadline:
             started = {p.name for p in out.glob("tune/*") if p.is_dir()}
             running = {t for t in started if not (out / "runs" / t / "metrics.json").exists()}
-            if len(running) == 2 and started <= registered():
+            if len(running) == 2 and running <= registered():
                 break
             time.sleep(0.05)
         checkpointed.update(registered())
@@ -84,7 +84,7 @@ def test_a_lost_worker_node_loses_no_trial(tmp_path):
     assert lost, "no trial ran on the removed node: the test tested nothing"
     for r in rows:
         curve = json.loads((out / "runs" / r["id"] / "metrics.json").read_text())["curve"]
-        assert [c["timesteps"] for c in curve] == [512, 1024, 1536, 2048, 2560, 3072]
+        assert [c["timesteps"] for c in curve] == list(range(512, 4608 + 1, 512))
     resumed = [e for e in lost if e.parent.name in checkpointed]
     assert resumed, (lost, checkpointed)
     # the rerun continued from its checkpoint: its first PPO iteration ends past 128 steps
