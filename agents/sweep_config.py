@@ -36,8 +36,9 @@ A sweep file has these keys (only ``envs`` and ``agents`` are required)::
 The training YAML's ``env_kwargs`` (reward shaping, e.g. a success bonus) apply to training
 only; every policy is evaluated on the sweep's ``envs`` kwargs, so sweep agents cannot set
 ``env_kwargs`` among their hyperparameters. The one exception is what an action means: a trained
-policy is evaluated with the ``control`` and ``gravity_compensation`` it learned with (the PUMA's
-and the Panda's Reach sections set both), the baselines with the sweep's (torque control).
+policy is evaluated with the ``control``, ``gravity_compensation`` and ``pd_bandwidth`` it learned
+with (:data:`armgym.agents.training.ACTUATION`; the PUMA's and the Panda's Reach sections set the
+first two), the baselines with the sweep's (torque control).
 
 Unknown keys and values of the wrong type are errors that name the file and the key.
 """

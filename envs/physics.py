@@ -45,9 +45,9 @@ from armgym.envs.checks import choice
 Array = NDArray[np.float64]
 RANDOMIZABLE = ("mass", "friction")
 #: |qd| beyond this many times the joint's velocity limit counts as a numerical blow-up.
+EXPLOSION_FACTOR = 1e3
 #: the default bandwidth [rad/s] of the PD gains of position and velocity control
 PD_BANDWIDTH = 10.0
-EXPLOSION_FACTOR = 1e3
 
 
 class ArmPhysics:
