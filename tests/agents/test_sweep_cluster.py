@@ -45,7 +45,7 @@ def test_a_lost_worker_node_loses_no_trial(tmp_path):
         # trial reports synchronously, so it goes on past a report only once the driver has
         # processed that report's save. A checkpoint folder alone may not yet be registered, and a
         # trial restarted then starts from nothing (that raced once in CI).
-        return {p.parent.name for p in out.glob("tune/*/checkpoint_*") if int(p.name.split("_")[1]) >= 1}
+        return {p.parent.name for p in out.glob("tune/*/checkpoint_[0-9]*") if int(p.name.split("_")[1]) >= 1}
 
     def remove_worker_when_a_checkpoint_exists():
         deadline = time.time() + 600
