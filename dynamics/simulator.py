@@ -27,6 +27,7 @@ from armgym.dynamics import kernels
 from armgym.dynamics import layout as L
 from armgym.dynamics.integrators import METHODS
 from armgym.dynamics.jacobians import geometric_jacobian
+from armgym.dynamics.kernels import tasks
 from armgym.dynamics.kinematics import forward_kinematics
 from armgym.dynamics.parameters import pack
 from armgym.dynamics.robot import RobotModel
@@ -48,6 +49,18 @@ OK, NOT_PD, NONFINITE, EXPLODED, OUT_OF_RANGE = (
 #: compiled check of a 1-D float64 array: True when every entry is finite (cheaper per call than
 #: ``np.isfinite(a).all()`` on the small arrays of a single env step)
 all_finite = kernels.all_finite
+#: the envs' compiled step (:mod:`armgym.dynamics.kernels.tasks`, twins of their numpy methods):
+#: the bookkeeping every task's step does and the Reach task's outcome, with the rows of its
+#: reward-term array; the envs reach the kernels only through this module
+saturation, tick, reach_position = tasks.saturation, tasks.tick, tasks.reach_position
+REACH_TERMS = tasks.REACH_TERMS
+REACH_ROWS = {
+    "distance": tasks.REACH_DISTANCE,
+    "control": tasks.REACH_CONTROL,
+    "velocity": tasks.REACH_VELOCITY,
+    "success": tasks.REACH_SUCCESS,
+    "sparse": tasks.REACH_SPARSE,
+}
 #: the plane's friction acts against v / sqrt(|v|^2 + FRICTION_SMOOTHING) for a sliding velocity v:
 #: smoothed below about 1 mm/s [m^2/s^2]
 FRICTION_SMOOTHING = 1e-6
@@ -114,6 +127,7 @@ class Simulator:
         # the joint kinds for the observation pass, read-only like _P (and for the same reason)
         self._revolute = np.array(model.revolute, dtype=np.bool_)
         self._revolute.setflags(write=False)
+        self._feature_size = n + int(self._revolute.sum()) + n  # cos q, sin q (revolute), q (prismatic), qd
         self._plane = np.zeros((self.num_envs, L.PLANE_SIZE))
         self.q = np.zeros((self.num_envs, n))
         self.qd = np.zeros((self.num_envs, n))
@@ -177,11 +191,29 @@ class Simulator:
         [N m, N] or PD targets, by ``control``) and external tool wrenches ``h`` (N, 6) (what the
         tool exerts, [N, N m]; None for none). Returns True when every robot stepped (``status``
         all ``OK``)."""
+        N = self.num_envs
+        return not kernels.SIMULATE.pick(N)(0, N, self.n, *self._step_args(u, h), self.status)
+
+    def step_observe(self, u: Array, h: Array | None, qd_scale: Array) -> tuple[bool, Array, Array]:
+        """:meth:`step`, then :meth:`observe` at the states it leaves (what an env step needs):
+        (every robot stepped, tool poses, joint features). A small batch takes one serial compiled
+        pass; a large one the two threaded drivers (measured faster than one fused loop)."""
+        N = self.num_envs
+        tools, features, scale = self._observation(qd_scale)
+        if N >= kernels.PARALLEL_MIN_BATCH:
+            ok = self.step(u, h)
+            kernels.OBSERVE.parallel(
+                0, N, self.n, self._P, self.q, self.qd, self._revolute, scale, tools, features
+            )
+            return ok, tools, features
+        args = self._step_args(u, h)
+        bad = kernels.step_observe(0, N, self.n, *args, self._revolute, scale, tools, features, self.status)
+        return not bad, tools, features
+
+    def _step_args(self, u: Array, h: Array | None) -> tuple:
+        """The arguments of the ``SIMULATE`` kernel after (lo, hi, n) and before ``status``."""
         has_h = h is not None
-        bad = kernels.SIMULATE.pick(self.num_envs)(
-            0,
-            self.num_envs,
-            self.n,
+        return (
             self._P,
             self.q,
             self.qd,
@@ -195,9 +227,14 @@ class Simulator:
             self._ctrl,
             self._plane,
             self.wrench,
-            self.status,
         )
-        return not bad
+
+    def _observation(self, qd_scale: Array) -> tuple[Array, Array, Array]:
+        """Fresh tool poses (N, 4, 4) and joint features (N, 2 n_R + n_P + n) to fill, and
+        ``qd_scale`` as a fresh writable vector (the kernels then meet one array type)."""
+        N = self.num_envs
+        features = np.empty((N, self._feature_size))
+        return np.empty((N, 4, 4)), features, np.array(qd_scale, dtype=np.float64)
 
     def tool_poses(self) -> Array:
         """Tool poses (N, 4, 4) at the current state (a fresh array)."""
@@ -209,11 +246,11 @@ class Simulator:
         """Tool poses (N, 4, 4) and joint features (N, 2 n_R + n_P + n) at the current state, in one
         compiled pass (threaded for a large batch; fresh arrays): cos q and sin q of the revolute
         joints, q of the prismatic ones, and qd * ``qd_scale`` (n,)."""
-        rev, N = self._revolute, self.num_envs
-        scale = np.array(qd_scale, dtype=np.float64)  # a fresh writable vector: one array type
-        tools = np.empty((N, 4, 4))
-        features = np.empty((N, self.n + int(rev.sum()) + self.n))
-        kernels.OBSERVE.pick(N)(0, N, self.n, self._P, self.q, self.qd, rev, scale, tools, features)
+        N = self.num_envs
+        tools, features, scale = self._observation(qd_scale)
+        kernels.OBSERVE.pick(N)(
+            0, N, self.n, self._P, self.q, self.qd, self._revolute, scale, tools, features
+        )
         return tools, features
 
 

@@ -58,7 +58,21 @@ def _simulation(N: int) -> None:
     sim.step(u, np.zeros((N, 6)))
     sim.tool_poses()
     sim.observe(np.ones(m.n))
+    _, tools, features = sim.step_observe(u, None, np.ones(m.n))
     D.step(m, q, qd, u, 1e-3)
+    _env_step(tools, features, u)
+
+
+def _env_step(tools: np.ndarray, features: np.ndarray, action: np.ndarray) -> None:
+    """The envs' compiled step bookkeeping and Reach outcome, with the array types the envs pass."""
+    from armgym.dynamics.kernels import tasks
+
+    N = action.shape[0]
+    tasks.saturation(action, np.empty(N, dtype=np.int64))
+    tasks.tick(np.zeros(N, dtype=np.int64), 200, np.empty(N, dtype=np.bool_))
+    obs = np.empty((N, features.shape[1] + 6))
+    out = (obs, np.empty(N), np.empty(N, dtype=np.bool_), np.empty((tasks.REACH_TERMS, N)))
+    tasks.reach_position(tools, features, np.zeros((N, 3)), action, np.ones(4), 0.05, False, *out)
 
 
 def _derivatives() -> None:

@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 
 from armgym.dynamics.kinematics import forward_kinematics
 from armgym.dynamics.robot import RobotModel
-from armgym.dynamics.simulator import all_finite
+from armgym.dynamics.simulator import all_finite, saturation, tick
 from armgym.envs import checks
 from armgym.envs.physics import ArmPhysics
 
@@ -167,7 +167,9 @@ class ArmTask:
     def option_rows(self, idx: Sequence[int], options: Mapping[str, Any] | None) -> list[dict[str, Array]]:
         """The reset options of each env in ``idx``, checked (:meth:`check_options`) before any env
         is touched: a value (shared) or one row per env. ``ValueError`` names the option."""
-        options = dict(options or {})
+        if not options:  # nothing to check
+            return [{} for _ in idx]
+        options = dict(options)
         shapes = self.option_shapes()
         unknown = set(options) - set(shapes)
         if unknown:
@@ -205,13 +207,13 @@ class ArmTask:
     def reset_envs(self, idx: Sequence[int], options: Mapping[str, Any] | None = None) -> Array:
         """Reset the envs in ``idx`` (their generators in ``self.rngs``); returns all observations.
         Every option is checked first: a bad one raises with no env changed."""
+        idx = list(idx)
         rows = self.option_rows(idx, options)
         self.physics.randomize_models(idx, [self.rngs[i] for i in idx])
-        for k, i in enumerate(idx):
-            self._set_start(i, self.rngs[i], rows[k])
+        self._set_starts(idx, rows)
         # the start poses of every resetting env in one call (one call per env cost more than the
         # rest of a reset: about 30 us each, at 4096 envs about a millisecond per env step)
-        starts = forward_kinematics(self.model, self.physics.q[list(idx)])
+        starts = forward_kinematics(self.model, self.physics.q[idx])
         for k, i in enumerate(idx):
             self._reset_one(i, self.rngs[i], rows[k], starts[k])
             self.t[i] = 0
@@ -226,56 +228,73 @@ class ArmTask:
         shared, or one row per env)."""
         return {"q0": (self.n,), "qd0": (self.n,)}
 
-    def _set_start(self, i: int, rng: np.random.Generator, options: Mapping[str, Array]) -> None:
-        """Start state of env i: the checked ``q0``/``qd0`` options, else q drawn inside the
-        limits and qd = 0."""
+    def _set_starts(self, idx: list[int], rows: list[dict[str, Array]]) -> None:
+        """Start states of the envs ``idx``: the checked ``q0``/``qd0`` options, else q drawn
+        inside the limits (:meth:`ArmPhysics.sample_q`'s numbers from each env's generator,
+        transformed in one pass) and qd = 0."""
         ph = self.physics
-        q0, qd0 = options.get("q0"), options.get("qd0")
-        ph.q[i] = ph.sample_q(rng) if q0 is None else q0
-        ph.qd[i] = 0.0 if qd0 is None else qd0
+        drawn = [k for k, row in enumerate(rows) if "q0" not in row]
+        if drawn:
+            unit = np.array([self.rngs[idx[k]].random(self.n) for k in drawn])
+            ph.q[[idx[k] for k in drawn]] = ph.q_from_unit(unit)
+        for k, i in enumerate(idx):
+            if "q0" in rows[k]:
+                ph.q[i] = rows[k]["q0"]
+            ph.qd[i] = rows[k].get("qd0", 0.0)
 
     def step(
         self, action: Array
     ) -> tuple[Array, Array, NDArray[np.bool_], NDArray[np.bool_], dict[str, Array]]:
         """One env step for all N envs; ``action`` (N, n) finite. Returns batched results."""
-        if np.abs(action).max() <= 1.0:  # the common case: nothing saturates
-            a, saturated = action, np.zeros(self.num_envs, dtype=np.int64)
-        else:
-            a = np.minimum(np.maximum(action, -1.0), 1.0)
-            saturated = (a != action).sum(-1)
+        N = self.num_envs
+        saturated = np.empty(N, dtype=np.int64)
+        a = action if not saturation(action, saturated) else np.minimum(np.maximum(action, -1.0), 1.0)
         self._before_step()
-        numerical, out_of_range = self.physics.step(self.physics.command(a), self.rngs)
-        self.t += 1
-        tool = self.physics.observe()
-        measured = self._measure(tool)
-        obs = self._observe(tool, measured)
-        success = self._success(measured)
-        if self.reward_type == "sparse":
-            terms = {"sparse": success - 1.0}
-        else:
-            terms = self._reward_terms(measured, a)
-            if self.reward_weights["success"]:
-                terms["success"] = self.reward_weights["success"] * success
-        values = list(terms.values())
-        reward = values[0] + values[1] if len(values) == 2 else np.sum(values, axis=0)
-        terminated = numerical | out_of_range
-        if terminated.any():  # never hand out a state the integrator could not produce
+        stepped = self.physics.step(self.physics.command(a), self.rngs)
+        truncated = np.empty(N, dtype=np.bool_)
+        tick(self.t, self.max_episode_steps, truncated)
+        obs, reward, success, terms, measured = self._outcome(stepped.tools, a)
+        if stepped.all_ok:
+            terminated = np.zeros(N, dtype=np.bool_)
+        else:  # never hand out a state the integrator could not produce
+            terminated = stepped.numerical | stepped.out_of_range
             obs[terminated] = self.last_obs[terminated]
             reward[terminated] = 0.0
             for v in terms.values():
                 v[terminated] = 0.0
         if self.terminate_on_success:
             terminated = terminated | success
+        if self.terminate_on_success or not stepped.all_ok:
+            truncated &= ~terminated
         self.last_obs = obs
-        truncated = (self.t >= self.max_episode_steps) & ~terminated
         info: dict[str, Array] = {f"reward_{k}": v for k, v in terms.items()}
         info["is_success"] = success
         info["saturated"] = saturated
-        info["numerical_error"] = numerical
-        info["out_of_range"] = out_of_range
+        info["numerical_error"] = stepped.numerical
+        info["out_of_range"] = stepped.out_of_range
         self._after_step(measured)
         info.update(self._extra_info(measured))
         return obs, reward, terminated, truncated, info
+
+    def _outcome(
+        self, tool: Array, action: Array
+    ) -> tuple[Array, Array, NDArray[np.bool_], dict[str, Array], dict[str, Array]]:
+        """What a step at the tool poses ``tool`` (N, 4, 4) under the clipped ``action`` yields:
+        (observations, rewards (N,), success (N,), the named reward terms, the measurements), from
+        the task's ``_measure``, ``_observe``, ``_success`` and ``_reward_terms`` (a task may
+        compute the same in one compiled pass)."""
+        measured = self._measure(tool)
+        obs = self._observe(tool, measured)
+        success = self._success(measured)
+        if self.reward_type == "sparse":
+            terms = {"sparse": success - 1.0}
+        else:
+            terms = self._reward_terms(measured, action)
+            if self.reward_weights["success"]:
+                terms["success"] = self.reward_weights["success"] * success
+        values = list(terms.values())
+        reward = values[0] + values[1] if len(values) == 2 else np.sum(values, axis=0)
+        return obs, reward, success, terms, measured
 
     def _extra_info(self, measured: Mapping[str, Array]) -> dict[str, Array]:
         """The step's task-specific ``info`` entries (N,), from its measurements."""
@@ -311,7 +330,7 @@ def _checked(v: Array, shape: tuple[int, ...], name: str) -> Array:
 def check_action(action: Any, shape: tuple[int, ...]) -> Array:
     """The action as float64 of ``shape``; ``ValueError`` for a wrong shape or NaN/inf."""
     try:
-        a = np.asarray(action, dtype=np.float64)
+        a = np.asarray(action, dtype=np.float64, order="C")  # the kernels' one array layout
     except (TypeError, ValueError) as err:
         raise ValueError(f"action must be a numeric array of shape {shape}: {err}") from err
     if a.shape != shape:

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -48,6 +49,15 @@ RANDOMIZABLE = ("mass", "friction")
 EXPLOSION_FACTOR = 1e3
 #: the default bandwidth [rad/s] of the PD gains of position and velocity control
 PD_BANDWIDTH = 10.0
+
+
+class Stepped(NamedTuple):
+    """What :meth:`ArmPhysics.step` returns."""
+
+    tools: Array  #: tool poses (N, 4, 4) at the new states
+    numerical: NDArray[np.bool_]  #: (N,) the step failed numerically (state kept)
+    out_of_range: NDArray[np.bool_]  #: (N,) a prismatic joint far beyond its limits (state kept)
+    all_ok: bool  #: every robot stepped (both flags all False)
 
 
 class ArmPhysics:
@@ -124,6 +134,7 @@ class ArmPhysics:
         lo, hi = m.position_limits[:, 0], m.position_limits[:, 1]
         self.q_low = np.where(m.revolute, np.maximum(lo, -np.pi), lo)
         self.q_high = np.where(m.revolute, np.minimum(hi, np.pi), hi)
+        self._q_span = self.q_high - self.q_low
         self._check_step_resolves_friction()
         self.tau_max = m.torque_limits.copy()
         self.qd_max = m.velocity_limits.copy()
@@ -219,23 +230,25 @@ class ArmPhysics:
 
     # ------------------------------------------------------------------ stepping
 
-    def step(self, command: Array, rngs: Sequence[np.random.Generator] | None = None) -> tuple[Array, Array]:
-        """Advance every robot by one env step under ``command`` (N, n).
+    def step(self, command: Array, rngs: Sequence[np.random.Generator] | None = None) -> Stepped:
+        """Advance every robot by one env step under ``command`` (N, n) and observe the states it
+        leaves (as :meth:`observe`, in the same compiled pass).
 
-        Returns two bool (N,) arrays: ``numerical`` (non-finite or exploding state, B not positive
-        definite) and ``out_of_range`` (a prismatic joint far beyond its limits). Robots with
-        either keep their state from before the step."""
+        ``numerical`` flags a non-finite or exploding state or a B not positive definite,
+        ``out_of_range`` a prismatic joint far beyond its limits; robots with either keep their
+        state from before the step."""
         H = None
         if self._disturbed:
             H = np.zeros((self.num_envs, 6))
             for i, rng in enumerate(rngs):
                 H[i, :3] = -rng.normal(size=3) * self.disturbance_std[0]
                 H[i, 3:] = -rng.normal(size=3) * self.disturbance_std[1]
-        if self.sim.step(command, H):
-            return self._all_ok, self._all_ok
+        ok, tools, self.features = self.sim.step_observe(command, H, self._inv_qd_max)
+        if ok:
+            return Stepped(tools, self._all_ok, self._all_ok, True)
         st = self.sim.status
         out_of_range = st == OUT_OF_RANGE
-        return (st != OK) & ~out_of_range, out_of_range
+        return Stepped(tools, (st != OK) & ~out_of_range, out_of_range, False)
 
     def reach(self, within_limits: bool = False) -> float:
         """An upper bound [m] on the distance of the tool point from the base-frame origin: over
@@ -300,4 +313,10 @@ class ArmPhysics:
         """Uniform joint positions inside the (capped) limits, (n,): ``rng.uniform(q_low, q_high)``,
         the same numbers from the same stream, written out (``uniform`` with array bounds costs
         6x as much, a few microseconds per reset)."""
-        return self.q_low + (self.q_high - self.q_low) * rng.random(self.n)
+        return self.q_from_unit(rng.random(self.n))
+
+    def q_from_unit(self, unit: Array) -> Array:
+        """Joint positions (..., n) at the fractions ``unit`` (..., n) in [0, 1) of the (capped)
+        limits: what :meth:`sample_q` makes of ``rng.random(n)``, for many envs in one pass (the
+        resets draw each env's numbers from its own generator and transform them together)."""
+        return self.q_low + self._q_span * unit

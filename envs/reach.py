@@ -9,6 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from armgym.dynamics import forward_kinematics, matrix_to_quaternion, rotation_log
+from armgym.dynamics.simulator import REACH_ROWS, REACH_TERMS, reach_position
 from armgym.envs import checks
 from armgym.envs.base import ArmEnv, ArmTask, ArmVectorEnv, _checked
 
@@ -36,8 +37,16 @@ class ReachTask(ArmTask):
         super().__init__(num_envs, **kwargs)
         self.goal_pos = np.zeros((num_envs, 3))
         self.goal_rot = np.tile(np.eye(3), (num_envs, 1, 1))
-        self._goal_q = np.zeros((num_envs, self.n))  # the joint positions each random goal is drawn at
+        # the joint positions each random goal is drawn at (the unit draws until _finish_resets)
+        self._goal_q = np.zeros((num_envs, self.n))
         self._drawn: list[int] = []  # envs whose goal is drawn but not yet computed
+        w = self.reward_weights
+        self._weights = np.array([w["distance"], w["control"], w["velocity"], w["success"]])
+        #: the reward terms the compiled step reports, named as the numpy methods name them
+        names = ["sparse"] if self.reward_type == "sparse" else ["distance", "control"]
+        if self.reward_type == "dense":
+            names += [name for name in ("velocity", "success") if w[name]]
+        self._term_rows = tuple((name, REACH_ROWS[name]) for name in names)
 
     def observation_layout(self) -> list[tuple[str, int]]:
         parts = [*self.physics.joint_feature_layout(), ("tool", 3), ("target_delta", 3)]
@@ -69,9 +78,9 @@ class ReachTask(ArmTask):
         self, i: int, rng: np.random.Generator, options: Mapping[str, Array], start: Array
     ) -> None:
         goal = options.get("goal")
-        if goal is None:  # a pose the arm reaches: forward kinematics of random joint positions,
-            # all resetting envs' at once (:meth:`_finish_resets`)
-            self._goal_q[i] = self.physics.sample_q(rng)
+        if goal is None:  # a pose the arm reaches: forward kinematics of random joint positions
+            # (sample_q's numbers), all resetting envs' at once (:meth:`_finish_resets`)
+            self._goal_q[i] = rng.random(self.n)
             self._drawn.append(i)
         elif self.goal_kind == "position":
             self.goal_pos[i] = goal
@@ -80,6 +89,7 @@ class ReachTask(ArmTask):
 
     def _finish_resets(self, idx: Sequence[int]) -> None:
         if self._drawn:
+            self._goal_q[self._drawn] = self.physics.q_from_unit(self._goal_q[self._drawn])
             T = forward_kinematics(self.model, self._goal_q[self._drawn])
             self.goal_pos[self._drawn], self.goal_rot[self._drawn] = T[:, :3, 3], T[:, :3, :3]
             self._drawn = []
@@ -161,6 +171,34 @@ class ReachTask(ArmTask):
 
     def _extra_info(self, measured: Mapping[str, Array]) -> dict[str, Array]:
         return {"distance": measured["distance"]}
+
+    def _outcome(
+        self, tool: Array, action: Array
+    ) -> tuple[Array, Array, NDArray[np.bool_], dict[str, Array], dict[str, Array]]:
+        """Position goals: the numpy methods' results in one compiled pass
+        (:func:`armgym.dynamics.kernels.tasks.reach_position`, tested equal to them); pose goals:
+        those methods."""
+        if self.goal_kind != "position":
+            return super()._outcome(tool, action)
+        N, F = self.physics.features.shape
+        obs, distance = np.empty((N, F + 6)), np.empty(N)
+        success, terms = np.empty(N, dtype=np.bool_), np.empty((REACH_TERMS, N))
+        sparse = self.reward_type == "sparse"
+        reward = reach_position(
+            tool,
+            self.physics.features,
+            self.goal_pos,
+            action,
+            self._weights,
+            self.success_tolerance,
+            sparse,
+            obs,
+            distance,
+            success,
+            terms,
+        )
+        measured = {"delta": obs[:, F + 3 :], "distance": distance}
+        return obs, reward, success, {name: terms[row] for name, row in self._term_rows}, measured
 
 
 class ReachEnv(ArmEnv):

@@ -1,6 +1,7 @@
 """armgym's compiled (numba) kernels, split by idea; the public functions of
 :mod:`armgym.dynamics.equations_of_motion`, :mod:`~armgym.dynamics.integrators` and the
-:class:`~armgym.dynamics.simulator.Simulator` are their only callers.
+:class:`~armgym.dynamics.simulator.Simulator` are their only callers, but for ``tasks``, which the
+envs' step calls.
 
 | module | what |
 |---|---|
@@ -11,6 +12,7 @@
 | ``derivatives`` | analytic derivatives of inverse and forward dynamics (tangent Newton-Euler) |
 | ``simulation`` | actuation, contact plane, Euler/RK4 substeps, reversal impulse, tool poses |
 | ``drivers`` | the batch drivers (parallel and serial) built from per-state functions |
+| ``tasks`` | the envs' step bookkeeping and the Reach task's outcome (twins of their numpy methods) |
 
 Models arrive as one flat array (``parameters.pack``) to keep the call overhead small; its layout
 and those of the simulation's records are named in :mod:`armgym.dynamics.layout`. The numba
@@ -41,6 +43,7 @@ from armgym.dynamics.kernels.drivers import (
     forward_dynamics_one,
     inverse_dynamics_derivatives_one,
     inverse_dynamics_one,
+    step_observe,
 )
 from armgym.dynamics.kernels.simulation import tool_poses
 
@@ -61,5 +64,6 @@ __all__ = [
     "STATUS_OUT_OF_RANGE",
     "Drivers",
     "all_finite",
+    "step_observe",
     "tool_poses",
 ]

@@ -158,6 +158,44 @@ INVERSE_DYNAMICS_DERIVATIVES = batched(inverse_dynamics_derivatives_state)
 FORWARD_DYNAMICS_DERIVATIVES = batched(forward_dynamics_derivatives_state)
 
 
+@njit(**JIT)
+def step_observe(
+    lo,
+    hi,
+    n,
+    P2,
+    Q,
+    QD,
+    U,
+    H,
+    has_h,
+    dt,
+    substeps,
+    method,
+    mode,
+    ctrl,
+    C2,
+    Hout,
+    revolute,
+    qd_scale,
+    tools,
+    features,
+    status,
+):
+    """``SIMULATE`` then ``OBSERVE`` of each state lo..hi-1 in one serial pass, what an env step of a
+    small batch needs (one call instead of two: 1.15 to 1.25x faster for one state); returns the
+    number of failed steps. No threaded twin: at 4096 states the two threaded drivers one after
+    the other were 2 to 7 % faster than this body in a prange loop (measured)."""
+    ws = workspace(n)
+    bad = 0
+    for i in range(lo, hi):
+        bad += simulate_state(
+            i, ws, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status
+        )
+        observe_state(i, ws, n, P2, Q, QD, revolute, qd_scale, tools, features)
+    return bad
+
+
 _FD_SERIAL, _ID_SERIAL = FORWARD_DYNAMICS.serial, INVERSE_DYNAMICS.serial
 _IDD_SERIAL, _FDD_SERIAL = INVERSE_DYNAMICS_DERIVATIVES.serial, FORWARD_DYNAMICS_DERIVATIVES.serial
 

@@ -154,3 +154,39 @@ def test_a_pickled_simulator_steps_like_the_original_on_the_same_compiled_kernel
     np.testing.assert_array_equal(copy.q, sim.q)
     np.testing.assert_array_equal(copy.qd, sim.qd)
     assert len(kernels.SIMULATE.serial.signatures) == 1  # its packed models stayed read-only
+
+
+@pytest.mark.parametrize("robot", ["two_link_planar", "stanford", "panda", "random"])
+@pytest.mark.parametrize("N", [3, 70])  # 70 >= 64: the threaded driver
+def test_step_observe_equals_step_then_observe_bit_for_bit(robot, N):
+    """The env step's fused kernel (STEP_OBSERVE) is SIMULATE then OBSERVE: the same states,
+    contact wrenches, status, tool poses and features, also for robots whose step fails."""
+    from armgym.dynamics import kernels
+    from tests.conftest import random_arm, random_state
+
+    m = random_arm(np.random.default_rng(11)) if robot == "random" else load_robot(robot)
+    rng = np.random.default_rng(4)
+    sims = []
+    for _ in range(2):
+        sim = Simulator(m, N, sim_dt=0.002, substeps=3, control="position", kp=np.full(m.n, 50.0))
+        sim.set_surface(0, [0.0, 0.0, 1.0], [0.0, 0.0, 0.2], 1e4, 50.0, 0.3)
+        sims.append(sim)
+    q, qd, _ = random_state(m, rng, (N,))
+    q[1, 0] = np.nan  # a bad input: the state is kept
+    u, scale = rng.uniform(-1, 1, (N, m.n)), rng.uniform(0.1, 2.0, m.n)
+    for sim in sims:
+        sim.q[:], sim.qd[:] = q, qd
+    ok = sims[0].step(u)
+    tools, features = sims[0].observe(scale)
+    ok_fused, tools_fused, features_fused = sims[1].step_observe(u, None, scale)
+    assert ok == ok_fused is False
+    for a, b in (
+        (sims[0].q, sims[1].q),
+        (sims[0].qd, sims[1].qd),
+        (sims[0].wrench, sims[1].wrench),
+        (sims[0].status, sims[1].status),
+        (tools, tools_fused),
+        (features, features_fused),
+    ):
+        np.testing.assert_array_equal(a, b)
+    assert sims[1].status[1] == kernels.STATUS_BAD_INPUT and np.count_nonzero(sims[1].status) == 1

@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 
 from armgym.dynamics import kernels, warmup
+from armgym.dynamics.kernels import tasks
 
 DRIVERS = (
     "FORWARD_DYNAMICS",
@@ -24,6 +25,9 @@ def test_warm_up_in_process_leaves_every_driver_compiled():
         assert drivers.serial.signatures and drivers.parallel.signatures, name
         assert len(drivers.serial.signatures) == 1, (name, drivers.serial.signatures)  # one array type
     assert kernels.tool_poses.signatures
+    assert len(kernels.step_observe.signatures) == 1, kernels.step_observe.signatures
+    for kernel in (tasks.saturation, tasks.tick, tasks.reach_position):  # the envs' step
+        assert len(kernel.signatures) == 1, kernel.signatures
 
 
 def test_warm_up_in_worker_processes_and_its_arguments(capsys):

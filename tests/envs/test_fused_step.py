@@ -1,0 +1,111 @@
+"""The Reach task's compiled step outcome (``armgym.dynamics.kernels.tasks.reach_position``) equals its numpy
+methods (``_measure``, ``_observe``, ``_success``, ``_reward_terms``, run by
+``ArmTask._outcome``), and the compiled bookkeeping (saturation, clocks) the numpy it replaced."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import armgym.envs  # noqa: F401
+from armgym.dynamics import library_robots
+from armgym.dynamics.kernels import tasks
+from armgym.envs.base import ArmTask
+from armgym.envs.physics import ArmPhysics
+from armgym.envs.reach import ReachTask, ReachVectorEnv
+from tests.conftest import random_arm
+
+SETTINGS = {
+    "dense": {},
+    "dense, every term": {"reward_weights": {"velocity": 0.3, "success": 2.0, "control": 0.5}},
+    "sparse, position control": {
+        "reward_type": "sparse",
+        "control": "position",
+        "gravity_compensation": True,
+    },
+    "terminate on success, disturbed, randomised": {
+        "terminate_on_success": True,  # with a tolerance of half the reach: some envs succeed
+        "disturbance_std": (2.0, 0.1),
+        "randomize": {"mass": 0.2, "friction": 0.2},
+    },
+}
+
+
+def _numpy_twin(venv: ReachVectorEnv) -> ReachVectorEnv:
+    """``venv`` made to run the numpy methods instead of the compiled outcome."""
+    venv.task._outcome = ArmTask._outcome.__get__(venv.task)
+    return venv
+
+
+def _assert_steps_equal(a, b):
+    for x, y in zip(a[:4], b[:4], strict=True):  # obs, reward, terminated, truncated
+        np.testing.assert_allclose(x, y, rtol=1e-13, atol=1e-15)
+    assert a[1].dtype == b[1].dtype and a[2].dtype == b[2].dtype == np.bool_
+    assert a[4].keys() == b[4].keys()
+    for key in a[4]:
+        if key == "final_info":
+            for k in a[4][key]:
+                np.testing.assert_allclose(a[4][key][k], b[4][key][k], rtol=1e-13, atol=1e-15, err_msg=k)
+        else:
+            np.testing.assert_allclose(a[4][key], b[4][key], rtol=1e-13, atol=1e-15, err_msg=key)
+
+
+@pytest.mark.parametrize("setting", list(SETTINGS))
+@pytest.mark.parametrize("robot", [*library_robots(), "random"])
+def test_the_compiled_reach_outcome_equals_the_numpy_methods(robot, setting):
+    model = random_arm(np.random.default_rng(3)) if robot == "random" else robot
+    kwargs = {"robot": model, "max_episode_steps": 12, **SETTINGS[setting]}
+    if setting.startswith("terminate"):
+        kwargs["success_tolerance"] = 0.5 * ArmPhysics(model).reach(within_limits=True)
+    N = 70 if robot in ("puma560", "random") else 3  # 70 >= 64: the threaded physics
+    fused, numpy = ReachVectorEnv(num_envs=N, **kwargs), _numpy_twin(ReachVectorEnv(num_envs=N, **kwargs))
+    np.testing.assert_array_equal(fused.reset(seed=5)[0], numpy.reset(seed=5)[0])
+    rng = np.random.default_rng(0)
+    successes = 0
+    for _ in range(30):  # past two time limits: the autoresets are compared too
+        a = rng.uniform(-1.3, 1.3, (N, fused.task.n)).astype(np.float32)
+        out_fused, out_numpy = fused.step(a), numpy.step(a)
+        _assert_steps_equal(out_fused, out_numpy)
+        successes += int(out_fused[4]["is_success"].sum())
+    expected_terms = (
+        {"reward_sparse"} if setting.startswith("sparse") else {"reward_distance", "reward_control"}
+    )
+    assert expected_terms <= set(out_fused[4])
+    if setting == "dense, every term":
+        assert {"reward_velocity", "reward_success"} <= set(out_fused[4])
+        assert np.any(out_fused[4]["reward_velocity"] < 0)
+    if setting.startswith("terminate"):
+        assert 0 < successes < 30 * N  # the success path was compared, and the other
+
+
+def test_pose_goals_keep_the_numpy_methods():
+    task = ReachTask(2, goal="pose")
+    assert type(task)._outcome is ReachTask._outcome
+    task.reset_envs(range(2))
+    obs, *_ = task.step(np.zeros((2, task.n)))
+    assert obs.shape == (2, task.obs_size)
+
+
+def test_a_numerical_failure_keeps_the_last_observation_with_the_compiled_outcome():
+    venv = ReachVectorEnv(num_envs=2)
+    obs0, _ = venv.reset(seed=0)
+    venv.task.physics.qd[1] = 1e12  # env 1 explodes on the next step
+    obs, reward, terminated, truncated, info = venv.step(np.zeros((2, 2), np.float32))
+    assert terminated.tolist() == [False, True] and not truncated.any()
+    assert info["numerical_error"].tolist() == [False, True]
+    np.testing.assert_array_equal(info["final_obs"][1], obs0[1])  # the last finite observation
+    assert reward[1] == 0.0 and info["reward_distance"][1] == 0.0 and np.isfinite(reward[0])
+
+
+def test_the_compiled_bookkeeping_equals_numpy():
+    rng = np.random.default_rng(1)
+    a = rng.uniform(-1.5, 1.5, (50, 4))
+    count = np.empty(50, dtype=np.int64)
+    assert tasks.saturation(a, count) == np.count_nonzero(np.abs(a) > 1.0) > 0
+    np.testing.assert_array_equal(count, (np.minimum(np.maximum(a, -1.0), 1.0) != a).sum(-1))
+    assert tasks.saturation(np.clip(a, -1, 1), count) == 0 and not count.any()
+    t, truncated = rng.integers(0, 10, 50), np.empty(50, dtype=np.bool_)
+    before = t.copy()
+    tasks.tick(t, 5, truncated)
+    np.testing.assert_array_equal(t, before + 1)
+    np.testing.assert_array_equal(truncated, before + 1 >= 5)
