@@ -196,8 +196,8 @@ class Simulator:
 
     def step_observe(self, u: Array, h: Array | None, qd_scale: Array) -> tuple[bool, Array, Array]:
         """:meth:`step`, then :meth:`observe` at the states it leaves (what an env step needs):
-        (every robot stepped, tool poses, joint features). A small batch takes one serial compiled
-        pass; a large one the two threaded drivers (measured faster than one fused loop)."""
+        (every robot stepped, tool poses, joint features). A small batch takes one compiled call
+        (``kernels.step_observe``), a large one the two threaded drivers."""
         N = self.num_envs
         tools, features, scale = self._observation(qd_scale)
         if N >= kernels.PARALLEL_MIN_BATCH:

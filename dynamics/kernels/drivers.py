@@ -158,46 +158,9 @@ INVERSE_DYNAMICS_DERIVATIVES = batched(inverse_dynamics_derivatives_state)
 FORWARD_DYNAMICS_DERIVATIVES = batched(forward_dynamics_derivatives_state)
 
 
-@njit(**JIT)
-def step_observe(
-    lo,
-    hi,
-    n,
-    P2,
-    Q,
-    QD,
-    U,
-    H,
-    has_h,
-    dt,
-    substeps,
-    method,
-    mode,
-    ctrl,
-    C2,
-    Hout,
-    revolute,
-    qd_scale,
-    tools,
-    features,
-    status,
-):
-    """``SIMULATE`` then ``OBSERVE`` of each state lo..hi-1 in one serial pass, what an env step of a
-    small batch needs (one call instead of two: 1.15 to 1.25x faster for one state); returns the
-    number of failed steps. No threaded twin: at 4096 states the two threaded drivers one after
-    the other were 2 to 7 % faster than this body in a prange loop (measured)."""
-    ws = workspace(n)
-    bad = 0
-    for i in range(lo, hi):
-        bad += simulate_state(
-            i, ws, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status
-        )
-        observe_state(i, ws, n, P2, Q, QD, revolute, qd_scale, tools, features)
-    return bad
-
-
 _FD_SERIAL, _ID_SERIAL = FORWARD_DYNAMICS.serial, INVERSE_DYNAMICS.serial
 _IDD_SERIAL, _FDD_SERIAL = INVERSE_DYNAMICS_DERIVATIVES.serial, FORWARD_DYNAMICS_DERIVATIVES.serial
+_SIM_SERIAL, _OBS_SERIAL = SIMULATE.serial, OBSERVE.serial
 
 # The one-state kernels below call the serial drivers with the state range, the flags and the
 # gravity scale as computed values, not as constants: numba types a constant argument as a literal
@@ -247,3 +210,37 @@ def forward_dynamics_derivatives_one(n, P, q, qd, tau, H, qdd, dq, dqd, dtau):
     D, DD, DT = dq.reshape(shape), dqd.reshape(shape), dtau.reshape(shape)
     _FDD_SERIAL(lo, lo + 1, n, P, Q, QD, TAU, H, n < 0, qdd.reshape(1, n), D, DD, DT, status)
     return status[0]
+
+
+@njit(**JIT)
+def step_observe(
+    lo,
+    hi,
+    n,
+    P2,
+    Q,
+    QD,
+    U,
+    H,
+    has_h,
+    dt,
+    substeps,
+    method,
+    mode,
+    ctrl,
+    C2,
+    Hout,
+    revolute,
+    qd_scale,
+    tools,
+    features,
+    status,
+):
+    """The serial ``SIMULATE`` and ``OBSERVE`` drivers over the states lo..hi-1 in one call from
+    Python, what an env step of a small batch needs; returns the number of failed steps. It calls
+    the compiled drivers rather than inlining their per-state code again, which would compile the
+    simulation a second time on a fresh machine. No threaded twin: at 4096 states one prange loop
+    over both per-state functions ran 2 to 7 % slower than the two threaded drivers (measured)."""
+    bad = _SIM_SERIAL(lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status)
+    _OBS_SERIAL(lo, hi, n, P2, Q, QD, revolute, qd_scale, tools, features)
+    return bad
