@@ -45,12 +45,14 @@ class SB3VecEnv(VecEnv):
         obs, rewards, terminated, truncated, info = self.venv.step(self._actions)
         dones = terminated | truncated
         keys = [k for k in info if not k.startswith("_") and k not in ("final_obs", "final_info")]
+        # one column per key, converted once (tolist: Python scalars, as .item() gives; rows of a
+        # per-env array stay arrays): per env and key this cost about 1 us, 5 ms a step at 512 envs
+        columns = [info[k].tolist() if np.ndim(info[k]) == 1 else list(info[k]) for k in keys]
         infos: list[dict[str, Any]] = [
-            {k: info[k][i].item() if np.ndim(info[k][i]) == 0 else info[k][i] for k in keys}
-            for i in range(self.num_envs)
+            dict(zip(keys, row, strict=True)) for row in zip(*columns, strict=True)
         ]
-        for i in range(self.num_envs):
-            infos[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
+        for i, flag in enumerate((truncated & ~terminated).tolist()):
+            infos[i]["TimeLimit.truncated"] = flag
         if dones.any():
             final = info["final_obs"]
             for i in np.flatnonzero(dones):

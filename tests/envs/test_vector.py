@@ -114,6 +114,37 @@ def test_sb3_adapter_matches_dummy_vec_env():
                 np.testing.assert_array_equal(x, y)
 
 
+@pytest.mark.parametrize("env_id", ["armgym/Reach-v0", "armgym/Contact-v0"])
+def test_sb3_adapter_infos_equal_dummy_vec_env_infos(env_id):
+    """Every info entry of every env, per step, as DummyVecEnv of single envs gives it: the same
+    keys and values, as Python scalars (a per-env vector entry as an array row)."""
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    N, kwargs = 3, {"max_episode_steps": 5, "terminate_on_success": True, "success_tolerance": 0.5}
+    ours = SB3VecEnv(gym.make_vec(env_id, num_envs=N, vectorization_mode="vector_entry_point", **kwargs))
+    ref = DummyVecEnv([lambda: gym.make(env_id, **kwargs) for _ in range(N)])
+    ours.seed(3)
+    ref.seed(3)
+    ours.reset(), ref.reset()
+    rng = np.random.default_rng(2)
+    ended = 0
+    for _ in range(12):
+        a = rng.uniform(-1.2, 1.2, (N, ours.action_space.shape[0])).astype(np.float32)
+        (*_, d, infos), (*_, d_ref, infos_ref) = ours.step(a), ref.step(a)
+        np.testing.assert_array_equal(d, d_ref)
+        ended += int(d.sum())
+        for mine, theirs in zip(infos, infos_ref, strict=True):
+            theirs = {k: v for k, v in theirs.items() if k != "episode"}
+            assert mine.keys() == theirs.keys()
+            for k, v in mine.items():
+                if np.ndim(v) == 0:
+                    assert type(v) in (bool, int, float), (k, type(v))
+                    assert v == theirs[k] or (v != v and theirs[k] != theirs[k]), k
+                else:
+                    np.testing.assert_array_equal(v, theirs[k], err_msg=k)
+    assert ended > 0  # terminal observations and truncation flags compared
+
+
 def test_sb3_adapter_trains_a_model():
     from stable_baselines3 import PPO
     from stable_baselines3.common.logger import Logger
