@@ -24,8 +24,6 @@ from typing import Any
 import numpy as np
 import yaml
 
-from armgym.envs.physics import PD_BANDWIDTH
-
 ALGOS = ("ppo", "sac", "td3")
 RUN_KEYS = {
     "policy",
@@ -292,9 +290,21 @@ def algorithm_class(algo: str) -> Any:
     return {"ppo": PPO, "sac": SAC, "td3": TD3}[algo]
 
 
-#: the env kwargs that say what an action means, with the envs' defaults: a policy trained with
-#: one set refuses an env made with another (the action Box is the same)
-ACTUATION = {"control": "torque", "gravity_compensation": False, "pd_bandwidth": PD_BANDWIDTH}
+#: the env kwargs that say what an action means (their defaults: :func:`actuation_defaults`): a
+#: policy trained with one set refuses an env made with another (the action Box is the same)
+ACTUATION = ("control", "gravity_compensation", "pd_bandwidth")
+
+
+def actuation_defaults() -> dict[str, Any]:
+    """The envs' defaults of :data:`ACTUATION` (the physics imported only when asked: the CLI
+    builds its parser from this module without loading numba)."""
+    from armgym.envs.physics import PD_BANDWIDTH
+
+    return {"control": "torque", "gravity_compensation": False, "pd_bandwidth": PD_BANDWIDTH}
+
+
+def _actuation_default(key: str) -> Any:
+    return field(default_factory=lambda: actuation_defaults()[key])
 
 
 @dataclass
@@ -306,9 +316,9 @@ class TrainedPolicy:
     normalizer: Any | None
     residual: dict[str, Any] | None = None  # {"baseline": "NAME[:ERR]", "scale": s} of a residual run
     # what its actions mean: the env's control mode, and whether that env added g(q) to its PD law
-    control: str = ACTUATION["control"]
-    gravity_compensation: bool = ACTUATION["gravity_compensation"]
-    pd_bandwidth: float = ACTUATION["pd_bandwidth"]  # [rad/s] of its PD gains
+    control: str = _actuation_default("control")
+    gravity_compensation: bool = _actuation_default("gravity_compensation")
+    pd_bandwidth: float = _actuation_default("pd_bandwidth")  # [rad/s] of its PD gains
 
     @property
     def actuation(self) -> dict[str, Any]:
@@ -363,4 +373,4 @@ def trained_actuation(config: dict[str, Any]) -> dict[str, Any]:
     """The :data:`ACTUATION` of a run's resolved config (its env kwargs, else the envs'
     defaults): what :class:`TrainedPolicy` needs to know of the env it learned on."""
     env_kwargs = config.get("env_kwargs") or {}
-    return {key: env_kwargs.get(key, default) for key, default in ACTUATION.items()}
+    return {key: env_kwargs.get(key, default) for key, default in actuation_defaults().items()}
