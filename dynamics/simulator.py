@@ -53,14 +53,7 @@ all_finite = kernels.all_finite
 #: the bookkeeping every task's step does and the Reach task's outcome, with the rows of its
 #: reward-term array; the envs reach the kernels only through this module
 saturation, tick, reach_position = tasks.saturation, tasks.tick, tasks.reach_position
-REACH_TERMS = tasks.REACH_TERMS
-REACH_ROWS = {
-    "distance": tasks.REACH_DISTANCE,
-    "control": tasks.REACH_CONTROL,
-    "velocity": tasks.REACH_VELOCITY,
-    "success": tasks.REACH_SUCCESS,
-    "sparse": tasks.REACH_SPARSE,
-}
+REACH_TERMS, REACH_ROWS = tasks.REACH_TERMS, tasks.REACH_ROWS
 #: the plane's friction acts against v / sqrt(|v|^2 + FRICTION_SMOOTHING) for a sliding velocity v:
 #: smoothed below about 1 mm/s [m^2/s^2]
 FRICTION_SMOOTHING = 1e-6
@@ -199,13 +192,10 @@ class Simulator:
         (every robot stepped, tool poses, joint features). A small batch takes one compiled call
         (``kernels.step_observe``), a large one the two threaded drivers."""
         N = self.num_envs
-        tools, features, scale = self._observation(qd_scale)
         if N >= kernels.PARALLEL_MIN_BATCH:
             ok = self.step(u, h)
-            kernels.OBSERVE.parallel(
-                0, N, self.n, self._P, self.q, self.qd, self._revolute, scale, tools, features
-            )
-            return ok, tools, features
+            return (ok, *self.observe(qd_scale))
+        tools, features, scale = self._observation(qd_scale)
         args = self._step_args(u, h)
         bad = kernels.step_observe(0, N, self.n, *args, self._revolute, scale, tools, features, self.status)
         return not bad, tools, features

@@ -19,6 +19,14 @@ from armgym.dynamics.kernels.common import JIT
 REACH_DISTANCE, REACH_CONTROL, REACH_VELOCITY, REACH_SUCCESS = 0, 1, 2, 3
 REACH_SPARSE = 0
 REACH_TERMS = 4
+#: those rows by the name the numpy methods give each term
+REACH_ROWS = {
+    "distance": REACH_DISTANCE,
+    "control": REACH_CONTROL,
+    "velocity": REACH_VELOCITY,
+    "success": REACH_SUCCESS,
+    "sparse": REACH_SPARSE,
+}
 
 
 @njit(**JIT)
