@@ -120,7 +120,9 @@ class Simulator:
         # the joint kinds for the observation pass, read-only like _P (and for the same reason)
         self._revolute = np.array(model.revolute, dtype=np.bool_)
         self._revolute.setflags(write=False)
-        self._feature_size = n + int(self._revolute.sum()) + n  # cos q, sin q (revolute), q (prismatic), qd
+        #: length of the joint features :meth:`observe` gives: cos q and sin q (revolute), q
+        #: (prismatic), qd
+        self.feature_size = n + int(self._revolute.sum()) + n
         self._plane = np.zeros((self.num_envs, L.PLANE_SIZE))
         self.q = np.zeros((self.num_envs, n))
         self.qd = np.zeros((self.num_envs, n))
@@ -223,7 +225,7 @@ class Simulator:
         """Fresh tool poses (N, 4, 4) and joint features (N, 2 n_R + n_P + n) to fill, and
         ``qd_scale`` as a fresh writable vector (the kernels then meet one array type)."""
         N = self.num_envs
-        features = np.empty((N, self._feature_size))
+        features = np.empty((N, self.feature_size))
         return np.empty((N, 4, 4)), features, np.array(qd_scale, dtype=np.float64)
 
     def tool_poses(self) -> Array:

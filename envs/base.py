@@ -30,6 +30,24 @@ Array = NDArray[np.float64]
 REWARD_TYPES = ("dense", "sparse")
 
 
+class RewardWeights(dict):
+    """A task's reward weights, fixed when the env is made: the compiled step of a task reads them
+    once, so changing them afterwards would be ignored. Assigning raises ``TypeError`` instead;
+    make an env with ``reward_weights={...}`` for other weights. Pickles and copies as a dict."""
+
+    def _fixed(self, *args: Any, **kwargs: Any) -> None:
+        raise TypeError(
+            "reward_weights are fixed when the env is made (its step reads them then);"
+            " make a new env with reward_weights={...} instead"
+        )
+
+    __setitem__ = __delitem__ = __ior__ = _fixed  # type: ignore[assignment]
+    update = pop = popitem = clear = setdefault = _fixed  # type: ignore[assignment]
+
+    def __reduce__(self) -> tuple[type, tuple[dict[str, float]]]:
+        return type(self), (dict(self),)
+
+
 class ArmTask:
     """Batched task logic. Subclasses define ``observation_layout``, ``reference``,
     ``_reset_one``, ``_measure``, ``_observe``, ``_reward_terms`` and ``_success``; kwargs not
@@ -64,7 +82,7 @@ class ArmTask:
             if key not in weights:
                 raise ValueError(f"reward_weights: unknown reward term {key!r}; terms: {sorted(weights)}")
             weights[key] = checks.number(f"reward_weights[{key!r}]", w, -1e6, 1e6)
-        self.reward_weights = weights
+        self.reward_weights = RewardWeights(weights)
         self.robot = self.default_robot if robot is None else robot
         self.physics = ArmPhysics(self.robot, num_envs=num_envs, **physics_kwargs)
         self.model = self.physics.model

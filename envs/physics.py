@@ -139,8 +139,6 @@ class ArmPhysics:
         self.tau_max = m.torque_limits.copy()
         self.qd_max = m.velocity_limits.copy()
         self._inv_qd_max = 1.0 / self.qd_max
-        #: the joint features at the state of the last :meth:`observe`
-        self.features = np.zeros((self.num_envs, 2 * self.n + int(m.revolute.sum())))
         self._all_revolute = bool(m.revolute.all())
         B_mid = np.diag(inertia_matrix(m, 0.5 * (self.q_low + self.q_high)))
         w = self.pd_bandwidth
@@ -174,6 +172,8 @@ class ArmPhysics:
             per_env_models=bool(self.randomize),
         )
         self.q, self.qd = self.sim.q, self.sim.qd  # the simulator's state arrays (not copies)
+        #: the joint features at the state of the last :meth:`observe`
+        self.features = np.zeros((self.num_envs, self.sim.feature_size))
         self.wrench = self.sim.wrench  # contact wrench at the end of the last step
         self._all_ok = np.zeros(self.num_envs, dtype=bool)
         self._all_ok.setflags(write=False)
@@ -268,8 +268,7 @@ class ArmPhysics:
     @property
     def joint_feature_size(self) -> int:
         """Length of :meth:`joint_features`: 2 per revolute joint, 1 per prismatic, plus n."""
-        rev = self.model.revolute
-        return 2 * int(rev.sum()) + int((~rev).sum()) + self.n
+        return self.sim.feature_size
 
     def joint_feature_layout(self) -> list[tuple[str, int]]:
         """The components of :meth:`joint_features` in order, (name, size): ``cos_q`` and ``sin_q``

@@ -53,6 +53,35 @@ def test_every_documented_argument_is_accepted_and_every_accepted_one_documented
         assert set(task.arguments()) | {"render_mode"} == documented, env_id
 
 
+@pytest.mark.parametrize("env_id", sorted(ENV_IDS))
+def test_reward_weights_are_fixed_once_the_env_is_made_and_survive_copies(env_id):
+    """The step reads the weights when the env is made (Reach's compiled outcome keeps them), so
+    changing them on a live env would be ignored: it raises instead, naming the argument."""
+    import copy
+    import pickle
+
+    env = gym.make(env_id, reward_weights={"success": 1.5})
+    weights = env.unwrapped.task.reward_weights
+    before = dict(weights)
+    assert weights["success"] == 1.5
+    key = next(iter(weights))
+    for change in (
+        lambda: weights.__setitem__(key, 2.0),
+        lambda: weights.update({key: 2.0}),
+        lambda: weights.pop(key),
+        lambda: weights.setdefault("new", 1.0),
+        lambda: weights.clear(),
+    ):
+        with pytest.raises(TypeError, match="reward_weights"):
+            change()
+    assert dict(weights) == before
+    env.reset(seed=3)
+    for twin in (copy.deepcopy(env), pickle.loads(pickle.dumps(env))):
+        assert dict(twin.unwrapped.task.reward_weights) == before
+        a = np.full(env.action_space.shape, 0.3, dtype=np.float32)
+        assert twin.step(a)[1] == copy.deepcopy(env).step(a)[1]
+
+
 #: every numeric argument of the three envs (each env checks those it takes)
 NUMERIC = (
     "sim_dt",

@@ -175,6 +175,8 @@ def test_the_fused_observation_pass_equals_the_numpy_path(robot):
         tools = ph.observe()
         np.testing.assert_allclose(tools, ph.tool_poses(), rtol=0, atol=1e-14)
         np.testing.assert_allclose(ph.features, ph.joint_features(), rtol=0, atol=1e-15)
+        sizes = [size for _, size in ph.joint_feature_layout()]
+        assert ph.features.shape == (N, ph.joint_feature_size) == (N, sum(sizes))
 
 
 def test_a_pickled_env_meets_the_kernels_with_the_same_array_types():
