@@ -91,6 +91,10 @@ armgym/Reach-v0:
 # with the action and cannot beat the waist's friction near the goal (a J^T e feedback law on
 # them: 0.13 of the goals). 256 x 256 networks with the compensation: 0.05 at 3 M (stopped), as
 # without it.
+# The budget is what the PUMA lacked: the arms sweep's five 10 M runs (IQM 0.589, every seed
+# still rising) resumed with this section unchanged, on the benchmark's 64 held-out episodes:
+# 20 M 0.766 [0.661, 0.854], 30 M 0.818 [0.745, 0.859] (seeds 0.875, 0.828, 0.719, 0.797, 0.828;
+# median final error IQM 30 mm); seed 0 stays at 0.875 from 20 M on.
 armgym/Reach-v0@puma560:  # as measured above: gamma 0.99, bonus 2 at the 0.05 m criterion
   gamma: 0.99
   env_kwargs:
