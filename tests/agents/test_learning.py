@@ -107,7 +107,8 @@ def test_the_puma_learns_reach_with_gravity_compensated_position_control(tmp_pat
     agent. #15's 0.8 is met by the IQM over 5 seeds (configs/sweeps/arms.yaml: 0.818, the sweep's
     10 M runs resumed to 30 M), not by every seed (0.875, 0.828, 0.719, 0.797, 0.828), and a
     seed's number changes with the machine, so one seed is held to 0.65: the lowest of the five
-    (0.719) less four goals of 64. At 10 M steps the same seeds gave 0.453 to 0.828."""
+    (0.719) less four goals of 64. At 10 M steps the same seeds gave 0.453 to 0.828; this test
+    (seed 0, 30 M in one go, 16.7 min) measured 0.906."""
     env = "armgym/Reach-v0"
     policy = _trained(tmp_path, env, 30_000_000, robot="puma560")
     assert policy.actuation == {"control": "position", "gravity_compensation": True, "pd_bandwidth": 10.0}
