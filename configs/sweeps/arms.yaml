@@ -1,6 +1,6 @@
 # Reach on the bigger arms: the default agent (configs/training/ppo.yaml's armgym/Reach-v0@puma560
 # and @panda sections: gravity-compensated joint position control) trained with 5 seeds, the PUMA
-# 560 for 30 M env steps and the Panda for 15 M, beside the analytic controllers with the exact
+# 560 for 30 M env steps and the Panda for 20 M, beside the analytic controllers with the exact
 # and a 30 % wrong model (torque control), all on the benchmark's 64 held-out episodes. Each
 # trained policy is evaluated with the actuation it learned with (armgym.agents.sweep_config).
 # `armgym sweep arms` (local, 2 cores: about 2 h here, the PUMA's runs about 15 min each); keys:
@@ -15,6 +15,8 @@
 # 30 M in one go, tests/agents/test_learning.py: 0.906). The previous
 # session's VM, same code and seeds, 10 M: PUMA 0.667 [0.604, 0.750]; Panda 0.823 [0.766, 0.854]
 # at 10 M, 0.880 [0.854, 0.901] resumed to 15 M.
+# The Panda's five 15 M runs resumed to 20 M: 0.906 [0.833, 0.943] (0.812, 0.922, 0.953, 0.922,
+# 0.875), every seed and the interval above 0.8; so the Panda's budget is 20 M.
 name: arms
 envs:
   armgym/Reach-v0: {}
@@ -23,7 +25,7 @@ agents: [ppo, clik_ct, osc_ct, pd_gravity]
 model_errors: [0.0, 0.3]
 seeds: [0, 1, 2, 3, 4]
 budget:
-  timesteps: {armgym/Reach-v0@puma560: 30000000, armgym/Reach-v0@panda: 15000000}
+  timesteps: {armgym/Reach-v0@puma560: 30000000, armgym/Reach-v0@panda: 20000000}
   eval_every: 2000000
 evaluation:
   seeds: [1000000, 1001000, 1002000, 1003000]

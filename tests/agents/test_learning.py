@@ -88,12 +88,13 @@ def test_the_demo_contact_agent_regulates_the_force_better_than_the_controller_i
 
 @pytest.mark.slow
 def test_the_panda_learns_reach_with_gravity_compensated_position_control(tmp_path):
-    """The Panda on the benchmark's held-out episodes after the arms sweep's 15 M steps (about
-    9.5 min) of the default agent with its Panda section (gravity-compensated joint position
-    control). #15's 0.8 is met by the IQM over 5 seeds (configs/sweeps/arms.yaml: 0.859), not by
-    every seed, and a seed's number changes with the machine: seed 0 measured 0.766 at 15 M steps
-    on one VM, 0.828 at 10 M on another (0.719 on the first). So a single seed is held to 0.7, the
-    lowest of the ten 15 M runs measured (0.766) less four goals of 64."""
+    """The Panda on the benchmark's held-out episodes after 15 M steps (about 9.5 min) of the
+    default agent with its Panda section (gravity-compensated joint position control). #15's 0.8
+    is met by the IQM over 5 seeds (configs/sweeps/arms.yaml: 0.859 at 15 M, 0.906 and every seed
+    at 20 M, the budget of the sweep now), not by every seed at 15 M, and a seed's number changes
+    with the machine: seed 0 measured 0.766 at 15 M steps on one VM, 0.828 at 10 M on another
+    (0.719 on the first). So a single seed is held to 0.7, the lowest of the ten 15 M runs measured
+    (0.766) less four goals of 64."""
     env = "armgym/Reach-v0"
     policy = _trained(tmp_path, env, 15_000_000, robot="panda")
     assert policy.actuation == {"control": "position", "gravity_compensation": True, "pd_bandwidth": 10.0}
