@@ -20,7 +20,7 @@ class TrackTask(ArmTask):
 
     default_robot = "two_link_planar"
     env_id = "armgym/Track-v0"
-    reward_weights_default: ClassVar[dict[str, float]] = {"tracking": 1.0, "control": 0.01}
+    reward_weights_default: ClassVar[dict[str, float]] = {"tracking": 1.0, "control": 0.01, "precision": 0.0}
 
     def __init__(
         self,
@@ -29,6 +29,7 @@ class TrackTask(ArmTask):
         path_size: float = 0.15,
         path_period: float = 4.0,
         preview_steps: tuple[int, ...] = (5, 10, 20),
+        precision_scale: float = 0.01,
         **kwargs: Any,
     ) -> None:
         if isinstance(paths, str) or not isinstance(paths, tuple | list) or not paths:
@@ -38,6 +39,7 @@ class TrackTask(ArmTask):
         self.path_size = checks.number("path_size", path_size, 0.0, 1.0, low_open=True, high_open=True)
         self.path_period = checks.positive("path_period", path_period, high=1e4)
         self.preview_steps = checks.steps("preview_steps", preview_steps)
+        self.precision_scale = checks.positive("precision_scale", precision_scale, high=1e3)
         kwargs.setdefault("success_tolerance", 0.05)
         super().__init__(num_envs, **kwargs)
         self.paths = Paths.empty(num_envs)
@@ -129,11 +131,14 @@ class TrackTask(ArmTask):
         return np.concatenate(parts, axis=-1)
 
     def _reward_terms(self, measured: Mapping[str, Array], action: Array) -> dict[str, Array]:
-        w = self.reward_weights
-        return {
-            "tracking": -w["tracking"] * measured["tracking_error"],
+        w, error = self.reward_weights, measured["tracking_error"]
+        terms = {
+            "tracking": -w["tracking"] * error,
             "control": -w["control"] * np.einsum("ij,ij->i", action, action),
         }
+        if w["precision"]:
+            terms["precision"] = w["precision"] * np.exp(-error / self.precision_scale)
+        return terms
 
     def _success(self, measured: Mapping[str, Array]) -> NDArray[np.bool_]:
         return measured["tracking_error"] < self.success_tolerance
@@ -183,9 +188,11 @@ class TrackEnv(ArmEnv):
 
     ## Reward
 
-    ``tracking = -w_t |r(t) - p|``, ``control = -w_u |a|^2`` (defaults 1.0, 0.01); sparse: -1 while
-    |r - p| >= ``success_tolerance``. Terms in ``info["reward_<name>"]``; ``info["tracking_error"]``
-    and the running ``info["rms_error"]`` [m].
+    ``tracking = -w_t |r(t) - p|``, ``control = -w_u |a|^2`` (defaults 1.0, 0.01) and
+    ``precision = w_p exp(-|r - p| / precision_scale)`` (default weight 0: off), a term that pays
+    for following within millimetres, where the linear term's slope alone is small beside the
+    other terms; sparse: -1 while |r - p| >= ``success_tolerance``. Terms in
+    ``info["reward_<name>"]``; ``info["tracking_error"]`` and the running ``info["rms_error"]`` [m].
 
     ## Starting state and paths
 
@@ -209,6 +216,7 @@ class TrackEnv(ArmEnv):
     - ``path_size`` (0.15): path size as a fraction of the reach bound (joints inside their limits).
     - ``path_period`` (4.0): period of the path (line: duration of the move) [s].
     - ``preview_steps`` ((5, 10, 20)): steps ahead of the previewed reference points.
+    - ``precision_scale`` (0.01): the length scale of the precision term [m].
 
     ## Version history
 

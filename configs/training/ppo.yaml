@@ -122,18 +122,26 @@ armgym/Reach-v0@panda:
 # 0.78; 0.95 0.053 / 0.023 m / 0.88; 0.9 0.107 / 0.020 m / 0.83 (some episodes leave the path for
 # good). 0.95 at 6 M steps: 0.099 / 0.040 m. An initial log std of -3: 0.080 / 0.059 m; a tracking
 # weight of 5: 0.078 / 0.038 m; the env's joint position control: 0.158 / 0.048 m.
+# Past the 0.05 m bonus only the linear term's slope asks for more precision (seed 0, 1.5 M
+# steps, median / mean: 0.0225 / 0.053 m); the precision term w exp(-e / 0.01 m) does (w 1:
+# 0.0154 / 0.049 m, seed 1 0.0154; w 3 0.0197; scale 0.005 m 0.0166; -log(1 + e / 0.005) 0.0166;
+# without the success bonus 0.0216; gamma 0.99 0.0241; a 256 x 256 net 0.0154; the tool's
+# velocity error r_dot - J qd as an extra observation 0.0181). With it, longer training pays:
+# 3 M 0.012 m, 6 M 0.0102 m (seed 1 0.0076), but 15 M 0.0254 m (the updates grow large again);
+# at 6 M a learning rate of 3e-4 instead of 1e-3: 0.0048 / 0.074 m, success 0.86; target_kl
+# 0.01 instead: 0.0328 m.
 armgym/Track-v0:
   n_envs: 512
   n_steps: 32
   batch_size: 4096
   n_epochs: 10
-  learning_rate: 0.001
+  learning_rate: 0.0003
   gamma: 0.95
   use_sde: true
   sde_sample_freq: 8
   target_kl: 0.02
   policy_kwargs: {net_arch: [128, 128], log_std_init: -2.0}
-  env_kwargs: {reward_weights: {success: 2.0}}
+  env_kwargs: {reward_weights: {success: 2.0, precision: 1.0}}
 # A residual on a Track controller (`armgym train --residual clik_ct:0.3`; this section updates
 # the one above for residual runs). Measured on the benchmark's 64 held-out episodes, seed 0, a
 # residual on clik_ct with a 30 % wrong model; the median over the episodes of the RMS tracking
@@ -150,7 +158,8 @@ armgym/Track-v0:
 #   0.25 0.0053 m, 0.35 0.0049 m (success 0.938, the exact controller's), 0.5 0.0050 m; 0.35 at
 #   1.5 M steps 0.0045 m. At 0.35 with the initial log std -2: 0.0057 m (success 0.922); with
 #   the success bonus and the control penalty back: 0.0300 m.
-armgym/Track-v0+residual:
+armgym/Track-v0+residual:  # the learning rate as measured above (from scratch: 3e-4)
+  learning_rate: 0.001
   gamma: 0.9
   residual_scale: 0.35
   policy_kwargs: {net_arch: [128, 128], log_std_init: -3.0}

@@ -393,6 +393,31 @@ def test_contact_approach_term_is_the_height_in_desired_depths(above):
     assert info["reward_force"] == pytest.approx(-0.5 * abs(f_n - f_d) / f_d, rel=1e-6)
 
 
+def test_track_precision_term_pays_the_exponential_of_the_error_in_its_scale():
+    """``precision = w_p exp(-e / precision_scale)`` of the step's tracking error e; the other
+    terms and the dynamics are those of an env without it (weight 0, the default: no term)."""
+    w, scale = 0.7, 0.02
+    with_term = gym.make("armgym/Track-v0", reward_weights={"precision": w}, precision_scale=scale)
+    without = gym.make("armgym/Track-v0")
+    with_term.reset(seed=4)
+    without.reset(seed=4)
+    rng = np.random.default_rng(0)
+    errors = []
+    for _ in range(30):
+        a = rng.uniform(-0.2, 0.2, 2).astype(np.float32)
+        _, r, _, _, info = with_term.step(a)
+        _, r0, _, _, info0 = without.step(a)
+        e = info["tracking_error"]
+        errors.append(e)
+        assert info["reward_precision"] == pytest.approx(w * np.exp(-e / scale), rel=1e-12)
+        assert "reward_precision" not in info0 and e == info0["tracking_error"]
+        assert r - r0 == pytest.approx(info["reward_precision"], abs=1e-12)
+    assert min(errors) < scale < max(errors)  # the steps saw both sides of the scale
+    for bad in (0.0, -0.01, float("nan")):
+        with pytest.raises(ValueError, match="precision_scale"):
+            gym.make("armgym/Track-v0", precision_scale=bad)
+
+
 @pytest.mark.parametrize("suffix", [".gif", ".mp4"])
 def test_render_cli_writes_a_clip(tmp_path, suffix):
     import imageio.v2 as imageio
