@@ -129,7 +129,9 @@ armgym/Reach-v0@panda:
 # velocity error r_dot - J qd as an extra observation 0.0181). With it, longer training pays:
 # 3 M 0.012 m, 6 M 0.0102 m (seed 1 0.0076), but 15 M 0.0254 m (the updates grow large again);
 # at 6 M a learning rate of 3e-4 instead of 1e-3: 0.0048 / 0.074 m, success 0.86; target_kl
-# 0.01 instead: 0.0328 m.
+# 0.01 instead: 0.0328 m. The Track sweep (configs/sweeps/track.yaml), 5 seeds, this section:
+# 6 M steps IQM 0.0050 m [0.0046, 0.0063] (seeds 0.0046 to 0.0069), 10 M 0.0039 m [0.0036,
+# 0.0042] (seeds 0.0035 to 0.0043; clik_ct 0.0035 m), success 0.82 against clik_ct's 0.94.
 armgym/Track-v0:
   n_envs: 512
   n_steps: 32

@@ -1,6 +1,6 @@
 """The default agent learns within the demo's budget, measured on held-out episodes (``slow``:
-minutes of training on 2 cores each): Reach to a high success rate, Track to a median RMS error
-of a few centimetres, and the demo's Contact residual regulates the force better than the
+minutes of training on 2 cores each): Reach to a high success rate, Track to within 1.5x the median
+RMS error of computed torque, and the demo's Contact residual regulates the force better than the
 controller it corrects. Each threshold is what the config's measurement (seed 0, its comments)
 clears with margin."""
 
@@ -57,16 +57,22 @@ def _trained(tmp_path, env, steps, **kwargs):
 
 
 @pytest.mark.slow
-def test_default_agent_follows_track_paths_within_a_few_centimetres(tmp_path):
-    """1.5 M steps (about 1 min): seed 0 measured a median RMS error of 0.0225 m over the
-    benchmark's held-out episodes, success 0.875 (gamma 0.99: 0.025 m, 0.78; without the success
-    bonus: 0.11 m, 0.22). Not #15's Track threshold (1.5x computed torque), which only the
-    residual agent meets (tests/agents/test_residual.py)."""
+def test_default_agent_follows_track_paths_within_1_5x_of_computed_torque(tmp_path):
+    """#15's Track thresholds, on the benchmark's held-out episodes: after the Track sweep's 10 M
+    steps (about 4.5 min) PPO from scratch follows with a median RMS error at most 1.5x that of
+    CLIK + computed torque with the exact model, and below that controller's with a 30 % wrong
+    model (both measured here on the same episodes). Seed 0 measured 0.0038 m against 0.0035 and
+    0.0201 m (0.0048 m at 6 M steps; at 1.5 M, before the precision term, 0.0225 m)."""
+    from armgym.agents.baselines import BASELINES
+
     env = "armgym/Track-v0"
-    policy = _trained(tmp_path, env, TRAINING[env])
+    policy = _trained(tmp_path, env, 10_000_000)
     trained = held_out(policy.for_env, env)
-    assert np.median(trained["rms_error"]) < 0.035
-    assert trained["success"].mean() >= 0.7
+    exact = held_out(lambda venv: BASELINES["clik_ct"](venv), env)
+    wrong = held_out(lambda venv: BASELINES["clik_ct"](venv, model_error=0.3), env)
+    assert np.median(trained["rms_error"]) <= 1.5 * np.median(exact["rms_error"])
+    assert np.median(trained["rms_error"]) < np.median(wrong["rms_error"])
+    assert trained["success"].mean() >= 0.75
 
 
 @pytest.mark.slow
