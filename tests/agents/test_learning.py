@@ -1,8 +1,10 @@
-"""The default agent learns within the demo's budget, measured on held-out episodes (``slow``:
-minutes of training on 2 cores each): Reach to a high success rate, Track to within 1.5x the median
-RMS error of computed torque, and the demo's Contact residual regulates the force better than the
-controller it corrects. Each threshold is what the config's measurement (seed 0, its comments)
-clears with margin."""
+"""#15's thresholds, one fixed training seed each, measured on the benchmark's held-out episodes
+(``slow``: minutes of training on 2 cores each), at the budget the README states for each: the
+demo's for Reach and Contact (the demo's Contact residual regulates the force better than the
+controller it corrects), the Track sweep's for Track (within 1.5x the median RMS error of
+computed torque), the arms sweep's for the PUMA 560 and the Panda, and about ten minutes of steps
+for SAC and TD3. Each threshold is what the config's measurement (seed 0, its comments) clears
+with margin."""
 
 from __future__ import annotations
 
@@ -121,3 +123,20 @@ def test_the_puma_learns_reach_with_gravity_compensated_position_control(tmp_pat
     assert policy.actuation == {"control": "position", "gravity_compensation": True, "pd_bandwidth": 10.0}
     trained = held_out(policy.for_env, env, {"robot": "puma560", **policy.actuation})
     assert trained["success"].mean() >= 0.65
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("algo", "steps", "least"), [("sac", 600_000, 0.67), ("td3", 900_000, 0.67)])
+def test_the_off_policy_agents_learn_reach_in_about_ten_minutes_of_steps(tmp_path, algo, steps, least):
+    """#15's SAC and TD3 point is two-link Reach past 0.8 within 10 minutes on this machine; their
+    gradient steps bound them, so there the wall clock was the budget, and the IQM over 5 seeds
+    passed it (README, "What learns": TD3 0.917, SAC 0.875, SAC's seed 3 0.797). This test trains
+    a fixed number of env steps instead, fewer than any of those seeds made in 10 min (SAC 637 k
+    to 685 k, TD3 915 k to 1.13 M; configs/training/sac.yaml, td3.yaml). Seed 0 measured 0.734 for
+    both (47 of 64 goals; TD3's seed 0 reached 0.875 at 1.13 M), so each is held to that less four
+    goals of 64, the rule of the arms' tests: below #15's 0.8, which these step counts do not
+    reach on seed 0 (about 7.5 min each here)."""
+    env = "armgym/Reach-v0"
+    policy = _trained(tmp_path, env, steps, algo=algo)
+    trained = held_out(policy.for_env, env)
+    assert trained["success"].mean() >= least
