@@ -124,10 +124,11 @@ armgym/Reach-v0@panda:
 # weight of 5: 0.078 / 0.038 m; the env's joint position control: 0.158 / 0.048 m.
 # Past the 0.05 m bonus only the linear term's slope asks for more precision (seed 0, 1.5 M
 # steps, median / mean: 0.0225 / 0.053 m); the precision term w exp(-e / 0.01 m) does (w 1:
-# 0.0154 / 0.049 m, seed 1 0.0154; w 3 0.0197; scale 0.005 m 0.0166; -log(1 + e / 0.005) 0.0166;
-# without the success bonus 0.0216; gamma 0.99 0.0241; a 256 x 256 net 0.0154; the tool's
-# velocity error r_dot - J qd as an extra observation 0.0181). With it, longer training pays:
-# 3 M 0.012 m, 6 M 0.0102 m (seed 1 0.0076), but 15 M 0.0254 m (the updates grow large again);
+# 0.0154 / 0.049 m, seed 1 0.0154; scale 0.005 m 0.0166; -log(1 + e / 0.005) 0.0166; a 256 x 256
+# net 0.0154; the tool's velocity error r_dot - J qd as an extra observation 0.0181; w 3 0.0197,
+# and at w 3 without the success bonus 0.0216, without the control penalty 0.0147, gamma 0.99
+# 0.0241). With it, longer training pays:
+# 3 M 0.012 m, 6 M 0.0102 m (seed 1 0.0076), but 15 M 0.0254 m (effort up from 0.14 to 0.19);
 # at 6 M a learning rate of 3e-4 instead of 1e-3: 0.0048 / 0.074 m, success 0.86; target_kl
 # 0.01 instead: 0.0328 m. The Track sweep (configs/sweeps/track.yaml), 5 seeds, this section:
 # 6 M steps IQM 0.0050 m [0.0046, 0.0063] (seeds 0.0046 to 0.0069), 10 M 0.0039 m [0.0036,
