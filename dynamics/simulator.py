@@ -194,7 +194,7 @@ class Simulator:
         (every robot stepped, tool poses, joint features). A small batch takes one compiled call
         (``kernels.step_observe``), a large one the two threaded drivers."""
         N = self.num_envs
-        if N >= kernels.PARALLEL_MIN_BATCH:
+        if kernels.threaded(N):
             ok = self.step(u, h)
             return (ok, *self.observe(qd_scale))
         tools, features, scale = self._observation(qd_scale)

@@ -44,6 +44,7 @@ from armgym.dynamics.kernels.drivers import (
     inverse_dynamics_derivatives_one,
     inverse_dynamics_one,
     step_observe,
+    threaded,
 )
 from armgym.dynamics.kernels.simulation import tool_poses
 
@@ -65,5 +66,6 @@ __all__ = [
     "Drivers",
     "all_finite",
     "step_observe",
+    "threaded",
     "tool_poses",
 ]

@@ -39,6 +39,11 @@ from armgym.dynamics.kernels.simulation import observe_state, simulate_state
 PARALLEL_MIN_BATCH = 64
 
 
+def threaded(N: int) -> bool:
+    """Whether a batch of ``N`` states runs on threads (at least :data:`PARALLEL_MIN_BATCH`)."""
+    return N >= PARALLEL_MIN_BATCH
+
+
 class Drivers(NamedTuple):
     """The serial and parallel drivers of one operation, both ``(lo, hi, n, *args) -> failures``
     over the states lo..hi-1 (``0, N`` for a whole batch)."""
@@ -47,8 +52,8 @@ class Drivers(NamedTuple):
     parallel: Callable
 
     def pick(self, N: int) -> Callable:
-        """The parallel driver for batches of at least PARALLEL_MIN_BATCH states, else the serial one."""
-        return self.parallel if N >= PARALLEL_MIN_BATCH else self.serial
+        """The parallel driver for a :func:`threaded` batch, else the serial one."""
+        return self.parallel if threaded(N) else self.serial
 
 
 # The two loops, written once and specialised per operation by `batched`, with the per-state
