@@ -133,6 +133,9 @@ armgym/Reach-v0@panda:
 # 0.01 instead: 0.0328 m. The Track sweep (configs/sweeps/track.yaml), 5 seeds, this section:
 # 6 M steps IQM 0.0050 m [0.0046, 0.0063] (seeds 0.0046 to 0.0069), 10 M 0.0039 m [0.0036,
 # 0.0042] (seeds 0.0035 to 0.0043; clik_ct 0.0035 m), success 0.82 against clik_ct's 0.94.
+# The best at 1.5 M, weight 3 without the control penalty, at 10 M (seed 0): 0.0022 m, success
+# 0.80; so this section trains with it. The Track sweep with it: IQM 0.0023 m [0.0021, 0.0027]
+# (seeds 0.0021 to 0.0028), 0.66x clik_ct's, success 0.80, mean 0.101 m (clik_ct 0.023 m).
 armgym/Track-v0:
   n_envs: 512
   n_steps: 32
@@ -144,7 +147,7 @@ armgym/Track-v0:
   sde_sample_freq: 8
   target_kl: 0.02
   policy_kwargs: {net_arch: [128, 128], log_std_init: -2.0}
-  env_kwargs: {reward_weights: {success: 2.0, precision: 1.0}}
+  env_kwargs: {reward_weights: {success: 2.0, precision: 3.0, control: 0.0}}
 # A residual on a Track controller (`armgym train --residual clik_ct:0.3`; this section updates
 # the one above for residual runs). Measured on the benchmark's 64 held-out episodes, seed 0, a
 # residual on clik_ct with a 30 % wrong model; the median over the episodes of the RMS tracking

@@ -63,8 +63,9 @@ def test_default_agent_follows_track_paths_within_1_5x_of_computed_torque(tmp_pa
     """#15's Track thresholds, on the benchmark's held-out episodes: after the Track sweep's 10 M
     steps (about 4.5 min) PPO from scratch follows with a median RMS error at most 1.5x that of
     CLIK + computed torque with the exact model, and below that controller's with a 30 % wrong
-    model (both measured here on the same episodes). Seed 0 measured 0.0038 m against 0.0035 and
-    0.0201 m (0.0048 m at 6 M steps; at 1.5 M, before the precision term, 0.0225 m)."""
+    model (both measured here on the same episodes). Seed 0 measured 0.0022 m against 0.0035 and
+    0.0201 m (the Track sweep's seed 0, the same run; with the precision weight 1 and the control
+    penalty 0.0038 m, and this test passed with it; at 1.5 M, before the precision term, 0.0225 m)."""
     from armgym.agents.baselines import BASELINES
 
     env = "armgym/Track-v0"
