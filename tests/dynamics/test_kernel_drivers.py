@@ -41,12 +41,12 @@ def _cases(m, rng):
 def test_threaded_drivers_equal_the_serial_ones_bit_for_bit(name):
     m = load_robot(name)
     rng = np.random.default_rng(7)
+    least = kernels.PARALLEL_MIN_BATCH
+    assert kernels.threaded(least) and not kernels.threaded(least - 1)
     for kernel, args in _cases(m, rng).items():
         drivers = getattr(kernels, kernel)
         assert drivers.pick(N) is drivers.parallel
-        assert drivers.pick(kernels.PARALLEL_MIN_BATCH - 1) is drivers.serial
-        least = kernels.PARALLEL_MIN_BATCH
-        assert kernels.threaded(least) and not kernels.threaded(least - 1)
+        assert drivers.pick(least - 1) is drivers.serial
         results = []
         for driver in (drivers.serial, drivers.parallel):
             # fresh outputs and states; read-only inputs (the packed model) stay read-only, as in use
