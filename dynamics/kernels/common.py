@@ -2,15 +2,30 @@
 
 from __future__ import annotations
 
+import warnings
 from collections import namedtuple
 
 import numpy as np
 from numba import njit
+from numba.core.errors import NumbaPerformanceWarning
 
 #: numba options of every kernel: cached, numpy's float semantics, and fused multiply-add (each
 #: a * b + c rounded once; no other fast-math liberty, so NaN and inf stay detectable). FMA made
 #: the batched forward dynamics about 9 % faster.
 JIT = {"cache": True, "error_model": "numpy", "fastmath": {"contract"}}
+#: options of the kernels compiled out of line that inline the per-state code (the batch drivers,
+#: the simulation's slow paths, the derivatives): numba's parallel pipeline, even without a
+#: parallel loop. Its passes over the inlined code made them run 1.5x to 2.5x faster on one
+#: thread than numba's default pipeline (measured: the serial forward-dynamics driver, two-link
+#: 725 -> 352 ns per state, PUMA 560 1075 -> 731 ns; the threaded drivers were already compiled
+#: so). Numba's warning that such a kernel has no parallel loop is silenced for these files.
+PARALLEL_PIPELINE = {**JIT, "parallel": True}
+warnings.filterwarnings(
+    "ignore",
+    message=r"(?s)\s*The keyword argument 'parallel=True' was specified but no transformation.*"
+    r"File \"[^\"]*dynamics[/\\]kernels[/\\]\w+\.py\"",
+    category=NumbaPerformanceWarning,
+)
 STATUS_OK = 0
 STATUS_NOT_PD = 1  # inertia matrix not positive definite
 STATUS_NONFINITE = 2  # state or result not finite
@@ -27,6 +42,7 @@ Workspace = namedtuple(
         "z",  # (n, 3) joint axes
         "p",  # (n, 3) joint origins
         "pe",  # (3,) tool point
+        "trig",  # (n, 2) cos and sin of each joint's DH angle theta (theta0 + q_j if revolute)
         "S",  # (n, 6) joint motion subspaces (s_w, s_v) about the base origin
         "inertia",  # (n, 10) spatial inertia of each body about the base origin: m, h(3), IO(6 sym)
         "vel",  # (n, 6) body velocities (Newton-Euler forward pass)
@@ -56,6 +72,7 @@ def workspace(n):
         np.empty((n, 3)),
         np.empty((n, 3)),
         np.empty(3),
+        np.empty((n, 2)),
         np.empty((n, 6)),
         np.empty((n, 10)),
         np.empty((n, 6)),

@@ -22,6 +22,7 @@ from numba import njit
 
 from armgym.dynamics.kernels.common import (
     JIT,
+    PARALLEL_PIPELINE,
     STATUS_NONFINITE,
     STATUS_NOT_PD,
     STATUS_OK,
@@ -243,7 +244,7 @@ def tangent_qd(P, n, qd, qdd, with_friction, ws, scratch, k, out):
         out[i, k] = t
 
 
-@njit(**JIT)
+@njit(**PARALLEL_PIPELINE)
 def id_derivatives(P, n, q, qd, qdd, h, has_h, with_friction, ws, scratch, dq, dqd):
     """d tau / d q and d tau / d qd (n, n) of inverse dynamics at one state, into dq, dqd.
 
@@ -258,7 +259,7 @@ def id_derivatives(P, n, q, qd, qdd, h, has_h, with_friction, ws, scratch, dq, d
         tangent_qd(P, n, qd, qdd, with_friction, ws, scratch, k, dqd)
 
 
-@njit(**JIT)
+@njit(**PARALLEL_PIPELINE)
 def fd_derivatives(P, n, q, qd, tau, h, has_h, ws, scratch, qdd, dq, dqd, dtau):
     """qdd and its derivatives d qdd / d q, d qd, d tau (n, n) at one state; a status code."""
     st = forward_dynamics(P, n, q, qd, tau, h, has_h, ws, qdd)

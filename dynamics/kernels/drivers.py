@@ -19,6 +19,7 @@ from numba import njit, prange
 
 from armgym.dynamics.kernels.common import (
     JIT,
+    PARALLEL_PIPELINE,
     STATUS_BAD_INPUT,
     STATUS_NONFINITE,
     STATUS_OK,
@@ -85,8 +86,8 @@ def {name}_parallel(lo, hi, n, {args}):
 
 def batched(state) -> Drivers:
     """The serial and parallel drivers of the per-state function ``state(i, ws, n, ...)``
-    (module docstring), each thread allocating one :data:`~common.Workspace`; cached by numba as
-    ``<op>_serial`` and ``<op>_parallel``."""
+    (module docstring), each thread allocating one :data:`~common.Workspace`; both compiled with
+    :data:`~common.PARALLEL_PIPELINE` and cached by numba as ``<op>_serial`` and ``<op>_parallel``."""
     params = list(inspect.signature(state.py_func).parameters)
     if params[:3] != ["i", "ws", "n"]:
         raise TypeError(f"a per-state function takes (i, ws, n, ...), got {params}")
@@ -97,7 +98,7 @@ def batched(state) -> Drivers:
     serial, parallel = namespace[f"{name}_serial"], namespace[f"{name}_parallel"]
     for f, where in ((serial, "one thread"), (parallel, "numba's threads (up to 64 chunks)")):
         f.__doc__ = f"``{state.py_func.__name__}`` for the states lo..hi-1, on {where}."
-    return Drivers(njit(**JIT)(serial), njit(parallel=True, **JIT)(parallel))
+    return Drivers(njit(**PARALLEL_PIPELINE)(serial), njit(**PARALLEL_PIPELINE)(parallel))
 
 
 @njit(inline="always", **JIT)

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from armgym.dynamics.kernels.common import JIT, STATUS_NONFINITE, STATUS_NOT_PD, STATUS_OK
+from armgym.dynamics.kernels.common import JIT, PARALLEL_PIPELINE, STATUS_NONFINITE, STATUS_NOT_PD, STATUS_OK
 from armgym.dynamics.kernels.kinematics import body_inertias, frames
 from armgym.dynamics.kernels.newton_euler import add_contact_torque, crba, rnea
 from armgym.dynamics.layout import G_SIZE, J_FS, J_FV, J_SIZE
@@ -59,7 +59,7 @@ def cholesky_solve(A, k, b, L, x):
     return True
 
 
-@njit(**JIT)
+@njit(**PARALLEL_PIPELINE)
 def stick_slip(P, n, B, rhs, stuck, nstuck, ws, qdd):
     """qdd with the ``stuck`` joints held (qdd_j = 0) while their holding torque stays within
     F_s; the joint that needs the most beyond its level breaks away (friction F_s opposing its
@@ -111,7 +111,9 @@ def forward_dynamics(P, n, q, qd, tau, h, has_h, ws, qdd):
     """qdd = B^-1 (tau - C qd - g - F_v qd - F_s sgn(qd) - J^T h), Coulomb stick-slip resolved.
 
     Joints at rest (qd == 0) with Coulomb friction start stuck (:func:`stick_slip`). Returns a
-    status code.
+    status code. On success ``ws.B`` holds B(q) (its lower triangle at least), ``ws.stuck`` the
+    joints held, and, with none held, ``ws.L`` the factors of B (what
+    :func:`~armgym.dynamics.kernels.simulation.stop_reversals` reuses).
     """
     B, L, rhs, x = ws.B, ws.L, ws.rhs, ws.x
     frames(P, n, q, ws)

@@ -35,10 +35,10 @@ from armgym.dynamics.layout import (
 @njit(inline="always", **JIT)
 def frames(P, n, q, ws):
     """Link rotations/origins, joint axes/origins, joint motion subspaces and the tool point,
-    all in the base frame, into ``ws`` (R, o, z, p, S, pe). The frame before joint j (the base,
-    then link j-1) is carried in scalars (r<row><col>, o<row>) and each result is stored once,
-    never read back."""
-    R, o, z, p, pe, S = ws.R, ws.o, ws.z, ws.p, ws.pe, ws.S
+    all in the base frame, into ``ws`` (R, o, z, p, S, pe), and cos and sin of each joint's DH
+    angle (``trig``). The frame before joint j (the base, then link j-1) is carried in scalars
+    (r<row><col>, o<row>) and each result is stored once, never read back."""
+    R, o, z, p, pe, S, trig = ws.R, ws.o, ws.z, ws.p, ws.pe, ws.S, ws.trig
     r00, r01, r02, o0 = P[G_BASE], P[G_BASE + 1], P[G_BASE + 2], P[G_BASE + 3]
     r10, r11, r12, o1 = P[G_BASE + 4], P[G_BASE + 5], P[G_BASE + 6], P[G_BASE + 7]
     r20, r21, r22, o2 = P[G_BASE + 8], P[G_BASE + 9], P[G_BASE + 10], P[G_BASE + 11]
@@ -53,6 +53,7 @@ def frames(P, n, q, ws):
             th = P[b + J_THETA]
             d = P[b + J_D] + q[j]
         ct, st = np.cos(th), np.sin(th)
+        trig[j, 0], trig[j, 1] = ct, st
         if P[b + J_KIND] == KIND_GENERAL:
             # joint frame = C origin; link frame = joint frame Rot_z(th) Trans_z(d) (modified DH
             # too, packed with origin = Rot_x(alpha) Trans_x(a))

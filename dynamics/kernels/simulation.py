@@ -14,6 +14,7 @@ from numba import njit
 
 from armgym.dynamics.kernels.common import (
     JIT,
+    PARALLEL_PIPELINE,
     STATUS_EXPLODED,
     STATUS_NONFINITE,
     STATUS_NOT_PD,
@@ -23,7 +24,7 @@ from armgym.dynamics.kernels.common import (
     input_status,
     workspace,
 )
-from armgym.dynamics.kernels.forward import cholesky_solve, forward_dynamics
+from armgym.dynamics.kernels.forward import cholesky_solve, forward_dynamics, ldl_factor, ldl_solve
 from armgym.dynamics.kernels.kinematics import body_inertias, frames
 from armgym.dynamics.kernels.newton_euler import crba
 from armgym.dynamics.layout import (
@@ -39,6 +40,7 @@ from armgym.dynamics.layout import (
     G_TOOL,
     J_FS,
     J_SIZE,
+    J_THETA,
     PLANE_ACTIVE,
     PLANE_DAMPING,
     PLANE_FRICTION,
@@ -161,7 +163,7 @@ def euler_steps(P, n, q, qd, u, h_ext, has_h, dt, substeps, mode, ctrl, contact,
             return st
         for j in range(n):
             qd[j] += dt * qdd[j]
-        if any_reversal(P, n, qd, k[QD_BEFORE]) and not stop_reversals(P, n, q, qd, k[QD_BEFORE], ws):
+        if any_reversal(P, n, qd, k[QD_BEFORE]) and not stop_reversals(P, n, q, qd, k[QD_BEFORE], ws, True):
             return STATUS_NOT_PD
         for j in range(n):
             q[j] += dt * qd[j]
@@ -171,7 +173,7 @@ def euler_steps(P, n, q, qd, u, h_ext, has_h, dt, substeps, mode, ctrl, contact,
     return STATUS_OK
 
 
-@njit(**JIT)
+@njit(**PARALLEL_PIPELINE)
 def rk4_steps(P, n, q, qd, u, h_ext, has_h, dt, substeps, mode, ctrl, contact, ws):
     """``substeps`` classic RK4 steps of one state (:func:`step_state`)."""
     k = ws.steps
@@ -208,7 +210,7 @@ def rk4_steps(P, n, q, qd, u, h_ext, has_h, dt, substeps, mode, ctrl, contact, w
         for j in range(n):
             q[j] = q0[j] + dt / 6.0 * dq_acc[j]
             qd[j] = qd0[j] + dt / 6.0 * dqd_acc[j]
-        if any_reversal(P, n, qd, k[QD_BEFORE]) and not stop_reversals(P, n, q, qd, k[QD_BEFORE], ws):
+        if any_reversal(P, n, qd, k[QD_BEFORE]) and not stop_reversals(P, n, q, qd, k[QD_BEFORE], ws, False):
             return STATUS_NOT_PD
         for j in range(n):
             if not (np.isfinite(q[j]) and np.isfinite(qd[j])):
@@ -224,12 +226,18 @@ def any_reversal(P, n, qd, qd_before):
     return False
 
 
-@njit(**JIT)
-def stop_reversals(P, n, q, qd, qd_before, ws):
+@njit(**PARALLEL_PIPELINE)
+def stop_reversals(P, n, q, qd, qd_before, ws, have_B):
     """Stop the Coulomb joints whose velocity reversed during the step, by the joint-space impulse
     that zeroes exactly their velocities: qd+ = qd - B^-1 E (E^T B^-1 E)^-1 E^T qd. It removes
     1/2 qd_S^T (E^T B^-1 E)^-1 qd_S >= 0 of kinetic energy and no other joint is jerked more
-    than the inertial coupling requires."""
+    than the inertial coupling requires.
+
+    ``have_B``: the workspace holds what :func:`~armgym.dynamics.kernels.forward.forward_dynamics`
+    left at this q, as a semi-implicit Euler step has it: B(q) in ``ws.B`` (at least its lower
+    triangle, all the factorisation reads) and, when it held no joint stuck, the factors of B in
+    ``ws.L`` (its last solve was then with the whole of B); else B(q) is computed here. B is
+    factorised at most once for the k columns of B^-1 E."""
     idx2 = ws.idx2
     k = 0
     for j in range(n):
@@ -240,15 +248,21 @@ def stop_reversals(P, n, q, qd, qd_before, ws):
         return True
     B, L = ws.B, ws.L
     X, A, e, y = ws.X, ws.A, ws.e, ws.x
-    frames(P, n, q, ws)
-    body_inertias(P, n, ws)
-    crba(P, n, ws, B)
+    factored = have_B
+    if have_B:
+        for j in range(n):
+            factored &= not ws.stuck[j]
+    else:
+        frames(P, n, q, ws)
+        body_inertias(P, n, ws)
+        crba(P, n, ws, B, False)
+    if not factored and not ldl_factor(B, n, L):
+        return False
     for c in range(k):
         for j in range(n):
             e[j] = 0.0
         e[idx2[c]] = 1.0
-        if not cholesky_solve(B, n, e, L, y):
-            return False
+        ldl_solve(L, n, e, y)
         for j in range(n):
             X[j, c] = y[j]
     for r in range(k):
@@ -317,7 +331,7 @@ def tool_pose(P, n, q, ws, out):
     out[3, 3] = 1.0
 
 
-@njit(**JIT)
+@njit(**PARALLEL_PIPELINE)
 def tool_poses(P2, n, Q, out):
     """Tool poses (N, 4, 4) in the base frame for a (N, n) batch (P2 as in ``SIMULATE``)."""
     ws = workspace(n)
@@ -329,19 +343,26 @@ def tool_poses(P2, n, Q, out):
 def observe_state(i, ws, n, P2, Q, QD, revolute, qd_scale, tools, features):
     """What an env observes of robot i (``drivers.OBSERVE``): its tool pose (4, 4) and joint
     features (2 n_R + n_P + n,): cos q and sin q of the revolute joints, q of the prismatic ones,
-    qd * qd_scale (``revolute`` (n,) bool, ``qd_scale`` (n,)); P2 as in ``SIMULATE``. Returns 0."""
+    qd * qd_scale (``revolute`` (n,) bool, ``qd_scale`` (n,)); P2 as in ``SIMULATE``. Returns 0.
+    A joint whose DH angle offset is 0 has its cos and sin from :func:`frames` (``ws.trig``):
+    computed once, they were half of a two-link observation's cost."""
     q = Q[i]
-    tool_pose(P2[i] if P2.shape[0] > 1 else P2[0], n, q, ws, tools[i])
-    f = features[i]
+    P = P2[i] if P2.shape[0] > 1 else P2[0]
+    tool_pose(P, n, q, ws, tools[i])
+    f, trig = features[i], ws.trig
+    n_rev = 0
+    for j in range(n):
+        if revolute[j]:
+            n_rev += 1
     k = 0
     for j in range(n):
         if revolute[j]:
-            f[k] = np.cos(q[j])
+            if P[G_SIZE + J_SIZE * j + J_THETA] == 0.0:  # the DH angle is q: its cos and sin are known
+                f[k], f[n_rev + k] = trig[j, 0], trig[j, 1]
+            else:
+                f[k], f[n_rev + k] = np.cos(q[j]), np.sin(q[j])
             k += 1
-    for j in range(n):
-        if revolute[j]:
-            f[k] = np.sin(q[j])
-            k += 1
+    k = 2 * n_rev
     for j in range(n):
         if not revolute[j]:
             f[k] = q[j]

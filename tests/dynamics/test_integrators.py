@@ -123,6 +123,39 @@ def test_stick_slip_in_a_chain(rng):
     assert np.isfinite(B).all() and moving[0]
 
 
+@pytest.mark.parametrize("held", [False, True])
+def test_a_reversing_coulomb_joint_is_stopped_by_the_impulse_of_the_inertia_at_its_state(held, rng):
+    """A Euler step in which the PUMA's elbow would reverse ends with the impulse
+    qd+ = qd' - B^-1 E (E^T B^-1 E)^-1 E^T qd' (qd' = qd + dt qdd, E the reversed joints, B = B(q)),
+    computed here from the public inertia matrix and forward dynamics. ``held``: the wrist roll
+    is at rest and stays held, so forward dynamics ended on a reduced solve (the kernel reuses its
+    factors of B only when it held no joint)."""
+    from armgym.dynamics import inertia_matrix
+
+    m = load_robot("puma560")
+    dt = 0.005
+    for _ in range(5):
+        q = random_q(m, rng)
+        qd = rng.choice([-1.0, 1.0], 6) * rng.uniform(0.5, 1.0, 6)
+        tau = np.zeros(6)
+        qd[2], tau[2] = 0.01, -m.torque_limits[2]  # the elbow turns back within the step
+        if held:
+            qd[5] = 0.0
+        qdd = forward_dynamics(m, q, qd, tau)
+        if held:
+            assert qdd[5] == 0.0
+        slid = qd + dt * qdd
+        E = np.flatnonzero((m.coulomb > 0) & (slid * qd < 0))
+        assert 2 in E
+        X = np.linalg.solve(inertia_matrix(m, q), np.eye(6)[:, E])
+        expected = slid - X @ np.linalg.solve(X[E], slid[E])
+        res = step(m, q, qd, tau, dt)
+        assert res.ok
+        np.testing.assert_allclose(res.qd, expected, rtol=1e-10, atol=1e-12)
+        assert np.all(res.qd[E] == 0.0)
+        np.testing.assert_allclose(res.q, q + dt * res.qd, rtol=0, atol=1e-15)
+
+
 def test_non_finite_state_is_detected_per_element():
     m = load_robot("two_link_planar")
     q = np.zeros((3, 2))
