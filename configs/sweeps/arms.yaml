@@ -11,8 +11,9 @@
 # the same seeds and settings) and evaluated on the same episodes: 20 M 0.766 [0.661, 0.854]
 # (0.875, 0.781, 0.641, 0.703, 0.812), 30 M 0.818 [0.745, 0.859] (0.875, 0.828, 0.719, 0.797,
 # 0.828); so the PUMA's budget is 30 M. A run trained in one go differs from a resumed one in its
-# env resets and random streams at 10 M and 20 M; that sweep has not been run (seed 0 trained
-# 30 M in one go, tests/agents/test_learning.py: 0.906). The previous
+# env resets and random streams at 10 M and 20 M. The PUMA's half of this file trained 30 M in
+# one go (5 seeds): 0.818 [0.760, 0.901] (0.922, 0.781, 0.750, 0.812, 0.859), the IQM between
+# 0.78 and 0.83 from 16 M to 30 M: more steps do not buy the margin. The previous
 # session's VM, same code and seeds, 10 M: PUMA 0.667 [0.604, 0.750]; Panda 0.823 [0.766, 0.854]
 # at 10 M, 0.880 [0.854, 0.901] resumed to 15 M.
 # The Panda's five 15 M runs resumed to 20 M: 0.906 [0.833, 0.943] (0.812, 0.922, 0.953, 0.922,

@@ -94,7 +94,9 @@ armgym/Reach-v0:
 # The budget is what the PUMA lacked: the arms sweep's five 10 M runs (IQM 0.589, every seed
 # still rising) resumed with this section unchanged, on the benchmark's 64 held-out episodes:
 # 20 M 0.766 [0.661, 0.854], 30 M 0.818 [0.745, 0.859] (seeds 0.875, 0.828, 0.719, 0.797, 0.828;
-# median final error IQM 30 mm); seed 0 stays at 0.875 from 20 M on.
+# median final error IQM 30 mm); seed 0 stays at 0.875 from 20 M on. Trained 30 M in one go
+# (the arms sweep's PUMA half): 0.818 [0.760, 0.901] (0.922, 0.781, 0.750, 0.812, 0.859), the IQM
+# flat at 0.78 to 0.83 from 16 M on.
 # The Panda's five 15 M runs (IQM 0.859 [0.792, 0.917]) resumed to 20 M: 0.906 [0.833, 0.943],
 # every seed 0.812 or more.
 armgym/Reach-v0@puma560:  # as measured above: gamma 0.99, bonus 2 at the 0.05 m criterion
