@@ -16,9 +16,10 @@ JIT = {"cache": True, "error_model": "numpy", "fastmath": {"contract"}}
 #: options of the kernels compiled out of line that inline the per-state code (the batch drivers,
 #: the simulation's slow paths, the derivatives): numba's parallel pipeline, even without a
 #: parallel loop. Its passes over the inlined code made them run 1.5x to 2.5x faster on one
-#: thread than numba's default pipeline (measured: the serial forward-dynamics driver, two-link
-#: 725 -> 352 ns per state, PUMA 560 1075 -> 731 ns; the threaded drivers were already compiled
-#: so). Numba's warning that such a kernel has no parallel loop is silenced for these files.
+#: thread than numba's default pipeline (measured while another job shared the CPUs: the serial
+#: forward-dynamics driver, two-link 725 -> 352 ns per state, PUMA 560 1075 -> 731 ns; the
+#: threaded drivers were already compiled so). Numba's warning that such a kernel has no parallel
+#: loop is silenced for these files.
 PARALLEL_PIPELINE = {**JIT, "parallel": True}
 warnings.filterwarnings(
     "ignore",
