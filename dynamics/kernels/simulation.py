@@ -350,10 +350,7 @@ def observe_state(i, ws, n, P2, Q, QD, revolute, qd_scale, tools, features):
     P = P2[i] if P2.shape[0] > 1 else P2[0]
     tool_pose(P, n, q, ws, tools[i])
     f, trig = features[i], ws.trig
-    n_rev = 0
-    for j in range(n):
-        if revolute[j]:
-            n_rev += 1
+    n_rev = f.shape[0] - 2 * n  # the layout's 2 n_R + n_P + n is n_R + 2 n
     k = 0
     for j in range(n):
         if revolute[j]:
