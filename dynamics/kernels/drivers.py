@@ -33,6 +33,13 @@ from armgym.dynamics.kernels.derivatives import (
 )
 from armgym.dynamics.kernels.forward import forward_dynamics
 from armgym.dynamics.kernels.kinematics import body_inertias, frames
+from armgym.dynamics.kernels.lanes import (
+    LANES,
+    forward_dynamics_lanes,
+    lane_result,
+    lane_stands,
+    scratch_size,
+)
 from armgym.dynamics.kernels.newton_euler import crba, inverse_dynamics
 from armgym.dynamics.kernels.simulation import observe_state, simulate_state
 
@@ -137,8 +144,58 @@ def inertia_matrix_state(i, ws, n, P, Q, out, status):
 
 
 #: ``(lo, hi, n, P, Q, QD, TAU, H, has_h, out, status)``: out[i] = qdd of state i
-#: (``forward.forward_dynamics``)
-FORWARD_DYNAMICS = batched(forward_dynamics_state)
+#: (``forward.forward_dynamics``), one state after another; what :data:`FORWARD_DYNAMICS` runs
+#: for a wrench, for the states it leaves, and what the one-state kernel calls
+FORWARD_DYNAMICS_STATEWISE = batched(forward_dynamics_state)
+_FD_STATES, _FD_STATES_PARALLEL = FORWARD_DYNAMICS_STATEWISE
+
+
+@njit(**JIT)
+def forward_dynamics_serial(lo, hi, n, P, Q, QD, TAU, H, has_h, out, status):
+    """``forward_dynamics_state`` for the states lo..hi-1 on one thread: blocks of
+    :data:`~lanes.LANES` states from lo in SIMD lanes (:mod:`~armgym.dynamics.kernels.lanes`),
+    any state of a block that its lanes cannot give (stick-slip, a bad input, a failure) and the
+    last hi - lo mod LANES states one by one. With a wrench, every state one by one. Compiled
+    with numba's default pipeline: the lanes ran no faster with the parallel one, and it
+    calls the statewise driver, not inlining it."""
+    if has_h:
+        return _FD_STATES(lo, hi, n, P, Q, QD, TAU, H, has_h, out, status)
+    V = np.zeros(scratch_size(n))
+    bad = 0
+    i0 = lo
+    while i0 + LANES <= hi:
+        forward_dynamics_lanes(P, n, Q, QD, TAU, i0, V)
+        for i in range(i0, i0 + LANES):
+            if lane_stands(P, n, V, i - i0) and input_status(Q[i], QD[i], TAU[i], H[0], False) == STATUS_OK:
+                lane_result(n, V, i - i0, out[i])
+                status[i] = STATUS_OK
+            else:
+                bad += _FD_STATES(i, i + 1, n, P, Q, QD, TAU, H, has_h, out, status)
+        i0 += LANES
+    return bad + _FD_STATES(i0, hi, n, P, Q, QD, TAU, H, has_h, out, status)
+
+
+@njit(**PARALLEL_PIPELINE)
+def forward_dynamics_parallel(lo, hi, n, P, Q, QD, TAU, H, has_h, out, status):
+    """:func:`forward_dynamics_serial` on numba's threads, over up to 64 chunks of whole blocks
+    (the last chunk ends at hi), so every state takes the same path as on one thread. With a
+    wrench, the statewise threaded driver."""
+    if has_h:
+        return _FD_STATES_PARALLEL(lo, hi, n, P, Q, QD, TAU, H, has_h, out, status)
+    blocks = (hi - lo) // LANES
+    per = max(1, (blocks + 63) // 64)  # blocks per chunk
+    nchunk = max(1, (blocks + per - 1) // per)
+    bad = 0
+    for c in prange(nchunk):
+        a = lo + c * per * LANES
+        b = hi if c == nchunk - 1 else a + per * LANES
+        bad += forward_dynamics_serial(a, b, n, P, Q, QD, TAU, H, has_h, out, status)
+    return bad
+
+
+#: ``(lo, hi, n, P, Q, QD, TAU, H, has_h, out, status)``: out[i] = qdd of state i
+#: (``forward.forward_dynamics``), without a wrench in SIMD lanes (:func:`forward_dynamics_serial`)
+FORWARD_DYNAMICS = Drivers(forward_dynamics_serial, forward_dynamics_parallel)
 #: ``(lo, hi, n, P, Q, QD, QDD, H, has_h, with_friction, gravity_scale, out, status)``: out[i] =
 #: tau of state i by recursive Newton-Euler (``newton_euler.inverse_dynamics``)
 INVERSE_DYNAMICS = batched(inverse_dynamics_state)
@@ -164,7 +221,7 @@ INVERSE_DYNAMICS_DERIVATIVES = batched(inverse_dynamics_derivatives_state)
 FORWARD_DYNAMICS_DERIVATIVES = batched(forward_dynamics_derivatives_state)
 
 
-_FD_SERIAL, _ID_SERIAL = FORWARD_DYNAMICS.serial, INVERSE_DYNAMICS.serial
+_FD_SERIAL, _ID_SERIAL = _FD_STATES, INVERSE_DYNAMICS.serial
 _IDD_SERIAL, _FDD_SERIAL = INVERSE_DYNAMICS_DERIVATIVES.serial, FORWARD_DYNAMICS_DERIVATIVES.serial
 _SIM_SERIAL, _OBS_SERIAL = SIMULATE.serial, OBSERVE.serial
 

@@ -1,0 +1,481 @@
+"""Forward dynamics of :data:`LANES` states at once, one state per SIMD lane.
+
+The per-state kernel (:func:`~armgym.dynamics.kernels.forward.forward_dynamics`) runs one state's
+frames, Newton-Euler bias, composite-rigid-body B(q) and LDL^T solve in scalar instructions. Here
+the same operations, in the same order, run over a block of ``LANES`` states: every quantity of
+the per-state code becomes a row of ``LANES`` values in one flat scratch array ``V``, and every
+operation a loop over the lanes, which LLVM's loop vectorizer compiles to vector instructions.
+Measured on this project's 2-core AVX-512 VM, 4096 states on 2 threads: PUMA 560 329 -> 182 ns
+per state, Panda 393 -> 225, two-link 144 -> 53.
+
+What lets LLVM vectorize: every lane row lives in the one array ``V`` at an offset that is
+affine in the lane index, so it can prove that a loop's stores and loads do not overlap; and each
+index is cast to ``uint64`` (``V[u64(...)]``), which drops numba's negative-index wraparound, a
+select per access that hides the affine address from LLVM (without it, the loops stayed scalar
+and the block ran no faster than the per-state kernel). ``sin``/``cos`` stay scalar calls, in
+loops of their own.
+
+A lane's result stands only where the per-state kernel would take its common path: no joint with
+Coulomb friction at rest (stick-slip), every pivot of B positive and finite, a finite result, and
+finite inputs. The driver (:mod:`~armgym.dynamics.kernels.drivers`) checks that per lane
+(:func:`lane_stands`) and computes any other state again with the per-state kernel, which also
+gives its status code.
+
+``V`` layout (:func:`scratch_size`): block 0 holds the base frame; block ``j + 1`` the rows of
+joint j (fields ``F_*``, ``FIELDS`` rows of ``LANES`` values each); then the carried sums of the
+recursions (``SUMS`` rows), and B(q) and its factors (n x n rows each, lower triangles used).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+from numba import uint64 as u64
+
+from armgym.dynamics.kernels.common import JIT
+from armgym.dynamics.layout import (
+    G_BASE,
+    G_GRAV,
+    G_SIZE,
+    J_A,
+    J_CA,
+    J_D,
+    J_FS,
+    J_FV,
+    J_H,
+    J_I,
+    J_IM,
+    J_KIND,
+    J_KR,
+    J_M,
+    J_ORIGIN,
+    J_REV,
+    J_SA,
+    J_SIZE,
+    J_THETA,
+    KIND_GENERAL,
+)
+
+#: states per block; 16 ran faster than 8 or 32 (PUMA 560, 4096 states: 193, 182, 205 ns/state)
+LANES = 16
+W = LANES
+# the rows of one joint's block: link frame (rotation row-major 9, origin 3), cos and sin of the
+# DH angle, joint axis z (3), motion subspace (6), body inertia (10: m, h, IO xx yy zz xy xz yz),
+# angular acceleration (3), body force (6), q, qd, and the right-hand side / solution x
+F_R, F_O, F_COS, F_SIN, F_Z, F_S = 0, 9, 12, 13, 14, 17
+F_IB, F_AW, F_FRC, F_Q, F_QD, F_X = 23, 33, 36, 42, 43, 44
+FIELDS = 45
+BLOCK = FIELDS * W
+#: rows of the recursions' carried sums: velocity and acceleration (12), composite inertia (10)
+SUMS = 12
+
+
+@njit(**JIT)
+def scratch_size(n):
+    """The length of the scratch array ``V`` of an n-joint block (module docstring)."""
+    return (n + 1) * BLOCK + SUMS * W + 2 * n * n * W
+
+
+@njit(inline="always", **JIT)
+def _offsets(n):
+    """Where the carried sums, B and its factors start in ``V``."""
+    sums = (n + 1) * BLOCK
+    Bo = sums + SUMS * W
+    return sums, Bo, Bo + n * n * W
+
+
+@njit(inline="always", **JIT)
+def load_block(n, Q, QD, TAU, i0, V):
+    """q, qd and tau of states i0 .. i0 + LANES - 1 into their rows, the base frame into block 0."""
+    for j in range(n):
+        bj = (j + 1) * BLOCK
+        for l in range(W):
+            V[u64(bj + F_Q * W + l)] = Q[i0 + l, j]
+            V[u64(bj + F_QD * W + l)] = QD[i0 + l, j]
+            V[u64(bj + F_X * W + l)] = TAU[i0 + l, j]
+
+
+@njit(inline="always", **JIT)
+def lane_frames(P, n, V):
+    """:func:`~armgym.dynamics.kernels.kinematics.frames` in lanes: link frames, joint axes and
+    motion subspaces, in the base frame (joint j's link frame in block j + 1, the base in 0)."""
+    for k in range(12):
+        v = P[G_BASE + (k // 3) * 4 + k % 3] if k < 9 else P[G_BASE + (k - 9) * 4 + 3]
+        for l in range(W):
+            V[u64(k * W + l)] = v
+    for j in range(n):
+        b = G_SIZE + J_SIZE * j
+        pj = j * BLOCK  # the frame before joint j: the base, then link j - 1
+        bj = pj + BLOCK
+        revolute = P[b + J_REV] > 0.5
+        th0, d0 = P[b + J_THETA], P[b + J_D]
+        for l in range(W):
+            th = th0 + V[u64(bj + F_Q * W + l)] if revolute else th0
+            V[u64(bj + F_COS * W + l)] = np.cos(th)
+            V[u64(bj + F_SIN * W + l)] = np.sin(th)
+        a, ca, sa = P[b + J_A], P[b + J_CA], P[b + J_SA]
+        g = b + J_ORIGIN
+        t0, t1, t2 = P[g + 3], P[g + 7], P[g + 11]
+        g00, g10, g20 = P[g], P[g + 4], P[g + 8]
+        g01, g11, g21 = P[g + 1], P[g + 5], P[g + 9]
+        g02, g12, g22 = P[g + 2], P[g + 6], P[g + 10]
+        # q moves d of a prismatic joint; the motion subspace is (z, p x z) or (0, z)
+        dq, sp = (0.0, 1.0) if revolute else (1.0, 0.0)
+        general = P[b + J_KIND] == KIND_GENERAL
+        for l in range(W):
+            d = d0 + dq * V[u64(bj + F_Q * W + l)]
+            ct, st = V[u64(bj + F_COS * W + l)], V[u64(bj + F_SIN * W + l)]
+            r00, r01, r02 = V[u64(pj + l)], V[u64(pj + W + l)], V[u64(pj + 2 * W + l)]
+            r10, r11, r12 = V[u64(pj + 3 * W + l)], V[u64(pj + 4 * W + l)], V[u64(pj + 5 * W + l)]
+            r20, r21, r22 = V[u64(pj + 6 * W + l)], V[u64(pj + 7 * W + l)], V[u64(pj + 8 * W + l)]
+            o0, o1, o2 = V[u64(pj + 9 * W + l)], V[u64(pj + 10 * W + l)], V[u64(pj + 11 * W + l)]
+            if general:  # joint frame = C origin; link frame = joint frame Rot_z(th) Trans_z(d)
+                p0 = r00 * t0 + r01 * t1 + r02 * t2 + o0
+                p1 = r10 * t0 + r11 * t1 + r12 * t2 + o1
+                p2 = r20 * t0 + r21 * t1 + r22 * t2 + o2
+                x0 = r00 * g00 + r01 * g10 + r02 * g20
+                x1 = r10 * g00 + r11 * g10 + r12 * g20
+                x2 = r20 * g00 + r21 * g10 + r22 * g20
+                y0 = r00 * g01 + r01 * g11 + r02 * g21
+                y1 = r10 * g01 + r11 * g11 + r12 * g21
+                y2 = r20 * g01 + r21 * g11 + r22 * g21
+                z0 = r00 * g02 + r01 * g12 + r02 * g22
+                z1 = r10 * g02 + r11 * g12 + r12 * g22
+                z2 = r20 * g02 + r21 * g12 + r22 * g22
+                n00, n01, n02 = ct * x0 + st * y0, ct * y0 - st * x0, z0
+                n10, n11, n12 = ct * x1 + st * y1, ct * y1 - st * x1, z1
+                n20, n21, n22 = ct * x2 + st * y2, ct * y2 - st * x2, z2
+                e0, e1, e2 = p0 + d * z0, p1 + d * z1, p2 + d * z2
+            else:  # link frame = C Rot_z(th) Trans_z(d) Trans_x(a) Rot_x(alpha)
+                p0, p1, p2 = o0, o1, o2
+                z0, z1, z2 = r02, r12, r22
+                x0, x1, x2 = ct * r00 + st * r01, ct * r10 + st * r11, ct * r20 + st * r21
+                y0, y1, y2 = ct * r01 - st * r00, ct * r11 - st * r10, ct * r21 - st * r20
+                n00, n01, n02 = x0, ca * y0 + sa * z0, ca * z0 - sa * y0
+                n10, n11, n12 = x1, ca * y1 + sa * z1, ca * z1 - sa * y1
+                n20, n21, n22 = x2, ca * y2 + sa * z2, ca * z2 - sa * y2
+                e0, e1, e2 = o0 + d * z0 + a * x0, o1 + d * z1 + a * x1, o2 + d * z2 + a * x2
+            V[u64(bj + l)], V[u64(bj + W + l)], V[u64(bj + 2 * W + l)] = n00, n01, n02
+            V[u64(bj + 3 * W + l)], V[u64(bj + 4 * W + l)], V[u64(bj + 5 * W + l)] = n10, n11, n12
+            V[u64(bj + 6 * W + l)], V[u64(bj + 7 * W + l)], V[u64(bj + 8 * W + l)] = n20, n21, n22
+            V[u64(bj + 9 * W + l)], V[u64(bj + 10 * W + l)], V[u64(bj + 11 * W + l)] = e0, e1, e2
+            s = bj + F_Z * W + l
+            V[u64(s)], V[u64(s + W)], V[u64(s + 2 * W)] = z0, z1, z2
+            s = bj + F_S * W + l
+            V[u64(s)], V[u64(s + W)], V[u64(s + 2 * W)] = sp * z0, sp * z1, sp * z2
+            V[u64(s + 3 * W)] = sp * (p1 * z2 - p2 * z1) + dq * z0
+            V[u64(s + 4 * W)] = sp * (p2 * z0 - p0 * z2) + dq * z1
+            V[u64(s + 5 * W)] = sp * (p0 * z1 - p1 * z0) + dq * z2
+
+
+@njit(inline="always", **JIT)
+def lane_body_inertias(P, n, V):
+    """:func:`~armgym.dynamics.kernels.kinematics.body_inertias` in lanes (rotor j + 1 on body j)."""
+    for j in range(n):
+        b = G_SIZE + J_SIZE * j
+        bj = (j + 1) * BLOCK
+        m = P[b + J_M]
+        hx, hy, hz = P[b + J_H], P[b + J_H + 1], P[b + J_H + 2]
+        i00, i01, i02 = P[b + J_I], P[b + J_I + 1], P[b + J_I + 2]
+        i10, i11, i12 = P[b + J_I + 3], P[b + J_I + 4], P[b + J_I + 5]
+        i20, i21, i22 = P[b + J_I + 6], P[b + J_I + 7], P[b + J_I + 8]
+        rotor = j + 1 < n
+        Im = P[G_SIZE + J_SIZE * (j + 1) + J_IM] if rotor else 0.0
+        zn = (bj + BLOCK if rotor else bj) + F_Z * W
+        for l in range(W):
+            a00, a01, a02 = V[u64(bj + l)], V[u64(bj + W + l)], V[u64(bj + 2 * W + l)]
+            a10, a11, a12 = V[u64(bj + 3 * W + l)], V[u64(bj + 4 * W + l)], V[u64(bj + 5 * W + l)]
+            a20, a21, a22 = V[u64(bj + 6 * W + l)], V[u64(bj + 7 * W + l)], V[u64(bj + 8 * W + l)]
+            hp0 = a00 * hx + a01 * hy + a02 * hz
+            hp1 = a10 * hx + a11 * hy + a12 * hz
+            hp2 = a20 * hx + a21 * hy + a22 * hz
+            t0 = a00 * i00 + a01 * i10 + a02 * i20
+            t1 = a00 * i01 + a01 * i11 + a02 * i21
+            t2 = a00 * i02 + a01 * i12 + a02 * i22
+            W00 = t0 * a00 + t1 * a01 + t2 * a02
+            W01 = t0 * a10 + t1 * a11 + t2 * a12
+            W02 = t0 * a20 + t1 * a21 + t2 * a22
+            t0 = a10 * i00 + a11 * i10 + a12 * i20
+            t1 = a10 * i01 + a11 * i11 + a12 * i21
+            t2 = a10 * i02 + a11 * i12 + a12 * i22
+            W11 = t0 * a10 + t1 * a11 + t2 * a12
+            W12 = t0 * a20 + t1 * a21 + t2 * a22
+            t0 = a20 * i00 + a21 * i10 + a22 * i20
+            t1 = a20 * i01 + a21 * i11 + a22 * i21
+            t2 = a20 * i02 + a21 * i12 + a22 * i22
+            W22 = t0 * a20 + t1 * a21 + t2 * a22
+            o0, o1, o2 = V[u64(bj + 9 * W + l)], V[u64(bj + 10 * W + l)], V[u64(bj + 11 * W + l)]
+            ho = hp0 * o0 + hp1 * o1 + hp2 * o2
+            oo = o0 * o0 + o1 * o1 + o2 * o2
+            Ixx = W00 + 2 * ho - 2 * hp0 * o0 + m * (oo - o0 * o0)
+            Iyy = W11 + 2 * ho - 2 * hp1 * o1 + m * (oo - o1 * o1)
+            Izz = W22 + 2 * ho - 2 * hp2 * o2 + m * (oo - o2 * o2)
+            Ixy = W01 - (hp0 * o1 + o0 * hp1) - m * o0 * o1
+            Ixz = W02 - (hp0 * o2 + o0 * hp2) - m * o0 * o2
+            Iyz = W12 - (hp1 * o2 + o1 * hp2) - m * o1 * o2
+            z0, z1, z2 = V[u64(zn + l)], V[u64(zn + W + l)], V[u64(zn + 2 * W + l)]
+            ib = bj + F_IB * W + l
+            V[u64(ib)] = m
+            V[u64(ib + W)] = hp0 + m * o0
+            V[u64(ib + 2 * W)] = hp1 + m * o1
+            V[u64(ib + 3 * W)] = hp2 + m * o2
+            V[u64(ib + 4 * W)] = Ixx + Im * z0 * z0
+            V[u64(ib + 5 * W)] = Iyy + Im * z1 * z1
+            V[u64(ib + 6 * W)] = Izz + Im * z2 * z2
+            V[u64(ib + 7 * W)] = Ixy + Im * z0 * z1
+            V[u64(ib + 8 * W)] = Ixz + Im * z0 * z2
+            V[u64(ib + 9 * W)] = Iyz + Im * z1 * z2
+
+
+@njit(inline="always", **JIT)
+def lane_rhs(P, n, V):
+    """tau - C qd - g - F_v qd - F_s sgn(qd) into the x rows (tau arrives there): the Newton-Euler
+    bias of :func:`~armgym.dynamics.kernels.newton_euler.rnea` with qdd = 0, in lanes."""
+    sums = (n + 1) * BLOCK
+    g0, g1, g2 = -P[G_GRAV], -P[G_GRAV + 1], -P[G_GRAV + 2]
+    for k in range(12):  # body velocity (w, v) and acceleration (w, v): the base's is -gravity
+        v = g0 if k == 9 else (g1 if k == 10 else (g2 if k == 11 else 0.0))
+        for l in range(W):
+            V[u64(sums + k * W + l)] = v
+    for j in range(n):
+        bj = (j + 1) * BLOCK
+        rotor = j + 1 < n
+        kk = 0.0  # spin couple of rotor j + 1, carried by body j
+        if rotor:
+            bn = G_SIZE + J_SIZE * (j + 1)
+            kk = P[bn + J_IM] * P[bn + J_KR]
+        zn = bj + BLOCK if rotor else bj
+        for l in range(W):
+            s = bj + F_S * W + l
+            sw0, sw1, sw2 = V[u64(s)], V[u64(s + W)], V[u64(s + 2 * W)]
+            sv0, sv1, sv2 = V[u64(s + 3 * W)], V[u64(s + 4 * W)], V[u64(s + 5 * W)]
+            qdj = V[u64(bj + F_QD * W + l)]
+            c = sums + l
+            vw0 = V[u64(c)] + sw0 * qdj
+            vw1 = V[u64(c + W)] + sw1 * qdj
+            vw2 = V[u64(c + 2 * W)] + sw2 * qdj
+            vv0 = V[u64(c + 3 * W)] + sv0 * qdj
+            vv1 = V[u64(c + 4 * W)] + sv1 * qdj
+            vv2 = V[u64(c + 5 * W)] + sv2 * qdj
+            a0, a1, a2 = sw0 * qdj, sw1 * qdj, sw2 * qdj
+            aw0 = V[u64(c + 6 * W)] + (vw1 * a2 - vw2 * a1)
+            aw1 = V[u64(c + 7 * W)] + (vw2 * a0 - vw0 * a2)
+            aw2 = V[u64(c + 8 * W)] + (vw0 * a1 - vw1 * a0)
+            b0, b1, b2 = sv0 * qdj, sv1 * qdj, sv2 * qdj
+            av0 = V[u64(c + 9 * W)] + ((vw1 * b2 - vw2 * b1) + (vv1 * a2 - vv2 * a1))
+            av1 = V[u64(c + 10 * W)] + ((vw2 * b0 - vw0 * b2) + (vv2 * a0 - vv0 * a2))
+            av2 = V[u64(c + 11 * W)] + ((vw0 * b1 - vw1 * b0) + (vv0 * a1 - vv1 * a0))
+            V[u64(c)], V[u64(c + W)], V[u64(c + 2 * W)] = vw0, vw1, vw2
+            V[u64(c + 3 * W)], V[u64(c + 4 * W)], V[u64(c + 5 * W)] = vv0, vv1, vv2
+            V[u64(c + 6 * W)], V[u64(c + 7 * W)], V[u64(c + 8 * W)] = aw0, aw1, aw2
+            V[u64(c + 9 * W)], V[u64(c + 10 * W)], V[u64(c + 11 * W)] = av0, av1, av2
+            s = bj + F_AW * W + l
+            V[u64(s)], V[u64(s + W)], V[u64(s + 2 * W)] = aw0, aw1, aw2
+            ib = bj + F_IB * W + l
+            m, h0, h1, h2 = V[u64(ib)], V[u64(ib + W)], V[u64(ib + 2 * W)], V[u64(ib + 3 * W)]
+            Ixx, Iyy, Izz = V[u64(ib + 4 * W)], V[u64(ib + 5 * W)], V[u64(ib + 6 * W)]
+            Ixy, Ixz, Iyz = V[u64(ib + 7 * W)], V[u64(ib + 8 * W)], V[u64(ib + 9 * W)]
+            # momentum I v = (IO w + h x v, m v - h x w)
+            Ln0 = Ixx * vw0 + Ixy * vw1 + Ixz * vw2 + (h1 * vv2 - h2 * vv1)
+            Ln1 = Ixy * vw0 + Iyy * vw1 + Iyz * vw2 + (h2 * vv0 - h0 * vv2)
+            Ln2 = Ixz * vw0 + Iyz * vw1 + Izz * vw2 + (h0 * vv1 - h1 * vv0)
+            Lf0 = m * vv0 - (h1 * vw2 - h2 * vw1)
+            Lf1 = m * vv1 - (h2 * vw0 - h0 * vw2)
+            Lf2 = m * vv2 - (h0 * vw1 - h1 * vw0)
+            # I a + v x* (I v)
+            fn0 = Ixx * aw0 + Ixy * aw1 + Ixz * aw2 + (h1 * av2 - h2 * av1)
+            fn1 = Ixy * aw0 + Iyy * aw1 + Iyz * aw2 + (h2 * av0 - h0 * av2)
+            fn2 = Ixz * aw0 + Iyz * aw1 + Izz * aw2 + (h0 * av1 - h1 * av0)
+            ff0 = m * av0 - (h1 * aw2 - h2 * aw1)
+            ff1 = m * av1 - (h2 * aw0 - h0 * aw2)
+            ff2 = m * av2 - (h0 * aw1 - h1 * aw0)
+            fn0 += (vw1 * Ln2 - vw2 * Ln1) + (vv1 * Lf2 - vv2 * Lf1)
+            fn1 += (vw2 * Ln0 - vw0 * Ln2) + (vv2 * Lf0 - vv0 * Lf2)
+            fn2 += (vw0 * Ln1 - vw1 * Ln0) + (vv0 * Lf1 - vv1 * Lf0)
+            ff0 += vw1 * Lf2 - vw2 * Lf1
+            ff1 += vw2 * Lf0 - vw0 * Lf2
+            ff2 += vw0 * Lf1 - vw1 * Lf0
+            s = zn + F_Z * W + l
+            zz0, zz1, zz2 = V[u64(s)], V[u64(s + W)], V[u64(s + 2 * W)]
+            qn = V[u64(zn + F_QD * W + l)]
+            fn0 += kk * (qn * (vw1 * zz2 - vw2 * zz1))
+            fn1 += kk * (qn * (vw2 * zz0 - vw0 * zz2))
+            fn2 += kk * (qn * (vw0 * zz1 - vw1 * zz0))
+            f = bj + F_FRC * W + l
+            V[u64(f)], V[u64(f + W)], V[u64(f + 2 * W)] = fn0, fn1, fn2
+            V[u64(f + 3 * W)], V[u64(f + 4 * W)], V[u64(f + 5 * W)] = ff0, ff1, ff2
+    for j in range(n - 1, -1, -1):
+        b = G_SIZE + J_SIZE * j
+        bj = (j + 1) * BLOCK
+        kI = P[b + J_KR] * P[b + J_IM] if j > 0 else 0.0
+        fv, fs = P[b + J_FV], P[b + J_FS]
+        for l in range(W):
+            s = bj + F_S * W + l
+            f = bj + F_FRC * W + l
+            t = (
+                V[u64(s)] * V[u64(f)]
+                + V[u64(s + W)] * V[u64(f + W)]
+                + V[u64(s + 2 * W)] * V[u64(f + 2 * W)]
+                + V[u64(s + 3 * W)] * V[u64(f + 3 * W)]
+                + V[u64(s + 4 * W)] * V[u64(f + 4 * W)]
+                + V[u64(s + 5 * W)] * V[u64(f + 5 * W)]
+            )
+            z = bj + F_Z * W + l
+            a = bj - BLOCK + F_AW * W + l  # body j - 1's angular acceleration (block 0: zeros)
+            zwd = V[u64(z)] * V[u64(a)] + V[u64(z + W)] * V[u64(a + W)]
+            zwd += V[u64(z + 2 * W)] * V[u64(a + 2 * W)]
+            t += kI * zwd
+            qdj = V[u64(bj + F_QD * W + l)]
+            sg = (1.0 if qdj > 0.0 else 0.0) - (1.0 if qdj < 0.0 else 0.0)
+            x = bj + F_X * W + l
+            V[u64(x)] = V[u64(x)] - t - fv * qdj - fs * sg
+        if j > 0:
+            f, fp = bj + F_FRC * W, bj - BLOCK + F_FRC * W
+            for l in range(6 * W):
+                V[u64(fp + l)] += V[u64(f + l)]
+
+
+@njit(inline="always", **JIT)
+def lane_crba(P, n, V):
+    """The lower triangle of B(q) by composite rigid bodies (rotors included), in lanes: as
+    :func:`~armgym.dynamics.kernels.newton_euler.crba`."""
+    sums, Bo, _ = _offsets(n)
+    for l in range(10 * W):
+        V[u64(sums + l)] = 0.0
+    for j in range(n - 1, -1, -1):
+        b = G_SIZE + J_SIZE * j
+        bj = (j + 1) * BLOCK
+        cr = P[b + J_IM] * P[b + J_KR]
+        ckr = cr * P[b + J_KR]
+        for l in range(W):
+            c = sums + l
+            ib = bj + F_IB * W + l
+            m = V[u64(c)] + V[u64(ib)]
+            h0 = V[u64(c + W)] + V[u64(ib + W)]
+            h1 = V[u64(c + 2 * W)] + V[u64(ib + 2 * W)]
+            h2 = V[u64(c + 3 * W)] + V[u64(ib + 3 * W)]
+            Ixx = V[u64(c + 4 * W)] + V[u64(ib + 4 * W)]
+            Iyy = V[u64(c + 5 * W)] + V[u64(ib + 5 * W)]
+            Izz = V[u64(c + 6 * W)] + V[u64(ib + 6 * W)]
+            Ixy = V[u64(c + 7 * W)] + V[u64(ib + 7 * W)]
+            Ixz = V[u64(c + 8 * W)] + V[u64(ib + 8 * W)]
+            Iyz = V[u64(c + 9 * W)] + V[u64(ib + 9 * W)]
+            V[u64(c)], V[u64(c + W)], V[u64(c + 2 * W)], V[u64(c + 3 * W)] = m, h0, h1, h2
+            V[u64(c + 4 * W)], V[u64(c + 5 * W)], V[u64(c + 6 * W)] = Ixx, Iyy, Izz
+            V[u64(c + 7 * W)], V[u64(c + 8 * W)], V[u64(c + 9 * W)] = Ixy, Ixz, Iyz
+            s = bj + F_S * W + l
+            sw0, sw1, sw2 = V[u64(s)], V[u64(s + W)], V[u64(s + 2 * W)]
+            sv0, sv1, sv2 = V[u64(s + 3 * W)], V[u64(s + 4 * W)], V[u64(s + 5 * W)]
+            Fn0 = Ixx * sw0 + Ixy * sw1 + Ixz * sw2 + (h1 * sv2 - h2 * sv1)
+            Fn1 = Ixy * sw0 + Iyy * sw1 + Iyz * sw2 + (h2 * sv0 - h0 * sv2)
+            Fn2 = Ixz * sw0 + Iyz * sw1 + Izz * sw2 + (h0 * sv1 - h1 * sv0)
+            Ff0 = m * sv0 - (h1 * sw2 - h2 * sw1)
+            Ff1 = m * sv1 - (h2 * sw0 - h0 * sw2)
+            Ff2 = m * sv2 - (h0 * sw1 - h1 * sw0)
+            # the composite force of joint j's axis, plus rotor j's Im kr z_j (its row of B); the
+            # force rows of block j + 1 are free once the bias is done
+            z = bj + F_Z * W + l
+            zc0, zc1, zc2 = cr * V[u64(z)], cr * V[u64(z + W)], cr * V[u64(z + 2 * W)]
+            f = bj + F_FRC * W + l
+            V[u64(f)], V[u64(f + W)], V[u64(f + 2 * W)] = Fn0 + zc0, Fn1 + zc1, Fn2 + zc2
+            V[u64(f + 3 * W)], V[u64(f + 4 * W)], V[u64(f + 5 * W)] = Ff0, Ff1, Ff2
+            V[u64(Bo + (j * n + j) * W + l)] = (
+                sw0 * Fn0 + sw1 * Fn1 + sw2 * Fn2 + sv0 * Ff0 + sv1 * Ff1 + sv2 * Ff2 + ckr
+            )
+        for k in range(j):
+            bk = (k + 1) * BLOCK
+            o = Bo + (j * n + k) * W
+            for l in range(W):
+                s = bk + F_S * W + l
+                f = bj + F_FRC * W + l
+                V[u64(o + l)] = (
+                    V[u64(s)] * V[u64(f)]
+                    + V[u64(s + W)] * V[u64(f + W)]
+                    + V[u64(s + 2 * W)] * V[u64(f + 2 * W)]
+                    + V[u64(s + 3 * W)] * V[u64(f + 3 * W)]
+                    + V[u64(s + 4 * W)] * V[u64(f + 4 * W)]
+                    + V[u64(s + 5 * W)] * V[u64(f + 5 * W)]
+                )
+
+
+@njit(inline="always", **JIT)
+def lane_solve(n, V):
+    """B x = rhs in the x rows, by the square-root-free Cholesky factorisation of
+    :func:`~armgym.dynamics.kernels.forward.ldl_factor` (1 / D on the diagonal of the factors;
+    a pivot that is not positive is left for :func:`lane_stands` to find)."""
+    _, Bo, Lo = _offsets(n)
+    for r in range(n):
+        for c in range(r):
+            o = Lo + (c * n + r) * W  # (L D)[r, c]
+            for l in range(W):
+                V[u64(o + l)] = V[u64(Bo + (r * n + c) * W + l)]
+            for t in range(c):
+                a, e = Lo + (t * n + r) * W, Lo + (c * n + t) * W
+                for l in range(W):
+                    V[u64(o + l)] -= V[u64(a + l)] * V[u64(e + l)]
+            u, dc = Lo + (r * n + c) * W, Lo + (c * n + c) * W
+            for l in range(W):
+                V[u64(u + l)] = V[u64(o + l)] * V[u64(dc + l)]
+        o = Lo + (r * n + r) * W
+        for l in range(W):
+            V[u64(o + l)] = V[u64(Bo + (r * n + r) * W + l)]
+        for t in range(r):
+            a, e = Lo + (t * n + r) * W, Lo + (r * n + t) * W
+            for l in range(W):
+                V[u64(o + l)] -= V[u64(a + l)] * V[u64(e + l)]
+        for l in range(W):
+            V[u64(o + l)] = 1.0 / V[u64(o + l)]
+    for r in range(n):  # L y = b
+        x = (r + 1) * BLOCK + F_X * W
+        for t in range(r):
+            a, y = Lo + (r * n + t) * W, (t + 1) * BLOCK + F_X * W
+            for l in range(W):
+                V[u64(x + l)] -= V[u64(a + l)] * V[u64(y + l)]
+    for r in range(n - 1, -1, -1):  # L^T x = D^-1 y
+        x = (r + 1) * BLOCK + F_X * W
+        d = Lo + (r * n + r) * W
+        for l in range(W):
+            V[u64(x + l)] *= V[u64(d + l)]
+        for t in range(r + 1, n):
+            a, y = Lo + (t * n + r) * W, (t + 1) * BLOCK + F_X * W
+            for l in range(W):
+                V[u64(x + l)] -= V[u64(a + l)] * V[u64(y + l)]
+
+
+@njit(inline="always", **JIT)
+def forward_dynamics_lanes(P, n, Q, QD, TAU, i0, V):
+    """qdd of the states i0 .. i0 + LANES - 1 (no wrench) into the x rows of ``V``, by the
+    per-state kernel's common path (no joint held by stick-slip) in lanes. Which lanes stand is
+    :func:`lane_stands`' to say, :func:`lane_result` copies one out; ``V``: :func:`scratch_size`
+    zeros, reused block after block."""
+    load_block(n, Q, QD, TAU, i0, V)
+    lane_frames(P, n, V)
+    lane_body_inertias(P, n, V)
+    lane_rhs(P, n, V)
+    lane_crba(P, n, V)
+    lane_solve(n, V)
+
+
+@njit(inline="always", **JIT)
+def lane_result(n, V, l, qdd):
+    """Lane l's qdd (n,) out of ``V``."""
+    for j in range(n):
+        qdd[j] = V[u64((j + 1) * BLOCK + F_X * W + l)]
+
+
+@njit(inline="always", **JIT)
+def lane_stands(P, n, V, l):
+    """Whether lane l of the block just computed is what the per-state kernel gives: no joint with
+    Coulomb friction exactly at rest, every pivot of B positive and finite, a finite result. (The
+    driver checks the inputs.)"""
+    _, _, Lo = _offsets(n)
+    for j in range(n):
+        bj = (j + 1) * BLOCK
+        if V[u64(bj + F_QD * W + l)] == 0.0 and P[G_SIZE + J_SIZE * j + J_FS] > 0.0:
+            return False
+        inv = V[u64(Lo + (j * n + j) * W + l)]  # 1 / pivot
+        if not (inv > 0.0 and inv < np.inf):
+            return False
+        if not np.isfinite(V[u64(bj + F_X * W + l)]):
+            return False
+    return True
