@@ -9,6 +9,7 @@ envs' step calls.
 | ``kinematics`` | DH frames, joint axes and motion subspaces, body inertias (base frame) |
 | ``newton_euler`` | recursive Newton-Euler, composite-rigid-body B(q), J^T h (rotors included) |
 | ``forward`` | Cholesky solve and Coulomb stick-slip forward dynamics |
+| ``lanes`` | forward dynamics of 16 states at once, one per SIMD lane (the batch drivers' common path) |
 | ``derivatives`` | analytic derivatives of inverse and forward dynamics (tangent Newton-Euler) |
 | ``simulation`` | actuation, contact plane, Euler/RK4 substeps, reversal impulse, tool poses |
 | ``drivers`` | the batch drivers (parallel and serial) built from per-state functions |

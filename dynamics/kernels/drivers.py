@@ -5,7 +5,9 @@ it checks state i's inputs (status ``STATUS_BAD_INPUT`` + the argument's index f
 one), computes into the output arrays with the scratch ``ws``, writes ``status[i]`` and returns
 1 if the state failed. :func:`batched` makes its two drivers, ``(lo, hi, n, ...)`` over the
 states lo..hi-1, which return the number that failed (the caller scans nothing in the common
-case). Where an optional wrench is off (``has_h`` False), ``H`` is a (1, 6) dummy.
+case). Where an optional wrench is off (``has_h`` False), ``H`` is a (1, 6) dummy. Forward
+dynamics has drivers of its own (:data:`FORWARD_DYNAMICS`): blocks of states in SIMD lanes
+(:mod:`~armgym.dynamics.kernels.lanes`), the rest by the per-state function.
 """
 
 from __future__ import annotations
