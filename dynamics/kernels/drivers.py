@@ -36,6 +36,7 @@ from armgym.dynamics.kernels.derivatives import (
 from armgym.dynamics.kernels.forward import forward_dynamics
 from armgym.dynamics.kernels.kinematics import body_inertias, frames
 from armgym.dynamics.kernels.lanes import (
+    F_AW,
     LANES,
     forward_dynamics_lanes,
     lane_result,
@@ -162,7 +163,8 @@ def forward_dynamics_serial(lo, hi, n, P, Q, QD, TAU, H, has_h, out, status):
     calls the statewise driver, not inlining it."""
     if has_h:
         return _FD_STATES(lo, hi, n, P, Q, QD, TAU, H, has_h, out, status)
-    V = np.zeros(scratch_size(n))
+    V = np.empty(scratch_size(n))  # not zeroed (5 % of the time): only block 0's AW rows are read unwritten
+    V[F_AW * LANES : (F_AW + 3) * LANES] = 0.0
     bad = 0
     i0 = lo
     while i0 + LANES <= hi:

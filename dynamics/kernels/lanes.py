@@ -446,8 +446,9 @@ def lane_solve(n, V):
 def forward_dynamics_lanes(P, n, Q, QD, TAU, i0, V):
     """qdd of the states i0 .. i0 + LANES - 1 (no wrench) into the x rows of ``V``, by the
     per-state kernel's common path (no joint held by stick-slip) in lanes. Which lanes stand is
-    :func:`lane_stands`' to say, :func:`lane_result` copies one out; ``V``: :func:`scratch_size`
-    zeros, reused block after block."""
+    :func:`lane_stands`' to say, :func:`lane_result` copies one out. ``V``: :func:`scratch_size`
+    values, reused block after block; only the base block's ``F_AW`` rows must be zeros (read as
+    the angular acceleration before the first joint), every other row is written before read."""
     load_block(n, Q, QD, TAU, i0, V)
     lane_frames(P, n, V)
     lane_body_inertias(P, n, V)
