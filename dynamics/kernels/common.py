@@ -126,3 +126,60 @@ def cross(a0, a1, a2, b0, b1, b2):
 def dot3(a0, a1, a2, b0, b1, b2):
     """a . b, component by component."""
     return a0 * b0 + a1 * b1 + a2 * b2
+
+
+@njit(inline="always", **JIT)
+def crm(a0, a1, a2, a3, a4, a5, b0, b1, b2, b3, b4, b5):
+    """Motion cross product a x b = (a_w x b_w, a_w x b_v + a_v x b_w)."""
+    c0, c1, c2 = cross(a0, a1, a2, b0, b1, b2)
+    d0, d1, d2 = cross(a0, a1, a2, b3, b4, b5)
+    e0, e1, e2 = cross(a3, a4, a5, b0, b1, b2)
+    return c0, c1, c2, d0 + e0, d1 + e1, d2 + e2
+
+
+@njit(inline="always", **JIT)
+def crf(a0, a1, a2, a3, a4, a5, f0, f1, f2, f3, f4, f5):
+    """Force cross product a x* f = (a_w x f_n + a_v x f_f, a_w x f_f)."""
+    c0, c1, c2 = cross(a0, a1, a2, f0, f1, f2)
+    d0, d1, d2 = cross(a3, a4, a5, f3, f4, f5)
+    e0, e1, e2 = cross(a0, a1, a2, f3, f4, f5)
+    return c0 + d0, c1 + d1, c2 + d2, e0, e1, e2
+
+
+@njit(inline="always", **JIT)
+def spatial_inertia_times(m, h0, h1, h2, Ixx, Iyy, Izz, Ixy, Ixz, Iyz, x0, x1, x2, x3, x4, x5):
+    """I x for the spatial inertia (mass m, first moment h, inertia IO about the base origin) and
+    the motion vector x = (x_w, x_v): (IO x_w + h x x_v, m x_v - h x x_w)."""
+    c0, c1, c2 = cross(h0, h1, h2, x3, x4, x5)
+    d0, d1, d2 = cross(h0, h1, h2, x0, x1, x2)
+    return (
+        Ixx * x0 + Ixy * x1 + Ixz * x2 + c0,
+        Ixy * x0 + Iyy * x1 + Iyz * x2 + c1,
+        Ixz * x0 + Iyz * x1 + Izz * x2 + c2,
+        m * x3 - d0,
+        m * x4 - d1,
+        m * x5 - d2,
+    )
+
+
+@njit(inline="always", **JIT)
+def inertia_times(Ib, j, x0, x1, x2, x3, x4, x5):
+    """:func:`spatial_inertia_times` for body j's row of ``Ib`` (m, h, IO xx yy zz xy xz yz)."""
+    return spatial_inertia_times(
+        Ib[j, 0],
+        Ib[j, 1],
+        Ib[j, 2],
+        Ib[j, 3],
+        Ib[j, 4],
+        Ib[j, 5],
+        Ib[j, 6],
+        Ib[j, 7],
+        Ib[j, 8],
+        Ib[j, 9],
+        x0,
+        x1,
+        x2,
+        x3,
+        x4,
+        x5,
+    )

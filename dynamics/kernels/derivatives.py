@@ -27,8 +27,11 @@ from armgym.dynamics.kernels.common import (
     STATUS_NOT_PD,
     STATUS_OK,
     all_finite,
+    crf,
+    crm,
     cross,
     dot3,
+    inertia_times,
     input_status,
 )
 from armgym.dynamics.kernels.forward import forward_dynamics, ldl_factor, ldl_solve
@@ -39,42 +42,6 @@ from armgym.dynamics.layout import G_GRAV, G_SIZE, J_FV, J_IM, J_KR, J_SIZE
 #: the rows of a state's scratch (``scratch``, (3, n, 6)): the primal pass's momenta I v, the
 #: tangent forces and the tangent angular accelerations (first 3 columns) of :func:`tangent_qd`
 MOM, DFRC, DACC = 0, 1, 2
-
-
-@njit(inline="always", **JIT)
-def crm(a0, a1, a2, a3, a4, a5, b0, b1, b2, b3, b4, b5):
-    """Motion cross product a x b = (a_w x b_w, a_w x b_v + a_v x b_w)."""
-    c0, c1, c2 = cross(a0, a1, a2, b0, b1, b2)
-    d0, d1, d2 = cross(a0, a1, a2, b3, b4, b5)
-    e0, e1, e2 = cross(a3, a4, a5, b0, b1, b2)
-    return c0, c1, c2, d0 + e0, d1 + e1, d2 + e2
-
-
-@njit(inline="always", **JIT)
-def crf(a0, a1, a2, a3, a4, a5, f0, f1, f2, f3, f4, f5):
-    """Force cross product a x* f = (a_w x f_n + a_v x f_f, a_w x f_f)."""
-    c0, c1, c2 = cross(a0, a1, a2, f0, f1, f2)
-    d0, d1, d2 = cross(a3, a4, a5, f3, f4, f5)
-    e0, e1, e2 = cross(a0, a1, a2, f3, f4, f5)
-    return c0 + d0, c1 + d1, c2 + d2, e0, e1, e2
-
-
-@njit(inline="always", **JIT)
-def inertia_times(Ib, j, x0, x1, x2, x3, x4, x5):
-    """I_j x for body j's spatial inertia (m, h, IO) about the base origin:
-    (IO x_w + h x x_v, m x_v - h x x_w)."""
-    m, h0, h1, h2 = Ib[j, 0], Ib[j, 1], Ib[j, 2], Ib[j, 3]
-    Ixx, Iyy, Izz, Ixy, Ixz, Iyz = Ib[j, 4], Ib[j, 5], Ib[j, 6], Ib[j, 7], Ib[j, 8], Ib[j, 9]
-    c0, c1, c2 = cross(h0, h1, h2, x3, x4, x5)
-    d0, d1, d2 = cross(h0, h1, h2, x0, x1, x2)
-    return (
-        Ixx * x0 + Ixy * x1 + Ixz * x2 + c0,
-        Ixy * x0 + Iyy * x1 + Iyz * x2 + c1,
-        Ixz * x0 + Iyz * x1 + Izz * x2 + c2,
-        m * x3 - d0,
-        m * x4 - d1,
-        m * x5 - d2,
-    )
 
 
 @njit(inline="always", **JIT)

@@ -33,6 +33,64 @@ from armgym.dynamics.layout import (
 
 
 @njit(inline="always", **JIT)
+def dh_link(r00, r01, r02, r10, r11, r12, r20, r21, r22, o0, o1, o2, ct, st, d, a, ca, sa):
+    """One standard-DH joint: from the frame before it (rotation r, origin o, in the base frame),
+    cos and sin of its angle theta and its offset d, the joint origin p and axis z and the link
+    frame C Rot_z(theta) Trans_z(d) Trans_x(a) Rot_x(alpha) (rotation, origin): 18 values."""
+    z0, z1, z2 = r02, r12, r22
+    x0, x1, x2 = ct * r00 + st * r01, ct * r10 + st * r11, ct * r20 + st * r21
+    y0, y1, y2 = ct * r01 - st * r00, ct * r11 - st * r10, ct * r21 - st * r20
+    # fmt: off
+    return (
+        o0, o1, o2, z0, z1, z2,
+        x0, ca * y0 + sa * z0, ca * z0 - sa * y0,
+        x1, ca * y1 + sa * z1, ca * z1 - sa * y1,
+        x2, ca * y2 + sa * z2, ca * z2 - sa * y2,
+        o0 + d * z0 + a * x0, o1 + d * z1 + a * x1, o2 + d * z2 + a * x2,
+    )
+    # fmt: on
+
+
+# fmt: off
+@njit(inline="always", **JIT)
+def general_link(
+    r00, r01, r02, r10, r11, r12, r20, r21, r22, o0, o1, o2, ct, st, d,
+    t0, t1, t2, g00, g01, g02, g10, g11, g12, g20, g21, g22,
+):
+    # fmt: on
+    """As :func:`dh_link` for a joint whose frame is a rigid origin transform (rotation g,
+    translation t) after the frame before it (URDF joints, and modified DH with origin
+    Rot_x(alpha) Trans_x(a)); the link frame is the joint frame Rot_z(theta) Trans_z(d)."""
+    p0 = dot3(r00, r01, r02, t0, t1, t2) + o0
+    p1 = dot3(r10, r11, r12, t0, t1, t2) + o1
+    p2 = dot3(r20, r21, r22, t0, t1, t2) + o2
+    x0, x1, x2 = (
+        dot3(r00, r01, r02, g00, g10, g20),
+        dot3(r10, r11, r12, g00, g10, g20),
+        dot3(r20, r21, r22, g00, g10, g20),
+    )
+    y0, y1, y2 = (
+        dot3(r00, r01, r02, g01, g11, g21),
+        dot3(r10, r11, r12, g01, g11, g21),
+        dot3(r20, r21, r22, g01, g11, g21),
+    )
+    z0, z1, z2 = (
+        dot3(r00, r01, r02, g02, g12, g22),
+        dot3(r10, r11, r12, g02, g12, g22),
+        dot3(r20, r21, r22, g02, g12, g22),
+    )
+    # fmt: off
+    return (
+        p0, p1, p2, z0, z1, z2,
+        ct * x0 + st * y0, ct * y0 - st * x0, z0,
+        ct * x1 + st * y1, ct * y1 - st * x1, z1,
+        ct * x2 + st * y2, ct * y2 - st * x2, z2,
+        p0 + d * z0, p1 + d * z1, p2 + d * z2,
+    )
+    # fmt: on
+
+
+@njit(inline="always", **JIT)
 def frames(P, n, q, ws):
     """Link rotations/origins, joint axes/origins, joint motion subspaces and the tool point,
     all in the base frame, into ``ws`` (R, o, z, p, S, pe), and cos and sin of each joint's DH
@@ -54,46 +112,19 @@ def frames(P, n, q, ws):
             d = P[b + J_D] + q[j]
         ct, st = np.cos(th), np.sin(th)
         trig[j, 0], trig[j, 1] = ct, st
-        if P[b + J_KIND] == KIND_GENERAL:
-            # joint frame = C origin; link frame = joint frame Rot_z(th) Trans_z(d) (modified DH
-            # too, packed with origin = Rot_x(alpha) Trans_x(a))
-            g = b + J_ORIGIN
-            t0, t1, t2 = P[g + 3], P[g + 7], P[g + 11]
-            p0 = dot3(r00, r01, r02, t0, t1, t2) + o0
-            p1 = dot3(r10, r11, r12, t0, t1, t2) + o1
-            p2 = dot3(r20, r21, r22, t0, t1, t2) + o2
-            g00, g10, g20 = P[g], P[g + 4], P[g + 8]
-            g01, g11, g21 = P[g + 1], P[g + 5], P[g + 9]
-            g02, g12, g22 = P[g + 2], P[g + 6], P[g + 10]
-            x0, x1, x2 = (
-                dot3(r00, r01, r02, g00, g10, g20),
-                dot3(r10, r11, r12, g00, g10, g20),
-                dot3(r20, r21, r22, g00, g10, g20),
+        g = b + J_ORIGIN
+        # fmt: off
+        link = (
+            general_link(
+                r00, r01, r02, r10, r11, r12, r20, r21, r22, o0, o1, o2, ct, st, d,
+                P[g + 3], P[g + 7], P[g + 11],
+                P[g], P[g + 1], P[g + 2], P[g + 4], P[g + 5], P[g + 6], P[g + 8], P[g + 9], P[g + 10],
             )
-            y0, y1, y2 = (
-                dot3(r00, r01, r02, g01, g11, g21),
-                dot3(r10, r11, r12, g01, g11, g21),
-                dot3(r20, r21, r22, g01, g11, g21),
-            )
-            z0, z1, z2 = (
-                dot3(r00, r01, r02, g02, g12, g22),
-                dot3(r10, r11, r12, g02, g12, g22),
-                dot3(r20, r21, r22, g02, g12, g22),
-            )
-            r00, r01, r02 = ct * x0 + st * y0, ct * y0 - st * x0, z0
-            r10, r11, r12 = ct * x1 + st * y1, ct * y1 - st * x1, z1
-            r20, r21, r22 = ct * x2 + st * y2, ct * y2 - st * x2, z2
-            o0, o1, o2 = p0 + d * z0, p1 + d * z1, p2 + d * z2
-        else:
-            # joint frame = C; link frame = C Rot_z(th) Trans_z(d) Trans_x(a) Rot_x(alpha)
-            p0, p1, p2 = o0, o1, o2
-            z0, z1, z2 = r02, r12, r22
-            x0, x1, x2 = ct * r00 + st * r01, ct * r10 + st * r11, ct * r20 + st * r21
-            y0, y1, y2 = ct * r01 - st * r00, ct * r11 - st * r10, ct * r21 - st * r20
-            r00, r01, r02 = x0, ca * y0 + sa * z0, ca * z0 - sa * y0
-            r10, r11, r12 = x1, ca * y1 + sa * z1, ca * z1 - sa * y1
-            r20, r21, r22 = x2, ca * y2 + sa * z2, ca * z2 - sa * y2
-            o0, o1, o2 = o0 + d * z0 + a * x0, o1 + d * z1 + a * x1, o2 + d * z2 + a * x2
+            if P[b + J_KIND] == KIND_GENERAL
+            else dh_link(r00, r01, r02, r10, r11, r12, r20, r21, r22, o0, o1, o2, ct, st, d, a, ca, sa)
+        )
+        # fmt: on
+        p0, p1, p2, z0, z1, z2, r00, r01, r02, r10, r11, r12, r20, r21, r22, o0, o1, o2 = link
         p[j, 0], p[j, 1], p[j, 2] = p0, p1, p2
         z[j, 0], z[j, 1], z[j, 2] = z0, z1, z2
         R[j, 0, 0], R[j, 0, 1], R[j, 0, 2] = r00, r01, r02
@@ -111,6 +142,62 @@ def frames(P, n, q, ws):
     pe[2] = r20 * tx + r21 * ty + r22 * tz + o2
 
 
+# fmt: off
+@njit(inline="always", **JIT)
+def body_inertia(
+    m, hx, hy, hz, i00, i01, i02, i10, i11, i12, i20, i21, i22,
+    a00, a01, a02, a10, a11, a12, a20, a21, a22, o0, o1, o2,
+):
+    # fmt: on
+    """One body's spatial inertia about the base origin, its rotor aside: m, h (3), IO (xx yy zz
+    xy xz yz), from its mass, first moment h and inertia I (3 x 3) about its frame's origin in its
+    own frame, and that frame's rotation a and origin o in the base frame."""
+    # h' = R h_local (first moment about the link origin)
+    hp0, hp1, hp2 = (
+        dot3(a00, a01, a02, hx, hy, hz),
+        dot3(a10, a11, a12, hx, hy, hz),
+        dot3(a20, a21, a22, hx, hy, hz),
+    )
+    # W = R Ibar R^T, row by row: t = (row r of R) Ibar, W[r, c] = t . (row c of R)
+    t0, t1, t2 = (
+        dot3(a00, a01, a02, i00, i10, i20),
+        dot3(a00, a01, a02, i01, i11, i21),
+        dot3(a00, a01, a02, i02, i12, i22),
+    )
+    W00, W01, W02 = (
+        dot3(t0, t1, t2, a00, a01, a02),
+        dot3(t0, t1, t2, a10, a11, a12),
+        dot3(t0, t1, t2, a20, a21, a22),
+    )
+    t0, t1, t2 = (
+        dot3(a10, a11, a12, i00, i10, i20),
+        dot3(a10, a11, a12, i01, i11, i21),
+        dot3(a10, a11, a12, i02, i12, i22),
+    )
+    W11, W12 = dot3(t0, t1, t2, a10, a11, a12), dot3(t0, t1, t2, a20, a21, a22)
+    t0, t1, t2 = (
+        dot3(a20, a21, a22, i00, i10, i20),
+        dot3(a20, a21, a22, i01, i11, i21),
+        dot3(a20, a21, a22, i02, i12, i22),
+    )
+    W22 = dot3(t0, t1, t2, a20, a21, a22)
+    # IO = Ibar_w - (S(h')S(o) + S(o)S(h')) - m S(o)^2, with S(a)S(b) = b a^T - (a.b) I
+    ho = hp0 * o0 + hp1 * o1 + hp2 * o2
+    oo = o0 * o0 + o1 * o1 + o2 * o2
+    return (
+        m,
+        hp0 + m * o0,
+        hp1 + m * o1,
+        hp2 + m * o2,
+        W00 + 2 * ho - 2 * hp0 * o0 + m * (oo - o0 * o0),
+        W11 + 2 * ho - 2 * hp1 * o1 + m * (oo - o1 * o1),
+        W22 + 2 * ho - 2 * hp2 * o2 + m * (oo - o2 * o2),
+        W01 - (hp0 * o1 + o0 * hp1) - m * o0 * o1,
+        W02 - (hp0 * o2 + o0 * hp2) - m * o0 * o2,
+        W12 - (hp1 * o2 + o1 * hp2) - m * o1 * o2,
+    )
+
+
 @njit(inline="always", **JIT)
 def body_inertias(P, n, ws):
     """Spatial inertia about the base origin of every augmented body, into ``ws.inertia``: m, h,
@@ -118,53 +205,16 @@ def body_inertias(P, n, ws):
     R, o, z, Ib = ws.R, ws.o, ws.z, ws.inertia
     for j in range(n):
         b = G_SIZE + J_SIZE * j
-        m = P[b + J_M]
-        a00, a01, a02 = R[j, 0, 0], R[j, 0, 1], R[j, 0, 2]
-        a10, a11, a12 = R[j, 1, 0], R[j, 1, 1], R[j, 1, 2]
-        a20, a21, a22 = R[j, 2, 0], R[j, 2, 1], R[j, 2, 2]
-        # h' = R h_local (first moment about the link origin)
-        hx, hy, hz = P[b + J_H], P[b + J_H + 1], P[b + J_H + 2]
-        hp0, hp1, hp2 = (
-            dot3(a00, a01, a02, hx, hy, hz),
-            dot3(a10, a11, a12, hx, hy, hz),
-            dot3(a20, a21, a22, hx, hy, hz),
+        # fmt: off
+        m, h0, h1, h2, Ixx, Iyy, Izz, Ixy, Ixz, Iyz = body_inertia(
+            P[b + J_M], P[b + J_H], P[b + J_H + 1], P[b + J_H + 2],
+            P[b + J_I], P[b + J_I + 1], P[b + J_I + 2],
+            P[b + J_I + 3], P[b + J_I + 4], P[b + J_I + 5],
+            P[b + J_I + 6], P[b + J_I + 7], P[b + J_I + 8],
+            R[j, 0, 0], R[j, 0, 1], R[j, 0, 2], R[j, 1, 0], R[j, 1, 1], R[j, 1, 2],
+            R[j, 2, 0], R[j, 2, 1], R[j, 2, 2], o[j, 0], o[j, 1], o[j, 2],
         )
-        # W = R Ibar R^T, row by row: t = (row r of R) Ibar, W[r, c] = t . (row c of R)
-        i00, i01, i02 = P[b + J_I], P[b + J_I + 1], P[b + J_I + 2]
-        i10, i11, i12 = P[b + J_I + 3], P[b + J_I + 4], P[b + J_I + 5]
-        i20, i21, i22 = P[b + J_I + 6], P[b + J_I + 7], P[b + J_I + 8]
-        t0, t1, t2 = (
-            dot3(a00, a01, a02, i00, i10, i20),
-            dot3(a00, a01, a02, i01, i11, i21),
-            dot3(a00, a01, a02, i02, i12, i22),
-        )
-        W00, W01, W02 = (
-            dot3(t0, t1, t2, a00, a01, a02),
-            dot3(t0, t1, t2, a10, a11, a12),
-            dot3(t0, t1, t2, a20, a21, a22),
-        )
-        t0, t1, t2 = (
-            dot3(a10, a11, a12, i00, i10, i20),
-            dot3(a10, a11, a12, i01, i11, i21),
-            dot3(a10, a11, a12, i02, i12, i22),
-        )
-        W11, W12 = dot3(t0, t1, t2, a10, a11, a12), dot3(t0, t1, t2, a20, a21, a22)
-        t0, t1, t2 = (
-            dot3(a20, a21, a22, i00, i10, i20),
-            dot3(a20, a21, a22, i01, i11, i21),
-            dot3(a20, a21, a22, i02, i12, i22),
-        )
-        W22 = dot3(t0, t1, t2, a20, a21, a22)
-        o0, o1, o2 = o[j, 0], o[j, 1], o[j, 2]
-        # IO = Ibar_w - (S(h')S(o) + S(o)S(h')) - m S(o)^2, with S(a)S(b) = b a^T - (a.b) I
-        ho = hp0 * o0 + hp1 * o1 + hp2 * o2
-        oo = o0 * o0 + o1 * o1 + o2 * o2
-        Ixx = W00 + 2 * ho - 2 * hp0 * o0 + m * (oo - o0 * o0)
-        Iyy = W11 + 2 * ho - 2 * hp1 * o1 + m * (oo - o1 * o1)
-        Izz = W22 + 2 * ho - 2 * hp2 * o2 + m * (oo - o2 * o2)
-        Ixy = W01 - (hp0 * o1 + o0 * hp1) - m * o0 * o1
-        Ixz = W02 - (hp0 * o2 + o0 * hp2) - m * o0 * o2
-        Iyz = W12 - (hp1 * o2 + o1 * hp2) - m * o1 * o2
+        # fmt: on
         if j + 1 < n:  # rotor j+1 rides on body j: axial inertia Im z z^T
             bn = G_SIZE + J_SIZE * (j + 1)
             Im = P[bn + J_IM]
@@ -175,10 +225,7 @@ def body_inertias(P, n, ws):
             Ixy += Im * z0 * z1
             Ixz += Im * z0 * z2
             Iyz += Im * z1 * z2
-        Ib[j, 0] = m
-        Ib[j, 1] = hp0 + m * o0
-        Ib[j, 2] = hp1 + m * o1
-        Ib[j, 3] = hp2 + m * o2
+        Ib[j, 0], Ib[j, 1], Ib[j, 2], Ib[j, 3] = m, h0, h1, h2
         Ib[j, 4], Ib[j, 5], Ib[j, 6] = Ixx, Iyy, Izz
         Ib[j, 7], Ib[j, 8], Ib[j, 9] = Ixy, Ixz, Iyz
 

@@ -32,7 +32,8 @@ import numpy as np
 from numba import njit
 from numba import uint64 as u64
 
-from armgym.dynamics.kernels.common import JIT
+from armgym.dynamics.kernels.common import JIT, crf, crm, cross, spatial_inertia_times
+from armgym.dynamics.kernels.kinematics import body_inertia, dh_link, general_link
 from armgym.dynamics.layout import (
     G_BASE,
     G_GRAV,
@@ -59,10 +60,11 @@ from armgym.dynamics.layout import (
 #: states per block; 16 ran faster than 8 or 32 (PUMA 560, 4096 states: 193, 182, 205 ns/state)
 LANES = 16
 W = LANES
-# the rows of one joint's block: link frame (rotation row-major 9, origin 3), cos and sin of the
-# DH angle, joint axis z (3), motion subspace (6), body inertia (10: m, h, IO xx yy zz xy xz yz),
-# angular acceleration (3), body force (6), q, qd, and the right-hand side / solution x
-F_R, F_O, F_COS, F_SIN, F_Z, F_S = 0, 9, 12, 13, 14, 17
+# the rows of one joint's block: rows 0-11 the link frame (rotation row-major 9, origin 3), then
+# cos and sin of the DH angle, joint axis z (3), motion subspace (6), body inertia (10: m, h, IO
+# xx yy zz xy xz yz), angular acceleration (3), body force (6), q, qd, and the right-hand side /
+# solution x
+F_COS, F_SIN, F_Z, F_S = 12, 13, 14, 17
 F_IB, F_AW, F_FRC, F_Q, F_QD, F_X = 23, 33, 36, 42, 43, 44
 FIELDS = 45
 BLOCK = FIELDS * W
@@ -86,7 +88,7 @@ def _offsets(n):
 
 @njit(inline="always", **JIT)
 def load_block(n, Q, QD, TAU, i0, V):
-    """q, qd and tau of states i0 .. i0 + LANES - 1 into their rows, the base frame into block 0."""
+    """q, qd and tau of states i0 .. i0 + LANES - 1 into their rows."""
     for j in range(n):
         bj = (j + 1) * BLOCK
         for l in range(W):
@@ -129,32 +131,17 @@ def lane_frames(P, n, V):
             r10, r11, r12 = V[u64(pj + 3 * W + l)], V[u64(pj + 4 * W + l)], V[u64(pj + 5 * W + l)]
             r20, r21, r22 = V[u64(pj + 6 * W + l)], V[u64(pj + 7 * W + l)], V[u64(pj + 8 * W + l)]
             o0, o1, o2 = V[u64(pj + 9 * W + l)], V[u64(pj + 10 * W + l)], V[u64(pj + 11 * W + l)]
-            if general:  # joint frame = C origin; link frame = joint frame Rot_z(th) Trans_z(d)
-                p0 = r00 * t0 + r01 * t1 + r02 * t2 + o0
-                p1 = r10 * t0 + r11 * t1 + r12 * t2 + o1
-                p2 = r20 * t0 + r21 * t1 + r22 * t2 + o2
-                x0 = r00 * g00 + r01 * g10 + r02 * g20
-                x1 = r10 * g00 + r11 * g10 + r12 * g20
-                x2 = r20 * g00 + r21 * g10 + r22 * g20
-                y0 = r00 * g01 + r01 * g11 + r02 * g21
-                y1 = r10 * g01 + r11 * g11 + r12 * g21
-                y2 = r20 * g01 + r21 * g11 + r22 * g21
-                z0 = r00 * g02 + r01 * g12 + r02 * g22
-                z1 = r10 * g02 + r11 * g12 + r12 * g22
-                z2 = r20 * g02 + r21 * g12 + r22 * g22
-                n00, n01, n02 = ct * x0 + st * y0, ct * y0 - st * x0, z0
-                n10, n11, n12 = ct * x1 + st * y1, ct * y1 - st * x1, z1
-                n20, n21, n22 = ct * x2 + st * y2, ct * y2 - st * x2, z2
-                e0, e1, e2 = p0 + d * z0, p1 + d * z1, p2 + d * z2
-            else:  # link frame = C Rot_z(th) Trans_z(d) Trans_x(a) Rot_x(alpha)
-                p0, p1, p2 = o0, o1, o2
-                z0, z1, z2 = r02, r12, r22
-                x0, x1, x2 = ct * r00 + st * r01, ct * r10 + st * r11, ct * r20 + st * r21
-                y0, y1, y2 = ct * r01 - st * r00, ct * r11 - st * r10, ct * r21 - st * r20
-                n00, n01, n02 = x0, ca * y0 + sa * z0, ca * z0 - sa * y0
-                n10, n11, n12 = x1, ca * y1 + sa * z1, ca * z1 - sa * y1
-                n20, n21, n22 = x2, ca * y2 + sa * z2, ca * z2 - sa * y2
-                e0, e1, e2 = o0 + d * z0 + a * x0, o1 + d * z1 + a * x1, o2 + d * z2 + a * x2
+            # fmt: off
+            link = (
+                general_link(
+                    r00, r01, r02, r10, r11, r12, r20, r21, r22, o0, o1, o2, ct, st, d,
+                    t0, t1, t2, g00, g01, g02, g10, g11, g12, g20, g21, g22,
+                )
+                if general
+                else dh_link(r00, r01, r02, r10, r11, r12, r20, r21, r22, o0, o1, o2, ct, st, d, a, ca, sa)
+            )
+            # fmt: on
+            p0, p1, p2, z0, z1, z2, n00, n01, n02, n10, n11, n12, n20, n21, n22, e0, e1, e2 = link
             V[u64(bj + l)], V[u64(bj + W + l)], V[u64(bj + 2 * W + l)] = n00, n01, n02
             V[u64(bj + 3 * W + l)], V[u64(bj + 4 * W + l)], V[u64(bj + 5 * W + l)] = n10, n11, n12
             V[u64(bj + 6 * W + l)], V[u64(bj + 7 * W + l)], V[u64(bj + 8 * W + l)] = n20, n21, n22
@@ -163,9 +150,10 @@ def lane_frames(P, n, V):
             V[u64(s)], V[u64(s + W)], V[u64(s + 2 * W)] = z0, z1, z2
             s = bj + F_S * W + l
             V[u64(s)], V[u64(s + W)], V[u64(s + 2 * W)] = sp * z0, sp * z1, sp * z2
-            V[u64(s + 3 * W)] = sp * (p1 * z2 - p2 * z1) + dq * z0
-            V[u64(s + 4 * W)] = sp * (p2 * z0 - p0 * z2) + dq * z1
-            V[u64(s + 5 * W)] = sp * (p0 * z1 - p1 * z0) + dq * z2
+            v0, v1, v2 = cross(p0, p1, p2, z0, z1, z2)
+            V[u64(s + 3 * W)] = sp * v0 + dq * z0
+            V[u64(s + 4 * W)] = sp * v1 + dq * z1
+            V[u64(s + 5 * W)] = sp * v2 + dq * z2
 
 
 @njit(inline="always", **JIT)
@@ -186,39 +174,16 @@ def lane_body_inertias(P, n, V):
             a00, a01, a02 = V[u64(bj + l)], V[u64(bj + W + l)], V[u64(bj + 2 * W + l)]
             a10, a11, a12 = V[u64(bj + 3 * W + l)], V[u64(bj + 4 * W + l)], V[u64(bj + 5 * W + l)]
             a20, a21, a22 = V[u64(bj + 6 * W + l)], V[u64(bj + 7 * W + l)], V[u64(bj + 8 * W + l)]
-            hp0 = a00 * hx + a01 * hy + a02 * hz
-            hp1 = a10 * hx + a11 * hy + a12 * hz
-            hp2 = a20 * hx + a21 * hy + a22 * hz
-            t0 = a00 * i00 + a01 * i10 + a02 * i20
-            t1 = a00 * i01 + a01 * i11 + a02 * i21
-            t2 = a00 * i02 + a01 * i12 + a02 * i22
-            W00 = t0 * a00 + t1 * a01 + t2 * a02
-            W01 = t0 * a10 + t1 * a11 + t2 * a12
-            W02 = t0 * a20 + t1 * a21 + t2 * a22
-            t0 = a10 * i00 + a11 * i10 + a12 * i20
-            t1 = a10 * i01 + a11 * i11 + a12 * i21
-            t2 = a10 * i02 + a11 * i12 + a12 * i22
-            W11 = t0 * a10 + t1 * a11 + t2 * a12
-            W12 = t0 * a20 + t1 * a21 + t2 * a22
-            t0 = a20 * i00 + a21 * i10 + a22 * i20
-            t1 = a20 * i01 + a21 * i11 + a22 * i21
-            t2 = a20 * i02 + a21 * i12 + a22 * i22
-            W22 = t0 * a20 + t1 * a21 + t2 * a22
             o0, o1, o2 = V[u64(bj + 9 * W + l)], V[u64(bj + 10 * W + l)], V[u64(bj + 11 * W + l)]
-            ho = hp0 * o0 + hp1 * o1 + hp2 * o2
-            oo = o0 * o0 + o1 * o1 + o2 * o2
-            Ixx = W00 + 2 * ho - 2 * hp0 * o0 + m * (oo - o0 * o0)
-            Iyy = W11 + 2 * ho - 2 * hp1 * o1 + m * (oo - o1 * o1)
-            Izz = W22 + 2 * ho - 2 * hp2 * o2 + m * (oo - o2 * o2)
-            Ixy = W01 - (hp0 * o1 + o0 * hp1) - m * o0 * o1
-            Ixz = W02 - (hp0 * o2 + o0 * hp2) - m * o0 * o2
-            Iyz = W12 - (hp1 * o2 + o1 * hp2) - m * o1 * o2
+            # fmt: off
+            m_, h0, h1, h2, Ixx, Iyy, Izz, Ixy, Ixz, Iyz = body_inertia(
+                m, hx, hy, hz, i00, i01, i02, i10, i11, i12, i20, i21, i22,
+                a00, a01, a02, a10, a11, a12, a20, a21, a22, o0, o1, o2,
+            )
+            # fmt: on
             z0, z1, z2 = V[u64(zn + l)], V[u64(zn + W + l)], V[u64(zn + 2 * W + l)]
             ib = bj + F_IB * W + l
-            V[u64(ib)] = m
-            V[u64(ib + W)] = hp0 + m * o0
-            V[u64(ib + 2 * W)] = hp1 + m * o1
-            V[u64(ib + 3 * W)] = hp2 + m * o2
+            V[u64(ib)], V[u64(ib + W)], V[u64(ib + 2 * W)], V[u64(ib + 3 * W)] = m_, h0, h1, h2
             V[u64(ib + 4 * W)] = Ixx + Im * z0 * z0
             V[u64(ib + 5 * W)] = Iyy + Im * z1 * z1
             V[u64(ib + 6 * W)] = Izz + Im * z2 * z2
@@ -257,14 +222,11 @@ def lane_rhs(P, n, V):
             vv0 = V[u64(c + 3 * W)] + sv0 * qdj
             vv1 = V[u64(c + 4 * W)] + sv1 * qdj
             vv2 = V[u64(c + 5 * W)] + sv2 * qdj
-            a0, a1, a2 = sw0 * qdj, sw1 * qdj, sw2 * qdj
-            aw0 = V[u64(c + 6 * W)] + (vw1 * a2 - vw2 * a1)
-            aw1 = V[u64(c + 7 * W)] + (vw2 * a0 - vw0 * a2)
-            aw2 = V[u64(c + 8 * W)] + (vw0 * a1 - vw1 * a0)
-            b0, b1, b2 = sv0 * qdj, sv1 * qdj, sv2 * qdj
-            av0 = V[u64(c + 9 * W)] + ((vw1 * b2 - vw2 * b1) + (vv1 * a2 - vv2 * a1))
-            av1 = V[u64(c + 10 * W)] + ((vw2 * b0 - vw0 * b2) + (vv2 * a0 - vv0 * a2))
-            av2 = V[u64(c + 11 * W)] + ((vw0 * b1 - vw1 * b0) + (vv0 * a1 - vv1 * a0))
+            a0, a1, a2, a3, a4, a5 = crm(
+                vw0, vw1, vw2, vv0, vv1, vv2, sw0 * qdj, sw1 * qdj, sw2 * qdj, sv0 * qdj, sv1 * qdj, sv2 * qdj
+            )
+            aw0, aw1, aw2 = V[u64(c + 6 * W)] + a0, V[u64(c + 7 * W)] + a1, V[u64(c + 8 * W)] + a2
+            av0, av1, av2 = V[u64(c + 9 * W)] + a3, V[u64(c + 10 * W)] + a4, V[u64(c + 11 * W)] + a5
             V[u64(c)], V[u64(c + W)], V[u64(c + 2 * W)] = vw0, vw1, vw2
             V[u64(c + 3 * W)], V[u64(c + 4 * W)], V[u64(c + 5 * W)] = vv0, vv1, vv2
             V[u64(c + 6 * W)], V[u64(c + 7 * W)], V[u64(c + 8 * W)] = aw0, aw1, aw2
@@ -275,32 +237,27 @@ def lane_rhs(P, n, V):
             m, h0, h1, h2 = V[u64(ib)], V[u64(ib + W)], V[u64(ib + 2 * W)], V[u64(ib + 3 * W)]
             Ixx, Iyy, Izz = V[u64(ib + 4 * W)], V[u64(ib + 5 * W)], V[u64(ib + 6 * W)]
             Ixy, Ixz, Iyz = V[u64(ib + 7 * W)], V[u64(ib + 8 * W)], V[u64(ib + 9 * W)]
-            # momentum I v = (IO w + h x v, m v - h x w)
-            Ln0 = Ixx * vw0 + Ixy * vw1 + Ixz * vw2 + (h1 * vv2 - h2 * vv1)
-            Ln1 = Ixy * vw0 + Iyy * vw1 + Iyz * vw2 + (h2 * vv0 - h0 * vv2)
-            Ln2 = Ixz * vw0 + Iyz * vw1 + Izz * vw2 + (h0 * vv1 - h1 * vv0)
-            Lf0 = m * vv0 - (h1 * vw2 - h2 * vw1)
-            Lf1 = m * vv1 - (h2 * vw0 - h0 * vw2)
-            Lf2 = m * vv2 - (h0 * vw1 - h1 * vw0)
-            # I a + v x* (I v)
-            fn0 = Ixx * aw0 + Ixy * aw1 + Ixz * aw2 + (h1 * av2 - h2 * av1)
-            fn1 = Ixy * aw0 + Iyy * aw1 + Iyz * aw2 + (h2 * av0 - h0 * av2)
-            fn2 = Ixz * aw0 + Iyz * aw1 + Izz * aw2 + (h0 * av1 - h1 * av0)
-            ff0 = m * av0 - (h1 * aw2 - h2 * aw1)
-            ff1 = m * av1 - (h2 * aw0 - h0 * aw2)
-            ff2 = m * av2 - (h0 * aw1 - h1 * aw0)
-            fn0 += (vw1 * Ln2 - vw2 * Ln1) + (vv1 * Lf2 - vv2 * Lf1)
-            fn1 += (vw2 * Ln0 - vw0 * Ln2) + (vv2 * Lf0 - vv0 * Lf2)
-            fn2 += (vw0 * Ln1 - vw1 * Ln0) + (vv0 * Lf1 - vv1 * Lf0)
-            ff0 += vw1 * Lf2 - vw2 * Lf1
-            ff1 += vw2 * Lf0 - vw0 * Lf2
-            ff2 += vw0 * Lf1 - vw1 * Lf0
+            # momentum I v, then I a + v x* (I v)
+            L0, L1, L2, L3, L4, L5 = spatial_inertia_times(
+                m, h0, h1, h2, Ixx, Iyy, Izz, Ixy, Ixz, Iyz, vw0, vw1, vw2, vv0, vv1, vv2
+            )
+            fn0, fn1, fn2, ff0, ff1, ff2 = spatial_inertia_times(
+                m, h0, h1, h2, Ixx, Iyy, Izz, Ixy, Ixz, Iyz, aw0, aw1, aw2, av0, av1, av2
+            )
+            x0, x1, x2, y0, y1, y2 = crf(vw0, vw1, vw2, vv0, vv1, vv2, L0, L1, L2, L3, L4, L5)
+            fn0 += x0
+            fn1 += x1
+            fn2 += x2
+            ff0 += y0
+            ff1 += y1
+            ff2 += y2
             s = zn + F_Z * W + l
             zz0, zz1, zz2 = V[u64(s)], V[u64(s + W)], V[u64(s + 2 * W)]
             qn = V[u64(zn + F_QD * W + l)]
-            fn0 += kk * (qn * (vw1 * zz2 - vw2 * zz1))
-            fn1 += kk * (qn * (vw2 * zz0 - vw0 * zz2))
-            fn2 += kk * (qn * (vw0 * zz1 - vw1 * zz0))
+            x0, x1, x2 = cross(vw0, vw1, vw2, zz0, zz1, zz2)
+            fn0 += kk * (qn * x0)
+            fn1 += kk * (qn * x1)
+            fn2 += kk * (qn * x2)
             f = bj + F_FRC * W + l
             V[u64(f)], V[u64(f + W)], V[u64(f + 2 * W)] = fn0, fn1, fn2
             V[u64(f + 3 * W)], V[u64(f + 4 * W)], V[u64(f + 5 * W)] = ff0, ff1, ff2
@@ -366,12 +323,9 @@ def lane_crba(P, n, V):
             s = bj + F_S * W + l
             sw0, sw1, sw2 = V[u64(s)], V[u64(s + W)], V[u64(s + 2 * W)]
             sv0, sv1, sv2 = V[u64(s + 3 * W)], V[u64(s + 4 * W)], V[u64(s + 5 * W)]
-            Fn0 = Ixx * sw0 + Ixy * sw1 + Ixz * sw2 + (h1 * sv2 - h2 * sv1)
-            Fn1 = Ixy * sw0 + Iyy * sw1 + Iyz * sw2 + (h2 * sv0 - h0 * sv2)
-            Fn2 = Ixz * sw0 + Iyz * sw1 + Izz * sw2 + (h0 * sv1 - h1 * sv0)
-            Ff0 = m * sv0 - (h1 * sw2 - h2 * sw1)
-            Ff1 = m * sv1 - (h2 * sw0 - h0 * sw2)
-            Ff2 = m * sv2 - (h0 * sw1 - h1 * sw0)
+            Fn0, Fn1, Fn2, Ff0, Ff1, Ff2 = spatial_inertia_times(
+                m, h0, h1, h2, Ixx, Iyy, Izz, Ixy, Ixz, Iyz, sw0, sw1, sw2, sv0, sv1, sv2
+            )
             # the composite force of joint j's axis, plus rotor j's Im kr z_j (its row of B); the
             # force rows of block j + 1 are free once the bias is done
             z = bj + F_Z * W + l

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from armgym.dynamics.kernels.common import JIT, cross
+from armgym.dynamics.kernels.common import JIT, crf, cross, inertia_times, spatial_inertia_times
 from armgym.dynamics.kernels.kinematics import body_inertias, frames, motion_subspace
 from armgym.dynamics.layout import G_GRAV, G_SIZE, J_FS, J_FV, J_IM, J_KR, J_REV, J_SIZE
 
@@ -50,32 +50,16 @@ def rnea(P, n, q, qd, qdd, gravity_scale, ws, tau, has_qdd=True):
         av2 += sv2 * qddj + d2 + e2
         vel[j, 0], vel[j, 1], vel[j, 2] = vw0, vw1, vw2
         acc[j, 0], acc[j, 1], acc[j, 2] = aw0, aw1, aw2
-        m, h0, h1, h2 = Ib[j, 0], Ib[j, 1], Ib[j, 2], Ib[j, 3]
-        Ixx, Iyy, Izz, Ixy, Ixz, Iyz = Ib[j, 4], Ib[j, 5], Ib[j, 6], Ib[j, 7], Ib[j, 8], Ib[j, 9]
-        # momentum I v = (IO w + h x v, m v - h x w)
-        x0, x1, x2 = cross(h0, h1, h2, vv0, vv1, vv2)
-        Ln0 = Ixx * vw0 + Ixy * vw1 + Ixz * vw2 + x0
-        Ln1 = Ixy * vw0 + Iyy * vw1 + Iyz * vw2 + x1
-        Ln2 = Ixz * vw0 + Iyz * vw1 + Izz * vw2 + x2
-        y0, y1, y2 = cross(h0, h1, h2, vw0, vw1, vw2)
-        Lf0, Lf1, Lf2 = m * vv0 - y0, m * vv1 - y1, m * vv2 - y2
-        # I a
-        x0, x1, x2 = cross(h0, h1, h2, av0, av1, av2)
-        y0, y1, y2 = cross(h0, h1, h2, aw0, aw1, aw2)
-        fn0 = Ixx * aw0 + Ixy * aw1 + Ixz * aw2 + x0
-        fn1 = Ixy * aw0 + Iyy * aw1 + Iyz * aw2 + x1
-        fn2 = Ixz * aw0 + Iyz * aw1 + Izz * aw2 + x2
-        ff0, ff1, ff2 = m * av0 - y0, m * av1 - y1, m * av2 - y2
-        # + v x* (I v) = (w x Ln + v x Lf, w x Lf)
-        x0, x1, x2 = cross(vw0, vw1, vw2, Ln0, Ln1, Ln2)
-        y0, y1, y2 = cross(vv0, vv1, vv2, Lf0, Lf1, Lf2)
-        fn0 += x0 + y0
-        fn1 += x1 + y1
-        fn2 += x2 + y2
-        x0, x1, x2 = cross(vw0, vw1, vw2, Lf0, Lf1, Lf2)
-        ff0 += x0
-        ff1 += x1
-        ff2 += x2
+        # momentum I v, then I a + v x* (I v)
+        L0, L1, L2, L3, L4, L5 = inertia_times(Ib, j, vw0, vw1, vw2, vv0, vv1, vv2)
+        fn0, fn1, fn2, ff0, ff1, ff2 = inertia_times(Ib, j, aw0, aw1, aw2, av0, av1, av2)
+        x0, x1, x2, y0, y1, y2 = crf(vw0, vw1, vw2, vv0, vv1, vv2, L0, L1, L2, L3, L4, L5)
+        fn0 += x0
+        fn1 += x1
+        fn2 += x2
+        ff0 += y0
+        ff1 += y1
+        ff2 += y2
         if j + 1 < n:  # spin couple of rotor j+1 carried by body j
             bn = G_SIZE + J_SIZE * (j + 1)
             k = P[bn + J_IM] * P[bn + J_KR]
@@ -128,12 +112,9 @@ def crba(P, n, ws, B, full=True):
         Ixz += Ib[j, 8]
         Iyz += Ib[j, 9]
         sw0, sw1, sw2, sv0, sv1, sv2 = motion_subspace(S, j)
-        x0, x1, x2 = cross(h0, h1, h2, sv0, sv1, sv2)
-        Fn0 = Ixx * sw0 + Ixy * sw1 + Ixz * sw2 + x0
-        Fn1 = Ixy * sw0 + Iyy * sw1 + Iyz * sw2 + x1
-        Fn2 = Ixz * sw0 + Iyz * sw1 + Izz * sw2 + x2
-        y0, y1, y2 = cross(h0, h1, h2, sw0, sw1, sw2)
-        Ff0, Ff1, Ff2 = m * sv0 - y0, m * sv1 - y1, m * sv2 - y2
+        Fn0, Fn1, Fn2, Ff0, Ff1, Ff2 = spatial_inertia_times(
+            m, h0, h1, h2, Ixx, Iyy, Izz, Ixy, Ixz, Iyz, sw0, sw1, sw2, sv0, sv1, sv2
+        )
         # rotor j (on joint j's axis, carried by body j-1): Im kr^2 on the diagonal and
         # Im kr z_j . s_w,k to the left of it
         b = G_SIZE + J_SIZE * j
