@@ -150,7 +150,7 @@ def inertia_matrix_state(i, ws, n, P, Q, out, status):
 #: (``forward.forward_dynamics``), one state after another; what :data:`FORWARD_DYNAMICS` runs
 #: for a wrench, for the states it leaves, and what the one-state kernel calls
 FORWARD_DYNAMICS_STATEWISE = batched(forward_dynamics_state)
-_FD_STATES, _FD_STATES_PARALLEL = FORWARD_DYNAMICS_STATEWISE
+_FD_SERIAL, _FD_PARALLEL = FORWARD_DYNAMICS_STATEWISE
 
 
 @njit(**JIT)
@@ -159,11 +159,12 @@ def forward_dynamics_serial(lo, hi, n, P, Q, QD, TAU, H, has_h, out, status):
     :data:`~lanes.LANES` states from lo in SIMD lanes (:mod:`~armgym.dynamics.kernels.lanes`),
     any state of a block that its lanes cannot give (stick-slip, a bad input, a failure) and the
     last hi - lo mod LANES states one by one. With a wrench, every state one by one. Compiled
-    with numba's default pipeline: the lanes ran no faster with the parallel one, and it
-    calls the statewise driver, not inlining it."""
+    on its own and called per chunk by :func:`forward_dynamics_parallel` (an early prototype,
+    PUMA 560 at 4096 states: 257 ns per state, against 449 with the lanes inlined into the
+    ``prange`` loop); it calls the statewise driver rather than inlining it."""
     if has_h:
-        return _FD_STATES(lo, hi, n, P, Q, QD, TAU, H, has_h, out, status)
-    V = np.empty(scratch_size(n))  # not zeroed (5 % of the time): only block 0's AW rows are read unwritten
+        return _FD_SERIAL(lo, hi, n, P, Q, QD, TAU, H, has_h, out, status)
+    V = np.empty(scratch_size(n))  # zeroing it all took 5 %: only block 0's AW rows are read unwritten
     V[F_AW * LANES : (F_AW + 3) * LANES] = 0.0
     bad = 0
     i0 = lo
@@ -174,9 +175,9 @@ def forward_dynamics_serial(lo, hi, n, P, Q, QD, TAU, H, has_h, out, status):
                 lane_result(n, V, i - i0, out[i])
                 status[i] = STATUS_OK
             else:
-                bad += _FD_STATES(i, i + 1, n, P, Q, QD, TAU, H, has_h, out, status)
+                bad += _FD_SERIAL(i, i + 1, n, P, Q, QD, TAU, H, has_h, out, status)
         i0 += LANES
-    return bad + _FD_STATES(i0, hi, n, P, Q, QD, TAU, H, has_h, out, status)
+    return bad + _FD_SERIAL(i0, hi, n, P, Q, QD, TAU, H, has_h, out, status)
 
 
 @njit(**PARALLEL_PIPELINE)
@@ -185,7 +186,7 @@ def forward_dynamics_parallel(lo, hi, n, P, Q, QD, TAU, H, has_h, out, status):
     (the last chunk ends at hi), so every state takes the same path as on one thread. With a
     wrench, the statewise threaded driver."""
     if has_h:
-        return _FD_STATES_PARALLEL(lo, hi, n, P, Q, QD, TAU, H, has_h, out, status)
+        return _FD_PARALLEL(lo, hi, n, P, Q, QD, TAU, H, has_h, out, status)
     blocks = (hi - lo) // LANES
     per = max(1, (blocks + 63) // 64)  # blocks per chunk
     nchunk = max(1, (blocks + per - 1) // per)
@@ -225,7 +226,7 @@ INVERSE_DYNAMICS_DERIVATIVES = batched(inverse_dynamics_derivatives_state)
 FORWARD_DYNAMICS_DERIVATIVES = batched(forward_dynamics_derivatives_state)
 
 
-_FD_SERIAL, _ID_SERIAL = _FD_STATES, INVERSE_DYNAMICS.serial
+_ID_SERIAL = INVERSE_DYNAMICS.serial
 _IDD_SERIAL, _FDD_SERIAL = INVERSE_DYNAMICS_DERIVATIVES.serial, FORWARD_DYNAMICS_DERIVATIVES.serial
 _SIM_SERIAL, _OBS_SERIAL = SIMULATE.serial, OBSERVE.serial
 
