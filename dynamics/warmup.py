@@ -72,7 +72,7 @@ def _env_step(tools: np.ndarray, features: np.ndarray, action: np.ndarray) -> No
     tasks.tick(np.zeros(N, dtype=np.int64), 200, np.empty(N, dtype=np.bool_))
     obs = np.empty((N, features.shape[1] + 6))
     out = (obs, np.empty(N), np.empty(N, dtype=np.bool_), np.empty((tasks.REACH_TERMS, N)))
-    tasks.reach_position(tools, features, np.zeros((N, 3)), action, np.ones(4), 0.05, False, *out)
+    tasks.reach_position(tools, features, np.zeros((N, 3)), action, np.ones(6), 0.05, False, *out)
 
 
 def _derivatives() -> None:

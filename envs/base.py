@@ -259,6 +259,7 @@ class ArmTask:
             if "q0" in rows[k]:
                 ph.q[i] = rows[k]["q0"]
             ph.qd[i] = rows[k].get("qd0", 0.0)
+        ph.reset_targets(idx)
 
     def step(
         self, action: Array
@@ -319,6 +320,12 @@ class ArmTask:
         return {}
 
 
+def precision(error: Array, weight: float, scale: float) -> Array:
+    """The precision reward term of Reach and Track, ``weight * exp(-error / scale)`` (N,), from
+    the goal distance or tracking error ``error`` (N,) [m] and the length scale ``scale`` [m]."""
+    return weight * np.exp(-error / scale)
+
+
 def _row(v: Array, k: int, count: int, key: str, shape: tuple[int, ...]) -> Array:
     """Env k's value of an option: ``v`` itself when it has one env's ``shape``, row k when it
     has one row per env (count, *shape)."""
@@ -362,7 +369,9 @@ def check_action(action: Any, shape: tuple[int, ...]) -> Array:
 COMMON_ARGUMENTS = """\
     - ``robot`` (``"two_link_planar"``): library robot name, path to a robot YAML file or a URDF,
       or a :class:`~armgym.dynamics.RobotModel`.
-    - ``control`` (``"torque"``): ``"torque"``, ``"position"`` or ``"velocity"`` (inner PD loop).
+    - ``control`` (``"torque"``): ``"torque"``, ``"position"``, ``"position_increment"`` (a
+      position target the action moves, by up to qd_max * dt a step) or ``"velocity"`` (inner PD
+      loop; :mod:`armgym.envs.physics`).
     - ``sim_dt`` (0.005): integration step [s].
     - ``frame_skip`` (4): integration steps per env step; ``env.dt = sim_dt * frame_skip``.
     - ``integrator`` (``"semi_implicit_euler"``): or ``"rk4"``.
@@ -380,7 +389,7 @@ COMMON_ARGUMENTS = """\
       "friction": 0.2}`` (seeded).
     - ``kp`` (None): PD position gains (n,), default from the inertia at mid-range.
     - ``kd`` (None): PD damping / velocity gains (n,).
-    - ``gravity_compensation`` (False): with position or velocity control, add the model's g(q)
+    - ``gravity_compensation`` (False): with a position or velocity control, add the model's g(q)
       (at each env step's start) to the PD law, so the arm holds a commanded pose without sagging.
     - ``pd_bandwidth`` (10.0): [rad/s] of the default PD gains of position and velocity control,
       K_P = B_jj w^2, K_D = 2 B_jj w (B_jj the joint's inertia at mid-range); a stiffer loop stops

@@ -3,17 +3,26 @@
 One :class:`ArmPhysics` serves a single env (N = 1) and a native vector env (N = num_envs) alike,
 so both run the same code. Actions in [-1, 1] are mapped to commands:
 
-============  ===========================================  ==========================================
-control       command                                      applied torque (every simulation step)
-============  ===========================================  ==========================================
-``torque``    tau = a * tau_max                             tau
-``position``  q* = mid + a * half range of the limits       sat(K_P (q* - q) - K_D qd, tau_max)
-``velocity``  qd* = a * qd_max                              sat(K_D (qd* - qd), tau_max)
-============  ===========================================  ==========================================
+======================  ==============================================  ==================================
+control                 command                                         applied torque (every sim step)
+======================  ==============================================  ==================================
+``torque``              tau = a * tau_max                               tau
+``position``            q* = mid + a * half range of the limits         sat(K_P (q* - q) - K_D qd, tau_max)
+``position_increment``  q*_k = clip(q*_(k-1) + a * qd_max * dt, limits)  as ``position``
+``velocity``            qd* = a * qd_max                                sat(K_D (qd* - qd), tau_max)
+======================  ==============================================  ==================================
 
-With ``gravity_compensation`` (position and velocity control) the PD law gets the feed-forward
-g(q_k) of the nominal model, evaluated at the state q_k at the start of each env step (the control
-rate, as a robot's controller would) and held over its ``frame_skip`` integration steps:
+``position_increment`` moves the position target by at most the velocity limit times the env
+step per step, inside the (capped) joint limits; a reset sets it to the start q, so a zero action
+holds the start pose. The target is part of the state: the joint features then include
+``target_offset`` = q* - q (wrapped to [-pi, pi) for revolute joints), and the policy can nudge the
+target until the PD torque beats a joint's Coulomb friction, which an absolute target cannot do
+near the goal without knowing the dead band.
+
+With ``gravity_compensation`` (position, position increment and velocity control) the PD law
+gets the feed-forward g(q_k) of the nominal model, evaluated at the state q_k at the start of
+each env step (the control rate, as a robot's controller would) and held over its ``frame_skip``
+integration steps:
 sat(K_P (q* - q) - K_D qd + g(q_k), tau_max), or sat(K_D (qd* - qd) + g(q_k), tau_max). The arm
 then holds a commanded pose without sagging under gravity, as the position interfaces of real arms
 (the Panda's among them) do. It is applied as a shift of the PD target by g(q_k) / K_P (or / K_D),
@@ -39,7 +48,8 @@ from numpy.typing import NDArray
 
 from armgym.dynamics import RobotModel, gravity_torque, inertia_matrix, load_robot
 from armgym.dynamics.integrators import METHODS
-from armgym.dynamics.simulator import CONTROLS, OK, OUT_OF_RANGE, Simulator
+from armgym.dynamics.simulator import CONTROLS as SIM_CONTROLS
+from armgym.dynamics.simulator import OK, OUT_OF_RANGE, Simulator
 from armgym.envs import checks
 from armgym.envs.checks import choice
 
@@ -49,6 +59,11 @@ RANDOMIZABLE = ("mass", "friction")
 EXPLOSION_FACTOR = 1e3
 #: the default bandwidth [rad/s] of the PD gains of position and velocity control
 PD_BANDWIDTH = 10.0
+#: the envs' control modes (module table): the simulator's, and position control of a target
+#: that the action moves (the simulator runs it as ``position``)
+CONTROLS = (*SIM_CONTROLS, "position_increment")
+#: the control modes whose PD law tracks a position target (gains K_P, K_D)
+POSITION_CONTROLS = ("position", "position_increment")
 
 
 class Stepped(NamedTuple):
@@ -67,7 +82,8 @@ class ArmPhysics:
         robot: library name, path to a YAML robot file or a URDF (with one leaf), or a
             :class:`RobotModel` (a URDF loaded with ``load_robot(path, tip=..., extras=...)``).
         num_envs: number of robots stepped together.
-        control: ``"torque"``, ``"position"`` or ``"velocity"`` (module table).
+        control: ``"torque"``, ``"position"``, ``"position_increment"`` or ``"velocity"``
+            (module table).
         sim_dt: integration step [s]; frame_skip: integration steps per env step.
         integrator: ``"semi_implicit_euler"`` or ``"rk4"``.
         disturbance_std: std of a random wrench on the tool, (force [N], moment [N m]), drawn
@@ -78,7 +94,7 @@ class ArmPhysics:
         kp, kd: PD gains (n,) overriding the defaults.
         pd_bandwidth: w [rad/s] of the default gains (module docstring), position and velocity
             control only.
-        gravity_compensation: add g(q) to the PD law of ``"position"`` or ``"velocity"`` control
+        gravity_compensation: add g(q) to the PD law of the position and velocity controls
             (module docstring); needs positive gains.
     """
 
@@ -101,14 +117,14 @@ class ArmPhysics:
         self.pd_bandwidth = checks.positive("pd_bandwidth", pd_bandwidth, high=1e4)
         if control == "torque" and self.pd_bandwidth != PD_BANDWIDTH:
             raise ValueError(
-                "pd_bandwidth sets the PD gains of control='position' or 'velocity'; with"
-                " control='torque' there is no PD loop"
+                "pd_bandwidth sets the PD gains of control='position', 'position_increment' or 'velocity';"
+                " with control='torque' there is no PD loop"
             )
         self.gravity_compensation = checks.flag("gravity_compensation", gravity_compensation)
         if self.gravity_compensation and control == "torque":
             raise ValueError(
-                "gravity_compensation applies to control='position' or 'velocity' (their PD law gets"
-                " g(q)); with control='torque' the action is the whole joint torque"
+                "gravity_compensation applies to control='position', 'position_increment' or 'velocity'"
+                " (their PD law gets g(q)); with control='torque' the action is the whole joint torque"
             )
         choice("integrator", integrator, METHODS)
         frame_skip = checks.integer("frame_skip", frame_skip, 1, 10_000)
@@ -139,13 +155,12 @@ class ArmPhysics:
         self.tau_max = m.torque_limits.copy()
         self.qd_max = m.velocity_limits.copy()
         self._inv_qd_max = 1.0 / self.qd_max
-        self._all_revolute = bool(m.revolute.all())
         B_mid = np.diag(inertia_matrix(m, 0.5 * (self.q_low + self.q_high)))
         w = self.pd_bandwidth
         kp = B_mid * w**2 if kp is None else checks.vector("kp", kp, self.n, low=0.0, high=1e12)
         kd = B_mid * 2 * w if kd is None else checks.vector("kd", kd, self.n, low=0.0, high=1e12)
         if self.gravity_compensation:
-            gain, gain_name = (kp, "kp") if control == "position" else (kd, "kd")
+            gain, gain_name = (kp, "kp") if control in POSITION_CONTROLS else (kd, "kd")
             if np.any(gain <= 0):
                 raise ValueError(
                     f"gravity_compensation needs every {gain_name} > 0 (it shifts the PD target by"
@@ -163,7 +178,7 @@ class ArmPhysics:
             self.sim_dt,
             frame_skip,
             integrator,
-            control,
+            "position" if control == "position_increment" else control,
             kp=kp,
             kd=kd,
             tau_max=self.tau_max,
@@ -172,8 +187,12 @@ class ArmPhysics:
             per_env_models=bool(self.randomize),
         )
         self.q, self.qd = self.sim.q, self.sim.qd  # the simulator's state arrays (not copies)
+        self.incremental = control == "position_increment"
+        #: the position targets q* (N, n) of ``position_increment`` control (reset to the start q)
+        self.target = np.zeros((self.num_envs, self.n)) if self.incremental else None
+        self._target_step = self.qd_max * self.dt
         #: the joint features at the state of the last :meth:`observe`
-        self.features = np.zeros((self.num_envs, self.sim.feature_size))
+        self.features = np.zeros((self.num_envs, self.joint_feature_size))
         self.wrench = self.sim.wrench  # contact wrench at the end of the last step
         self._all_ok = np.zeros(self.num_envs, dtype=bool)
         self._all_ok.setflags(write=False)
@@ -207,11 +226,15 @@ class ArmPhysics:
 
     def command(self, action: Array) -> Array:
         """Commands (N, n) from actions (N, n) already clipped to [-1, 1], at the current state
-        (which gravity compensation reads)."""
+        (which gravity compensation reads). With ``position_increment`` this moves
+        :attr:`target` (once per env step: the env calls it before each physics step)."""
         if self.control == "torque":
             return action * self.tau_max
         if self.control == "position":
             u = 0.5 * (self.q_low + self.q_high) + action * 0.5 * (self.q_high - self.q_low)
+        elif self.incremental:
+            np.clip(self.target + action * self._target_step, self.q_low, self.q_high, out=self.target)
+            u = self.target.copy()
         else:
             u = action * self.qd_max
         if self.gravity_compensation:
@@ -243,7 +266,8 @@ class ArmPhysics:
             for i, rng in enumerate(rngs):
                 H[i, :3] = -rng.normal(size=3) * self.disturbance_std[0]
                 H[i, 3:] = -rng.normal(size=3) * self.disturbance_std[1]
-        ok, tools, self.features = self.sim.step_observe(command, H, self._inv_qd_max)
+        ok, tools, features = self.sim.step_observe(command, H, self._inv_qd_max)
+        self.features = self._with_target_offset(features)
         if ok:
             return Stepped(tools, self._all_ok, self._all_ok, True)
         st = self.sim.status
@@ -265,25 +289,61 @@ class ArmPhysics:
                 r += max(abs(low[i]), abs(high[i]))
         return r
 
+    def reset_targets(self, idx: Sequence[int]) -> None:
+        """``position_increment``: the targets of the envs ``idx`` set to their (new) q."""
+        if self.incremental:
+            self.target[idx] = self.q[idx]
+
     @property
     def joint_feature_size(self) -> int:
-        """Length of :meth:`joint_features`: 2 per revolute joint, 1 per prismatic, plus n."""
-        return self.sim.feature_size
+        """Length of :meth:`joint_features`: 2 per revolute joint, 1 per prismatic, plus n (and n
+        more with ``position_increment``)."""
+        return self.sim.feature_size + (self.n if self.incremental else 0)
 
     def joint_feature_layout(self) -> list[tuple[str, int]]:
         """The components of :meth:`joint_features` in order, (name, size): ``cos_q`` and ``sin_q``
-        of the revolute joints, ``q_prismatic`` [m], ``qd_scaled`` (qd / qd_max, every joint)."""
+        of the revolute joints, ``q_prismatic`` [m], with ``position_increment`` ``target_offset``
+        (q* - q [rad or m], revolute joints wrapped to [-pi, pi)), and ``qd_scaled`` (qd / qd_max,
+        every joint)."""
         n_rev = int(self.model.revolute.sum())
-        return [("cos_q", n_rev), ("sin_q", n_rev), ("q_prismatic", self.n - n_rev), ("qd_scaled", self.n)]
+        target = [("target_offset", self.n)] if self.incremental else []
+        return [
+            ("cos_q", n_rev),
+            ("sin_q", n_rev),
+            ("q_prismatic", self.n - n_rev),
+            *target,
+            ("qd_scaled", self.n),
+        ]
 
     def joint_feature_bounds(self) -> tuple[Array, Array]:
         """Bounds of :meth:`joint_features`: [-1, 1] for cos/sin, the out-of-range bounds for
-        prismatic q, +-EXPLOSION_FACTOR for qd / qd_max."""
+        prismatic q, [-pi, pi] (revolute) or the target range less the out-of-range bounds
+        (prismatic) for the target offset, +-EXPLOSION_FACTOR for qd / qd_max."""
         rev = self.model.revolute
         n_rev = int(rev.sum())
-        low = [-np.ones(2 * n_rev), self.q_bound_low[~rev], -EXPLOSION_FACTOR * np.ones(self.n)]
-        high = [np.ones(2 * n_rev), self.q_bound_high[~rev], EXPLOSION_FACTOR * np.ones(self.n)]
+        low = [-np.ones(2 * n_rev), self.q_bound_low[~rev]]
+        high = [np.ones(2 * n_rev), self.q_bound_high[~rev]]
+        if self.incremental:
+            low.append(np.where(rev, -np.pi, self.q_low - self.q_bound_high))
+            high.append(np.where(rev, np.pi, self.q_high - self.q_bound_low))
+        low.append(-EXPLOSION_FACTOR * np.ones(self.n))
+        high.append(EXPLOSION_FACTOR * np.ones(self.n))
         return np.concatenate(low), np.concatenate(high)
+
+    def _target_offset(self) -> Array:
+        """q* - q (N, n) of ``position_increment``, revolute joints wrapped to [-pi, pi)."""
+        offset = self.target - self.q
+        rev = self.model.revolute
+        offset[:, rev] = np.remainder(offset[:, rev] + np.pi, 2 * np.pi) - np.pi
+        return offset
+
+    def _with_target_offset(self, features: Array) -> Array:
+        """The simulator's joint features (N, 2 n_R + n_P + n) with ``position_increment``'s
+        target offset inserted before qd / qd_max (a new array), else ``features`` itself."""
+        if not self.incremental:
+            return features
+        k = features.shape[1] - self.n
+        return np.concatenate((features[:, :k], self._target_offset(), features[:, k:]), axis=1)
 
     def tool_poses(self) -> Array:
         """Tool poses (N, 4, 4) at the current state (a fresh array)."""
@@ -294,19 +354,17 @@ class ArmPhysics:
         :meth:`joint_features`) computed with them in one compiled pass: what the envs read after
         every step and reset (the numpy path took two thirds of a two-link env's non-physics time
         at 4096 envs)."""
-        tools, self.features = self.sim.observe(self._inv_qd_max)
+        tools, features = self.sim.observe(self._inv_qd_max)
+        self.features = self._with_target_offset(features)
         return tools
 
     def joint_features(self) -> Array:
         """(cos q, sin q) for revolute joints, q for prismatic ones, and qd / qd_max: (N, 2 n_R + n_P + n)
         (numpy; the envs read the same from :attr:`features`, filled by :meth:`observe`)."""
         rev = self.model.revolute
-        if self._all_revolute:
-            return np.concatenate((np.cos(self.q), np.sin(self.q), self.qd * self._inv_qd_max), axis=1)
-        return np.concatenate(
-            (np.cos(self.q[:, rev]), np.sin(self.q[:, rev]), self.q[:, ~rev], self.qd * self._inv_qd_max),
-            axis=1,
-        )
+        target = [self._target_offset()] if self.incremental else []
+        parts = (np.cos(self.q[:, rev]), np.sin(self.q[:, rev]), self.q[:, ~rev], *target)
+        return np.concatenate((*parts, self.qd * self._inv_qd_max), axis=1)
 
     def sample_q(self, rng: np.random.Generator) -> Array:
         """Uniform joint positions inside the (capped) limits, (n,): ``rng.uniform(q_low, q_high)``,

@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 from armgym.dynamics import forward_kinematics, matrix_to_quaternion, rotation_log
 from armgym.dynamics.simulator import REACH_ROWS, REACH_TERMS, reach_position
 from armgym.envs import checks
-from armgym.envs.base import ArmEnv, ArmTask, ArmVectorEnv, _checked
+from armgym.envs.base import ArmEnv, ArmTask, ArmVectorEnv, _checked, precision
 
 Array = NDArray[np.float64]
 GOALS = ("position", "pose")
@@ -27,13 +27,20 @@ class ReachTask(ArmTask):
         "orientation": 0.3,
         "control": 0.01,
         "velocity": 0.0,
+        "precision": 0.0,
     }
 
     def __init__(
-        self, num_envs: int, goal: str = "position", orientation_tolerance: float = 0.1, **kwargs: Any
+        self,
+        num_envs: int,
+        goal: str = "position",
+        orientation_tolerance: float = 0.1,
+        precision_scale: float = 0.01,
+        **kwargs: Any,
     ) -> None:
         self.goal_kind = checks.choice("goal", goal, GOALS)
         self.orientation_tolerance = checks.positive("orientation_tolerance", orientation_tolerance, np.pi)
+        self.precision_scale = checks.positive("precision_scale", precision_scale, high=1e3)
         super().__init__(num_envs, **kwargs)
         self.goal_pos = np.zeros((num_envs, 3))
         self.goal_rot = np.tile(np.eye(3), (num_envs, 1, 1))
@@ -41,11 +48,13 @@ class ReachTask(ArmTask):
         self._goal_q = np.zeros((num_envs, self.n))
         self._drawn: list[int] = []  # envs whose goal is drawn but not yet computed
         w = self.reward_weights
-        self._weights = np.array([w["distance"], w["control"], w["velocity"], w["success"]])
+        self._weights = np.array(
+            [w["distance"], w["control"], w["velocity"], w["success"], w["precision"], self.precision_scale]
+        )
         #: the reward terms the compiled step reports, named as the numpy methods name them
         names = ["sparse"] if self.reward_type == "sparse" else ["distance", "control"]
         if self.reward_type == "dense":
-            names += [name for name in ("velocity", "success") if w[name]]
+            names += [name for name in ("velocity", "precision", "success") if w[name]]
         self._term_rows = tuple((name, REACH_ROWS[name]) for name in names)
 
     def observation_layout(self) -> list[tuple[str, int]]:
@@ -159,6 +168,8 @@ class ReachTask(ArmTask):
         }
         if w["velocity"]:
             terms["velocity"] = -w["velocity"] * np.sum((self.physics.qd / self.physics.qd_max) ** 2, axis=-1)
+        if w["precision"]:
+            terms["precision"] = precision(measured["distance"], w["precision"], self.precision_scale)
         if self.goal_kind == "pose":
             terms["orientation"] = -w["orientation"] * np.linalg.norm(measured["orientation_error"], axis=-1)
         return terms
@@ -237,9 +248,11 @@ class ReachEnv(ArmEnv):
     ## Reward
 
     Dense: ``distance = -w_d |goal - p|``, ``control = -w_u |a|^2``, ``orientation = -w_o |e_O|``
-    (pose goals), ``velocity = -w_v |qd / qd_max|^2`` (off by default); weights
-    ``reward_weights`` (defaults ``{"distance": 1.0, "orientation": 0.3, "control": 0.01,
-    "velocity": 0.0}``). Sparse: ``sparse = -1`` until success, 0 then. Each term is in
+    (pose goals), ``velocity = -w_v |qd / qd_max|^2`` (off by default), ``precision = w_p
+    exp(-|goal - p| / precision_scale)`` (off by default; as Track's, it pays for the last
+    millimetres, where the linear term's slope is small); weights ``reward_weights`` (defaults
+    ``{"distance": 1.0, "orientation": 0.3, "control": 0.01, "velocity": 0.0, "precision":
+    0.0}``). Sparse: ``sparse = -1`` until success, 0 then. Each term is in
     ``info["reward_<name>"]`` and the reward is their sum.
 
     ## Starting state
@@ -263,6 +276,7 @@ class ReachEnv(ArmEnv):
     - COMMON_ARGUMENTS
     - ``goal`` (``"position"``): ``"position"`` or ``"pose"`` (position and orientation).
     - ``orientation_tolerance`` (0.1): [rad], pose goals.
+    - ``precision_scale`` (0.01): the length scale of the precision term [m].
 
     ## Version history
 

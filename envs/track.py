@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from armgym.envs import checks
-from armgym.envs.base import ArmEnv, ArmTask, ArmVectorEnv, _checked
+from armgym.envs.base import ArmEnv, ArmTask, ArmVectorEnv, _checked, precision
 from armgym.envs.trajectories import KINDS, Paths, evaluate_with_preview, random_plane, reference_now
 
 Array = NDArray[np.float64]
@@ -137,7 +137,7 @@ class TrackTask(ArmTask):
             "control": -w["control"] * np.einsum("ij,ij->i", action, action),
         }
         if w["precision"]:
-            terms["precision"] = w["precision"] * np.exp(-error / self.precision_scale)
+            terms["precision"] = precision(error, w["precision"], self.precision_scale)
         return terms
 
     def _success(self, measured: Mapping[str, Array]) -> NDArray[np.bool_]:

@@ -99,13 +99,15 @@ armgym/Reach-v0:
 # flat at 0.78 to 0.83 from 16 M on.
 # The Panda's five 15 M runs (IQM 0.859 [0.792, 0.917]) resumed to 20 M: 0.906 [0.833, 0.943],
 # every seed 0.812 or more.
-armgym/Reach-v0@puma560:  # as measured above: gamma 0.99, bonus 2 at the 0.05 m criterion
+armgym/Reach-v0@puma560:  # as measured above and below: gamma 0.99, bonus 2, 256 x 256 at 3e-4
   gamma: 0.99
+  learning_rate: 0.0003
+  policy_kwargs: {net_arch: [256, 256], log_std_init: -2.0}
   env_kwargs:
     control: position
     gravity_compensation: true
     success_tolerance: 0.05
-    reward_weights: {success: 2.0}
+    reward_weights: {success: 2.0, precision: 1.0}
 armgym/Reach-v0@panda:
   gamma: 0.99
   env_kwargs:

@@ -16,15 +16,16 @@ from numba import njit
 from armgym.dynamics.kernels.common import JIT
 
 #: rows of the reward-term array :func:`reach_position` fills: dense terms, or the sparse one (row 0)
-REACH_DISTANCE, REACH_CONTROL, REACH_VELOCITY, REACH_SUCCESS = 0, 1, 2, 3
+REACH_DISTANCE, REACH_CONTROL, REACH_VELOCITY, REACH_SUCCESS, REACH_PRECISION = 0, 1, 2, 3, 4
 REACH_SPARSE = 0
-REACH_TERMS = 4
+REACH_TERMS = 5
 #: those rows by the name the numpy methods give each term
 REACH_ROWS = {
     "distance": REACH_DISTANCE,
     "control": REACH_CONTROL,
     "velocity": REACH_VELOCITY,
     "success": REACH_SUCCESS,
+    "precision": REACH_PRECISION,
     "sparse": REACH_SPARSE,
 }
 
@@ -58,12 +59,14 @@ def reach_position(tools, features, goal, action, weights, tolerance, sparse, ob
     """One Reach step's outcome for N envs with position goals: ``obs`` (N, F + 6) = (joint
     features (N, F), tool position p, goal - p), ``distance`` |goal - p| [m], ``success`` (distance
     < ``tolerance``), the reward terms ``terms`` (REACH_TERMS, N) (dense: -w_d |goal - p|,
-    -w_u |a|^2, -w_v |qd / qd_max|^2 from the features' last n entries, w_s success, with
-    ``weights`` = (w_d, w_u, w_v, w_s); ``sparse``: success - 1 in row REACH_SPARSE); returns the
-    reward (N,), the sum of the terms."""
+    -w_u |a|^2, -w_v |qd / qd_max|^2 from the features' last n entries, w_s success,
+    w_p exp(-|goal - p| / s), with ``weights`` = (w_d, w_u, w_v, w_s, w_p, s); ``sparse``: success
+    - 1 in row REACH_SPARSE); returns the reward (N,), the sum of the terms (in that order, the
+    zero-weight velocity, precision and success terms left out)."""
     N, F = features.shape
     n = action.shape[1]
     w_d, w_u, w_v, w_s = weights[0], weights[1], weights[2], weights[3]
+    w_p, scale = weights[4], weights[5]
     reward = np.empty(N)
     for i in range(N):
         for k in range(F):
@@ -93,9 +96,12 @@ def reach_position(tools, features, goal, action, weights, tolerance, sparse, ob
         terms[REACH_CONTROL, i] = u2 * -w_u
         terms[REACH_VELOCITY, i] = -w_v * v2
         terms[REACH_SUCCESS, i] = w_s * (1.0 if ok else 0.0)
+        terms[REACH_PRECISION, i] = w_p * np.exp(-d / scale) if w_p != 0.0 else 0.0
         reward[i] = terms[REACH_DISTANCE, i] + terms[REACH_CONTROL, i]
         if w_v != 0.0:
             reward[i] += terms[REACH_VELOCITY, i]
+        if w_p != 0.0:
+            reward[i] += terms[REACH_PRECISION, i]
         if w_s != 0.0:
             reward[i] += terms[REACH_SUCCESS, i]
     return reward

@@ -117,7 +117,7 @@ def test_bad_actions_raise_and_out_of_bounds_saturate():
     assert a.shape == (1, 2)
 
 
-@pytest.mark.parametrize("control", ["torque", "position", "velocity"])
+@pytest.mark.parametrize("control", ["torque", "position", "position_increment", "velocity"])
 def test_control_modes_run(control):
     env = gym.make("armgym/Reach-v0", robot="puma560", control=control)
     env.reset(seed=0)
@@ -173,7 +173,7 @@ def test_gravity_compensation_holds_the_commanded_pose(control):
     np.testing.assert_allclose(ph.qd[0], 0.0, atol=1e-6)
 
 
-@pytest.mark.parametrize("control", ["position", "velocity"])
+@pytest.mark.parametrize("control", ["position", "position_increment", "velocity"])
 @pytest.mark.parametrize("robot", ["puma560", "panda"])
 def test_gravity_compensation_is_the_pd_law_plus_gravity_at_the_step_start(robot, control):
     """One env step (one integration step) with the compensation equals a torque-controlled step
@@ -198,6 +198,9 @@ def test_gravity_compensation_is_the_pd_law_plus_gravity_at_the_step_start(robot
         if control == "position":
             q_star = 0.5 * (ph.q_low + ph.q_high) + a * 0.5 * (ph.q_high - ph.q_low)
             tau = kp * (q_star - q0) - kd * qd0 + g
+        elif control == "position_increment":  # the target starts at q0 and moves by a qd_max dt
+            q_star = np.clip(q0 + a * ph.qd_max * pd.dt, ph.q_low, ph.q_high)
+            tau = kp * (q_star - q0) - kd * qd0 + g
         else:
             tau = kd * (a * ph.qd_max - qd0) + g
         tau = np.clip(tau, -ph.tau_max, ph.tau_max)
@@ -208,7 +211,10 @@ def test_gravity_compensation_is_the_pd_law_plus_gravity_at_the_step_start(robot
 
 
 def test_gravity_compensation_arguments_are_checked():
-    with pytest.raises(ValueError, match=r"gravity_compensation applies to control='position' or 'velocity'"):
+    with pytest.raises(
+        ValueError,
+        match=r"gravity_compensation applies to control='position', 'position_increment' or 'vel",
+    ):
         gym.make("armgym/Reach-v0", gravity_compensation=True)
     with pytest.raises(ValueError, match=r"gravity_compensation needs every kp > 0.*kp=\[0.0, 50.0\]"):
         gym.make("armgym/Reach-v0", control="position", kp=[0.0, 50.0], gravity_compensation=True)
@@ -268,9 +274,51 @@ def test_position_control_stops_within_the_coulomb_dead_band_of_its_gains(w):
     assert worst > 0.5
 
 
+def test_position_increment_moves_its_target_by_the_action_inside_the_limits():
+    """``position_increment``: a reset sets q* to the start q; each step moves it by
+    a * qd_max * dt, clipped to the joint limits; the observation's ``target_offset`` is q* - q
+    (revolute joints wrapped to [-pi, pi)), every step checked against those formulas."""
+    env = gym.make("armgym/Reach-v0", robot="stanford", control="position_increment").unwrapped
+    ph = env.task.physics
+    rng = np.random.default_rng(1)
+    q0 = rng.uniform(ph.q_low, ph.q_high)
+    obs, _ = env.reset(seed=0, options={"q0": q0})
+    offset = env.task.observation_slices()["target_offset"]
+    np.testing.assert_array_equal(ph.target[0], q0)
+    np.testing.assert_array_equal(obs[offset], 0.0)
+    expected = q0.copy()
+    for k in range(190):  # the last 170 steps push every target into its upper limit
+        a = rng.uniform(-1, 1, ph.n) if k < 20 else np.ones(ph.n)
+        obs, *_ = env.step(a)
+        expected = np.minimum(np.maximum(expected + a * ph.qd_max * env.dt, ph.q_low), ph.q_high)
+        np.testing.assert_allclose(ph.target[0], expected, rtol=0, atol=1e-12)
+        d = expected - ph.q[0]
+        d = np.where(ph.model.revolute, np.angle(np.exp(1j * d)), d)
+        np.testing.assert_allclose(obs[offset], d.astype(np.float32), rtol=1e-6, atol=1e-6)
+    np.testing.assert_array_equal(ph.target[0], ph.q_high)
+    ph.q[0, 0] = ph.target[0, 0] - 4.0  # a revolute offset past pi is wrapped into the bounds
+    ph.observe()
+    k = env.task.observation_slices()["target_offset"].start
+    assert ph.features[0, k] == pytest.approx(4.0 - 2 * np.pi, abs=1e-12)
+
+
+def test_position_increment_with_gravity_compensated_holds_its_pose_at_a_zero_action():
+    """A zero action keeps q* = q0: with the gravity compensated the arm stays at rest exactly."""
+    env = gym.make(
+        "armgym/Reach-v0", robot="puma560", control="position_increment", gravity_compensation=True
+    ).unwrapped
+    q0 = np.array([0.3, -0.4, 0.5, 0.1, -0.2, 0.3])
+    env.reset(seed=0, options={"q0": q0})
+    for _ in range(100):
+        env.step(np.zeros(6))
+    np.testing.assert_allclose(env.task.physics.q[0], q0, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(env.task.physics.qd[0], 0.0, atol=1e-12)
+
+
 def test_pd_bandwidth_is_checked():
     with pytest.raises(
-        ValueError, match=r"pd_bandwidth sets the PD gains of control='position' or 'velocity'"
+        ValueError,
+        match=r"pd_bandwidth sets the PD gains of control='position', 'position_increment' or",
     ):
         gym.make("armgym/Reach-v0", pd_bandwidth=20.0)
     for bad in (0.0, -3.0, float("nan")):
@@ -393,29 +441,39 @@ def test_contact_approach_term_is_the_height_in_desired_depths(above):
     assert info["reward_force"] == pytest.approx(-0.5 * abs(f_n - f_d) / f_d, rel=1e-6)
 
 
-def test_track_precision_term_pays_the_exponential_of_the_error_in_its_scale():
-    """``precision = w_p exp(-e / precision_scale)`` of the step's tracking error e; the other
-    terms and the dynamics are those of an env without it (weight 0, the default: no term)."""
+@pytest.mark.parametrize(
+    ("env_id", "error_key"), [("armgym/Track-v0", "tracking_error"), ("armgym/Reach-v0", "distance")]
+)
+def test_the_precision_term_pays_the_exponential_of_the_error_in_its_scale(env_id, error_key):
+    """``precision = w_p exp(-e / precision_scale)`` of the step's tracking error or goal distance
+    e; the other terms and the dynamics are those of an env without it (weight 0, the default: no
+    term). Reach's goal is the start's tool position, so the errors grow from 0 past the scale."""
     w, scale = 0.7, 0.02
-    with_term = gym.make("armgym/Track-v0", reward_weights={"precision": w}, precision_scale=scale)
-    without = gym.make("armgym/Track-v0")
-    with_term.reset(seed=4)
-    without.reset(seed=4)
+    with_term = gym.make(env_id, reward_weights={"precision": w}, precision_scale=scale)
+    without = gym.make(env_id)
+    options = None
+    if env_id == "armgym/Reach-v0":
+        from armgym.dynamics import forward_kinematics
+
+        q0 = np.array([0.4, -0.8])
+        options = {"q0": q0, "goal": forward_kinematics(with_term.unwrapped.task.model, q0)[:3, 3]}
+    with_term.reset(seed=4, options=options)
+    without.reset(seed=4, options=options)
     rng = np.random.default_rng(0)
     errors = []
     for _ in range(30):
         a = rng.uniform(-0.2, 0.2, 2).astype(np.float32)
         _, r, _, _, info = with_term.step(a)
         _, r0, _, _, info0 = without.step(a)
-        e = info["tracking_error"]
+        e = info[error_key]
         errors.append(e)
         assert info["reward_precision"] == pytest.approx(w * np.exp(-e / scale), rel=1e-12)
-        assert "reward_precision" not in info0 and e == info0["tracking_error"]
+        assert "reward_precision" not in info0 and e == info0[error_key]
         assert r - r0 == pytest.approx(info["reward_precision"], abs=1e-12)
     assert min(errors) < scale < max(errors)  # the steps saw both sides of the scale
     for bad in (0.0, -0.01, float("nan")):
         with pytest.raises(ValueError, match="precision_scale"):
-            gym.make("armgym/Track-v0", precision_scale=bad)
+            gym.make(env_id, precision_scale=bad)
 
 
 @pytest.mark.parametrize("suffix", [".gif", ".mp4"])

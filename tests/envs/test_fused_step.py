@@ -17,7 +17,10 @@ from tests.conftest import random_arm
 
 SETTINGS = {
     "dense": {},
-    "dense, every term": {"reward_weights": {"velocity": 0.3, "success": 2.0, "control": 0.5}},
+    "dense, every term": {
+        "reward_weights": {"velocity": 0.3, "success": 2.0, "control": 0.5, "precision": 1.5},
+        "precision_scale": 0.03,
+    },
     "sparse, position control": {
         "reward_type": "sparse",
         "control": "position",

@@ -15,12 +15,18 @@ from armgym.envs.sb3 import SB3VecEnv
 IDS = sorted(ENV_IDS)
 
 
-@pytest.mark.parametrize("env_id", IDS)
-@pytest.mark.parametrize("robot", ["two_link_planar", "stanford"])
-def test_vector_env_equals_single_envs(env_id, robot):
+@pytest.mark.parametrize(
+    ("env_id", "robot", "control"),
+    [
+        *[(env_id, robot, "torque") for env_id in IDS for robot in ("two_link_planar", "stanford")],
+        ("armgym/Reach-v0", "stanford", "position_increment"),  # the targets reset with the envs
+    ],
+)
+def test_vector_env_equals_single_envs(env_id, robot, control):
     N, steps = 4, 40
     kwargs = {
         "robot": robot,
+        "control": control,
         "max_episode_steps": 15,
         "disturbance_std": (0.5, 0.0),
         "randomize": {"mass": 0.1},
@@ -167,11 +173,19 @@ def test_the_fused_observation_pass_equals_the_numpy_path(robot):
     from tests.conftest import random_arm, random_state
 
     model = random_arm(np.random.default_rng(5)) if robot == "random" else robot
-    for N, randomize in ((70, None), (70, {"mass": 0.2}), (3, None)):  # 70 >= 64: the threaded driver
-        ph = ArmPhysics(model, num_envs=N, randomize=randomize)
+    cases = (
+        (70, None, "torque"),
+        (70, {"mass": 0.2}, "torque"),
+        (3, None, "torque"),
+        (70, None, "position_increment"),
+    )
+    for N, randomize, control in cases:  # 70 >= 64: the threaded driver
+        ph = ArmPhysics(model, num_envs=N, randomize=randomize, control=control)
         ph.randomize_models(range(N), [np.random.default_rng(i) for i in range(N)])
         rng = np.random.default_rng(0)
         ph.q[:], ph.qd[:], _ = random_state(ph.model, rng, (N,))
+        if control == "position_increment":  # targets anywhere in the limits: offsets past pi too
+            ph.target[:] = rng.uniform(ph.q_low, ph.q_high, (N, ph.n))
         tools = ph.observe()
         np.testing.assert_allclose(tools, ph.tool_poses(), rtol=0, atol=1e-14)
         np.testing.assert_allclose(ph.features, ph.joint_features(), rtol=0, atol=1e-15)
