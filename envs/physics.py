@@ -3,16 +3,16 @@
 One :class:`ArmPhysics` serves a single env (N = 1) and a native vector env (N = num_envs) alike,
 so both run the same code. Actions in [-1, 1] are mapped to commands:
 
-======================  ==============================================  ==================================
-control                 command                                         applied torque (every sim step)
-======================  ==============================================  ==================================
-``torque``              tau = a * tau_max                               tau
-``position``            q* = mid + a * half range of the limits         sat(K_P (q* - q) - K_D qd, tau_max)
-``position_increment``  q*_k = clip(q*_(k-1) + a * qd_max * dt, limits)  as ``position``
-``velocity``            qd* = a * qd_max                                sat(K_D (qd* - qd), tau_max)
-======================  ==============================================  ==================================
+======================  ================================================  ===================================
+control                 command                                           applied torque (every sim step)
+======================  ================================================  ===================================
+``torque``              tau = a * tau_max                                 tau
+``position``            q* = mid + a * half range of the limits           sat(K_P (q* - q) - K_D qd, tau_max)
+``position_increment``  q*_k = clip(q*_(k-1) + a * qd_max * dt, limits)   as ``position``
+``velocity``            qd* = a * qd_max                                  sat(K_D (qd* - qd), tau_max)
+======================  ================================================  ===================================
 
-``position_increment`` moves the position target by at most the velocity limit times the env
+``position_increment`` moves the position target by at most the velocity   limit times the env
 step per step, inside the (capped) joint limits; a reset sets it to the start q, so a zero action
 holds the start pose. The target is part of the state: the joint features then include
 ``target_offset`` = q* - q (wrapped to [-pi, pi) for revolute joints), and the policy can nudge the

@@ -1,6 +1,6 @@
 # Reach on the bigger arms: the default agent (configs/training/ppo.yaml's armgym/Reach-v0@puma560
 # and @panda sections: gravity-compensated joint position control) trained with 5 seeds, the PUMA
-# 560 for 30 M env steps and the Panda for 20 M, beside the analytic controllers with the exact
+# 560 for 15 M env steps and the Panda for 20 M, beside the analytic controllers with the exact
 # and a 30 % wrong model (torque control), all on the benchmark's 64 held-out episodes. Each
 # trained policy is evaluated with the actuation it learned with (armgym.agents.sweep_config).
 # `armgym sweep arms` (local, 2 cores: about 2 h here, the PUMA's runs about 15 min each); keys:
@@ -18,6 +18,10 @@
 # at 10 M, 0.880 [0.854, 0.901] resumed to 15 M.
 # The Panda's five 15 M runs resumed to 20 M: 0.906 [0.833, 0.943] (0.812, 0.922, 0.953, 0.922,
 # 0.875), every seed and the interval above 0.8; so the Panda's budget is 20 M.
+# The PUMA's section then changed (ppo.yaml: 256 x 256 networks at 3e-4 and the precision term).
+# Its half of this file, 15 M steps in one go (5 seeds, 9.5 to 10.5 min each here): 0.865
+# [0.818, 0.875] (0.859, 0.875, 0.859, 0.797, 0.875; seed 3 still rising, 0.719, 0.766, 0.797 at
+# 9, 12, 15 M), median final error IQM 10.6 mm (29 mm before); so the PUMA's budget is 15 M.
 name: arms
 envs:
   armgym/Reach-v0: {}
@@ -26,7 +30,7 @@ agents: [ppo, clik_ct, osc_ct, pd_gravity]
 model_errors: [0.0, 0.3]
 seeds: [0, 1, 2, 3, 4]
 budget:
-  timesteps: {armgym/Reach-v0@puma560: 30000000, armgym/Reach-v0@panda: 20000000}
+  timesteps: {armgym/Reach-v0@puma560: 15000000, armgym/Reach-v0@panda: 20000000}
   eval_every: 2000000
 evaluation:
   seeds: [1000000, 1001000, 1002000, 1003000]

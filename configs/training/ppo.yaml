@@ -99,6 +99,31 @@ armgym/Reach-v0:
 # flat at 0.78 to 0.83 from 16 M on.
 # The Panda's five 15 M runs (IQM 0.859 [0.792, 0.917]) resumed to 20 M: 0.906 [0.833, 0.943],
 # every seed 0.812 or more.
+# What the PUMA's misses were, and what took the margin (measured on 512 held-out episodes, seeds
+# 3 000 000 on, beside the sweep's 64: a seed's number here moves by about 0.02, there by 0.06).
+# Seed 2's 30 M run (0.750 on the 64) reached 0.750 on the 512. Its misses were not near misses:
+# 82 % ended more than 0.1 m from the goal (median 0.28 m), the arm at rest (the last 50 steps
+# moved each joint a median 0.04 rad at most) where the policy's target met the arm's pose. They
+# grew with the waist travel the goal asked (success 0.88 below 1 rad, 0.51 beyond 4 rad) and near
+# the shoulder singularity (the goal within 0.1 m of the plane through the base axis along the
+# shoulder offset: 0.49 to 0.55 of those goals).
+# - A learning rate lowered for the last steps: seed 2's 30 M run continued 4 M steps at 2e-4
+#   gave 0.748, at the 1e-3 it trained with 0.758.
+# - The precision term w exp(-|goal - p| / 0.01 m), as Track's; seed 0, 10 M steps. This section
+#   as it was gave 0.812 (median final error 26 mm). With w = 1: 0.818 (19 mm); w = 3: 0.781
+#   (14 mm). It buys the last centimetre, not the goals missed by decimetres. With pd_bandwidth
+#   20 and w = 1: 0.729.
+# - `control: position_increment` (the action moves the target, and the policy observes q* - q):
+#   0.021 at 10 M, with most updates stopped by the KL limit after one epoch. With target_kl 0.05
+#   and an initial log std of -1: 0.295. That run reached 0.65 to 0.71 of the goals near the
+#   singularity, where absolute targets do worst, but only 0.05 of the far goals: it had not yet
+#   learnt to travel. Stopped there (40 k env steps/s against 70 k).
+# - 256 x 256 networks at a learning rate of 3e-4, with w = 1, 10 M steps: seed 0 0.850 (median
+#   13 mm), seed 1 0.885 (14 mm), seed 2 0.816 (17 mm). The same seeds in the old section's 30 M
+#   runs: 0.922, 0.781 and 0.750 on the 64. This section now trains so; each 10 M steps takes
+#   about 7 min here, 2.8x the 128 x 128 network's wall time. The arms sweep's PUMA half with it,
+#   5 seeds, 15 M steps in one go: IQM 0.865 [0.818, 0.875] (0.859, 0.875, 0.859, 0.797, 0.875),
+#   median final error IQM 10.6 mm; with the old section at 30 M 0.818 [0.760, 0.901] and 29 mm.
 armgym/Reach-v0@puma560:  # as measured above and below: gamma 0.99, bonus 2, 256 x 256 at 3e-4
   gamma: 0.99
   learning_rate: 0.0003

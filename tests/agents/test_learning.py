@@ -113,17 +113,16 @@ def test_the_panda_learns_reach_with_gravity_compensated_position_control(tmp_pa
 
 @pytest.mark.slow
 def test_the_puma_learns_reach_with_gravity_compensated_position_control(tmp_path):
-    """The PUMA 560 after the arms sweep's 30 M steps (about 15 min) of its section of the default
-    agent. #15's 0.8 is met by the IQM over 5 seeds (configs/sweeps/arms.yaml: 0.818, the sweep's
-    10 M runs resumed to 30 M), not by every seed (0.875, 0.828, 0.719, 0.797, 0.828), and a
-    seed's number changes with the machine, so one seed is held to 0.65: the lowest of the five
-    (0.719) less four goals of 64. At 10 M steps the same seeds gave 0.453 to 0.828; this test
-    (seed 0, 30 M in one go, 16.7 min) measured 0.906."""
+    """The PUMA 560 after the arms sweep's 15 M steps (about 10 min) of its section of the default
+    agent (256 x 256 networks, the precision term). #15's 0.8 is met by the IQM over 5 seeds and
+    its interval (configs/sweeps/arms.yaml: 0.865 [0.818, 0.875]), not by every seed (0.859,
+    0.875, 0.859, 0.797, 0.875; seed 0 is this test's), and a seed's number changes with the
+    machine, so one seed is held to 0.73: the lowest of the five (0.797) less four goals of 64."""
     env = "armgym/Reach-v0"
-    policy = _trained(tmp_path, env, 30_000_000, robot="puma560")
+    policy = _trained(tmp_path, env, 15_000_000, robot="puma560")
     assert policy.actuation == {"control": "position", "gravity_compensation": True, "pd_bandwidth": 10.0}
     trained = held_out(policy.for_env, env, {"robot": "puma560", **policy.actuation})
-    assert trained["success"].mean() >= 0.65
+    assert trained["success"].mean() >= 0.73
 
 
 @pytest.mark.slow
