@@ -92,10 +92,22 @@ def _derivatives() -> None:
 
 
 _SIZES = {"parallel": PARALLEL_MIN_BATCH, "serial": 1}  # the batch size that picks each driver
-_FUNCTIONS = ("forward_dynamics", "inverse_dynamics", "inertia_matrix")
+_FUNCTIONS = ("inverse_dynamics", "inertia_matrix")
+
+
+def _both_drivers(task: Callable[..., None], *args: object) -> None:
+    """``task(*args, N)`` at the batch size of the threaded driver, then of the serial one, in
+    one process: the serial drivers of the simulation and of forward dynamics call functions the
+    threaded ones compile too (cold, here: the simulation's serial driver 76 s after the threaded
+    one against 125 s alone, forward dynamics' 1 s against 39 s)."""
+    for N in _SIZES.values():
+        task(*args, N)
+
+
 #: name -> (function, arguments), the longest first (the simulation compiles the integrator too)
 TASKS: dict[str, tuple[Callable[..., None], tuple]] = {
-    **{f"simulate_{kind}": (_simulation, (N,)) for kind, N in _SIZES.items()},
+    "simulate": (_both_drivers, (_simulation,)),
+    "forward_dynamics": (_both_drivers, (_dynamics, "forward_dynamics")),
     "derivatives": (_derivatives, ()),
     **{f"{f}_{kind}": (_dynamics, (f, N)) for kind, N in _SIZES.items() for f in _FUNCTIONS},
 }

@@ -33,6 +33,7 @@ def test_warm_up_in_process_leaves_every_driver_compiled():
 def test_warm_up_in_worker_processes_and_its_arguments(capsys):
     assert warmup.main(["--processes", "2"]) == 0
     out = capsys.readouterr().out
-    assert all(f"{name.lower()}_{kind}" in out for name in DRIVERS[:3] for kind in ("serial", "parallel"))
+    assert all(f"{name.lower()}_{kind}" in out for name in DRIVERS[1:3] for kind in ("serial", "parallel"))
+    assert all(name in out for name in ("simulate", "forward_dynamics", "derivatives"))
     with pytest.raises(ValueError, match="processes"):
         warmup.warm_up(processes=-1)
