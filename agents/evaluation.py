@@ -30,8 +30,9 @@ import armgym.envs  # noqa: F401
 
 PolicyFactory = Callable[[Any], Any]  # venv -> object with predict(obs, state, episode_start, deterministic)
 METRICS = ("success", "final_error", "rms_error", "effort", "time_to_goal")
-#: the errors also summarised by their median over the episodes (``final_error_median``, ...)
-MEDIAN_METRICS = ("final_error", "rms_error")
+#: the errors also summarised by their median over the episodes (``final_error_median``, ...);
+#: ``force_error`` on Contact only
+MEDIAN_METRICS = ("final_error", "rms_error", "force_error")
 #: whether a larger ("max") or a smaller ("min") value of each metric is better
 METRIC_GOALS = {
     "success": "max",
@@ -39,6 +40,8 @@ METRIC_GOALS = {
     "rms_error": "min",
     "final_error_median": "min",
     "rms_error_median": "min",
+    "force_error": "min",
+    "force_error_median": "min",
     "effort": "min",
     "time_to_goal": "min",
 }
@@ -118,15 +121,17 @@ def evaluate_blocks(
     """Mean of each metric over ``len(seeds)`` blocks of ``episodes`` seeded episodes (block s:
     seeds s .. s+episodes-1); ``time_to_goal`` over the episodes that reach the goal (NaN if
     none), ``never`` the fraction that never does; ``final_error_median`` and
-    ``rms_error_median`` the medians of those errors over all the episodes."""
+    ``rms_error_median`` the medians of those errors over all the episodes; on Contact also
+    ``force_error`` and ``force_error_median``, the RMS normal-force error [N]."""
     per_episode = evaluate_episodes(factory, env_id, env_kwargs, episodes, seeds)
-    out = {k: per_episode[k] for k in METRICS}
+    out = {k: per_episode[k] for k in (*METRICS, "force_error") if k in per_episode}
     reached = np.isfinite(out["time_to_goal"])
     summary = {k: float(np.mean(v)) for k, v in out.items() if k != "time_to_goal"}
     summary["time_to_goal"] = float(np.mean(out["time_to_goal"][reached])) if reached.any() else float("nan")
     summary["never"] = float(np.mean(~reached))
     for k in MEDIAN_METRICS:
-        summary[f"{k}_median"] = float(np.median(out[k]))
+        if k in out:
+            summary[f"{k}_median"] = float(np.median(out[k]))
     return summary
 
 
@@ -161,7 +166,7 @@ def benchmark(
                     float(np.nanmean(means)) if np.isfinite(means).any() else float("nan"),
                     float(np.nanstd(means)) if np.isfinite(means).any() else float("nan"),
                 )
-            for k in MEDIAN_METRICS:
+            for k in (k for k in MEDIAN_METRICS if k in per_seed[0]):
                 medians = [np.median(r[k]) for r in per_seed]
                 values[f"{k}_median"] = (float(np.mean(medians)), float(np.std(medians)))
             never = int(sum(np.sum(~np.isfinite(r["time_to_goal"])) for r in per_seed))
@@ -185,6 +190,7 @@ COLUMNS = (
     ("rms_error", "RMS error [m]", "{:.4f}"),
     ("rms_error_median", "median RMS error [m]", "{:.4f}"),
     ("force_error", "RMS force error [N]", "{:.2f}"),
+    ("force_error_median", "median RMS force error [N]", "{:.2f}"),
     ("effort", "effort", "{:.3f}"),
     ("time_to_goal", "time to goal [s]", "{:.2f}"),
 )

@@ -58,6 +58,8 @@ RESULT_METRICS = (
     "rms_error",
     "final_error_median",
     "rms_error_median",
+    "force_error",  # Contact only: RMS normal-force error [N]
+    "force_error_median",
     "effort",
     "time_to_goal",
     "never",

@@ -23,7 +23,7 @@ A sweep file has these keys (only ``envs`` and ``agents`` are required)::
     evaluation:                     # the same episodes for every policy of the sweep
       seeds: [1000000, 1001000]     # block seeds: block s runs the episodes seeded s .. s+episodes-1
       episodes: 16
-      metric: null                  # headline metric: success, or rms_error_median on armgym/Track-v0
+      metric: null                  # headline: success; Track rms_error_median, Contact force_error_median
     resources: {cpus_per_trial: 1, max_concurrent: null}
     retries: {max_failures: 2}      # reruns of a failed trial (from its last checkpoint)
     report: {reps: 10000, seed: 0}  # bootstrap replications and their seed
@@ -59,8 +59,9 @@ from armgym.agents.training import ALGOS, load_hyperparameters
 from armgym.configs import read
 
 #: the headline metric of an env id where it is not ``success``: on Track the median over the
-#: held-out episodes (``armgym.agents.evaluation``: the mean is mostly paths out of reach)
-DEFAULT_METRIC = {"armgym/Track-v0": "rms_error_median"}
+#: held-out episodes (``armgym.agents.evaluation``: the mean is mostly paths out of reach), on
+#: Contact the median RMS normal-force error, the quantity a force controller regulates
+DEFAULT_METRIC = {"armgym/Track-v0": "rms_error_median", "armgym/Contact-v0": "force_error_median"}
 SPACE_KINDS = ("uniform", "loguniform", "choice", "randint")
 
 

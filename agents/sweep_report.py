@@ -7,7 +7,8 @@ deterministic run: its interval is that of the evaluation episodes' mean, a poin
 - the interquartile mean (IQM) and the mean of every metric, each with a 95 % stratified-bootstrap
   confidence interval (``rliable.library.get_interval_estimates``, percentile method);
 - the probability that each learned agent beats each baseline on the env's headline metric
-  (``success``; ``rms_error_median`` on Track, lower is better), with its 95 % interval;
+  (``success``; ``rms_error_median`` on Track and ``force_error_median`` on Contact, lower is
+  better), with its 95 % interval;
 - performance profiles (fraction of runs past each threshold, with bands) and learning curves
   (IQM of the held-out headline metric against env steps, with bands).
 
@@ -213,17 +214,17 @@ def write_sweep_report(folder: str | Path) -> tuple[Path, SweepStatistics]:
         headline = sweep.metric_of(env_id)
         better = "higher" if METRIC_GOALS[headline] == "max" else "lower"
         lines += ["", f"## {env_id}", "", f"Headline metric: `{headline}` ({better} is better)."]
+        env_groups = [g for g in st.groups if g.env == env_id]
+        # a metric no run of this env has (the force error off Contact) gets no column
+        metrics = [m for m in REPORT_METRICS if any(g.iqm[m] for g in env_groups)]
         header = (
-            ["robot", "policy", "n"]
-            + [f"{m} IQM [95% CI]" for m in REPORT_METRICS]
-            + [f"{headline} mean [95% CI]"]
+            ["robot", "policy", "n"] + [f"{m} IQM [95% CI]" for m in metrics] + [f"{headline} mean [95% CI]"]
         )
         table = [
             [g.robot, g.policy, str(g.n)]
-            + [str(g.iqm[m]) if g.iqm[m] else "-" for m in REPORT_METRICS]
+            + [str(g.iqm[m]) if g.iqm[m] else "-" for m in metrics]
             + [str(g.mean[headline]) if g.mean[headline] else "-"]
-            for g in st.groups
-            if g.env == env_id
+            for g in env_groups
         ]
         lines += ["", markdown_table(header, table, left=2)]
         improvements = [

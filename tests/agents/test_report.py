@@ -27,6 +27,22 @@ def test_contact_report_returns_its_table_with_the_force_error_column(tmp_path):
     cells = dict(zip(head.split("|")[1:-1], row.split("|")[1:-1], strict=True))
     direct = evaluate(lambda venv: force_ct(venv), "armgym/Contact-v0", episodes=2, seed=0)
     assert cells[" RMS force error [N] "].split("±")[0].strip() == f"{direct['force_error'].mean():.2f}"
+    median = cells[" median RMS force error [N] "].split("±")[0].strip()
+    assert median == f"{np.median(direct['force_error']):.2f}"
+
+
+def test_held_out_blocks_carry_the_force_error_on_contact_only():
+    from armgym.agents.evaluation import evaluate_blocks, evaluate_episodes
+
+    force_ct = BASELINES["force_ct"]
+    blocks = evaluate_blocks(lambda venv: force_ct(venv), "armgym/Contact-v0", {}, 3, [0, 1000])
+    episodes = evaluate_episodes(lambda venv: force_ct(venv), "armgym/Contact-v0", {}, 3, [0, 1000])
+    assert episodes["force_error"].shape == (6,)
+    assert blocks["force_error"] == np.mean(episodes["force_error"])
+    assert blocks["force_error_median"] == np.median(episodes["force_error"])
+    assert blocks["rms_error_median"] == np.median(episodes["rms_error"])  # along the surface [m]
+    reach = evaluate_blocks(lambda venv: BASELINES["osc_ct"](venv), "armgym/Reach-v0", {}, 2, [0])
+    assert "force_error" not in reach and "force_error_median" not in reach
 
 
 def test_reach_table_has_no_force_column():

@@ -7,6 +7,7 @@ Every test keeps Ray on 127.0.0.1 (RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0 before Ra
 from __future__ import annotations
 
 import json
+import math
 import os
 import signal
 import subprocess
@@ -324,6 +325,55 @@ def test_report_intervals_are_rliables_and_the_estimates_are_right(tmp_path):
     assert str(ppo.iqm["success"]) in path.read_text()
 
 
+def test_a_contact_sweep_reports_the_force_error_and_ranks_by_its_median(tmp_path):
+    from armgym.agents.sweep import write_trials_csv
+    from armgym.agents.sweep_report import sweep_statistics, write_sweep_report
+
+    spec = tiny(
+        envs={"armgym/Contact-v0": {}, "armgym/Reach-v0": {}},
+        agents=[{"name": "ppo", "algo": "ppo", "hyperparameters": TINY_PPO}, "pd_gravity"],
+    )
+    sweep = parse_sweep(spec)
+    assert sweep.metric_of("armgym/Contact-v0") == "force_error_median"
+    rows = []
+    for t in sweep.trials():
+        contact = t["env"] == "armgym/Contact-v0"
+        # the learned agent's median force error below every baseline run's: P(learned > baseline) = 1
+        force = (1.0 + t["model_error"] if t["baseline"] else 0.5 + 0.1 * t["seed"]) if contact else math.nan
+        rows.append(
+            {
+                **{
+                    k: t[k]
+                    for k in ("id", "env", "robot", "agent", "algo", "baseline", "seed", "model_error")
+                },
+                "status": "done",
+                "timesteps": t["timesteps"],
+                **dict.fromkeys(("success", "final_error", "rms_error", "final_error_median"), 0.5),
+                "rms_error_median": 0.5,
+                "force_error": 2 * force,
+                "force_error_median": force,
+                "effort": 0.1,
+                "time_to_goal": 1.0,
+                "never": 0.0,
+                "error": "",
+            }
+        )
+    folder = tmp_path / "s"
+    folder.mkdir()
+    (folder / "sweep.yaml").write_text(yaml.safe_dump({"sweep": spec, "name": "tiny", "trials": []}))
+    write_trials_csv(folder / "trials.csv", rows)
+    assert read_trials_csv(folder / "trials.csv")[0]["force_error_median"] == rows[0]["force_error_median"]
+    st = sweep_statistics(folder)
+    ppo = st.group("armgym/Contact-v0", "default", "ppo")
+    assert ppo.iqm["force_error_median"].value == pytest.approx(0.55)  # seeds 0, 1: 0.5, 0.6
+    contact = [i for i in st.improvements if i.env == "armgym/Contact-v0"]
+    assert {i.metric for i in contact} == {"force_error_median"} and len(contact) == 2
+    assert all(i.probability.value == 1.0 for i in contact)  # lower is better
+    text = write_sweep_report(folder)[0].read_text()
+    contact_part, reach_part = text.split("## armgym/Reach-v0")
+    assert "force_error_median IQM" in contact_part and "force_error" not in reach_part
+
+
 @pytest.mark.parametrize(
     ("change", "key"),
     [
@@ -446,6 +496,9 @@ def test_shipped_sweeps_are_valid_and_benchmark_has_five_seeds():
     assert residual_track.agents[0].residual_scale is None
     arms = load_sweep("arms")
     assert len(arms.seeds) >= 5 and set(arms.robots) == {"puma560", "panda"}
+    contact = load_sweep("residual_contact")
+    assert len(contact.seeds) >= 5 and contact.agents[0].residual == "force_ct:0.3"
+    assert contact.metric_of("armgym/Contact-v0") == "force_error_median"
 
 
 def test_resume_refuses_another_sweep_file_and_resource_overrides(tmp_path):
