@@ -11,7 +11,7 @@ envs' step calls.
 | ``forward`` | Cholesky solve and Coulomb stick-slip forward dynamics |
 | ``lanes`` | forward dynamics of 16 states at once, one per SIMD lane (the batch drivers' common path) |
 | ``derivatives`` | analytic derivatives of inverse and forward dynamics (tangent Newton-Euler) |
-| ``simulation`` | actuation, contact plane, Euler/RK4 substeps, reversal impulse, tool poses |
+| ``simulation`` | actuation, contact plane, Euler (also in lanes) or RK4 substeps, reversal impulse, poses |
 | ``drivers`` | the batch drivers (parallel and serial) built from per-state functions |
 | ``tasks`` | the envs' step bookkeeping and the Reach task's outcome (twins of their numpy methods) |
 

@@ -44,7 +44,8 @@ from armgym.dynamics.kernels.lanes import (
     scratch_size,
 )
 from armgym.dynamics.kernels.newton_euler import crba, inverse_dynamics
-from armgym.dynamics.kernels.simulation import observe_state, simulate_state
+from armgym.dynamics.kernels.simulation import block_in_lanes, observe_state, simulate_block, simulate_state
+from armgym.dynamics.layout import PLANE_ACTIVE
 
 #: batches at least this large run on threads (64 chunks at most); smaller ones on one
 PARALLEL_MIN_BATCH = 64
@@ -153,6 +154,22 @@ FORWARD_DYNAMICS_STATEWISE = batched(forward_dynamics_state)
 _FD_SERIAL, _FD_PARALLEL = FORWARD_DYNAMICS_STATEWISE
 
 
+@njit(inline="always", **JIT)
+def block_chunks(lo, hi):
+    """(blocks of :data:`~lanes.LANES` states per chunk, chunks) for the threaded lanes drivers:
+    up to 64 chunks of whole blocks over the states lo..hi-1."""
+    blocks = (hi - lo) // LANES
+    per = max(1, (blocks + 63) // 64)
+    return per, max(1, (blocks + per - 1) // per)
+
+
+@njit(inline="always", **JIT)
+def block_chunk(lo, hi, per, nchunk, c):
+    """The states a..b-1 of chunk c of :func:`block_chunks` (the last chunk ends at hi)."""
+    a = lo + c * per * LANES
+    return a, hi if c == nchunk - 1 else a + per * LANES
+
+
 @njit(**JIT)
 def forward_dynamics_serial(lo, hi, n, P, Q, QD, TAU, H, has_h, out, status):
     """``forward_dynamics_state`` for the states lo..hi-1 on one thread: blocks of
@@ -187,13 +204,10 @@ def forward_dynamics_parallel(lo, hi, n, P, Q, QD, TAU, H, has_h, out, status):
     wrench, the statewise threaded driver."""
     if has_h:
         return _FD_PARALLEL(lo, hi, n, P, Q, QD, TAU, H, has_h, out, status)
-    blocks = (hi - lo) // LANES
-    per = max(1, (blocks + 63) // 64)  # blocks per chunk
-    nchunk = max(1, (blocks + per - 1) // per)
+    per, nchunk = block_chunks(lo, hi)
     bad = 0
     for c in prange(nchunk):
-        a = lo + c * per * LANES
-        b = hi if c == nchunk - 1 else a + per * LANES
+        a, b = block_chunk(lo, hi, per, nchunk, c)
         bad += forward_dynamics_serial(a, b, n, P, Q, QD, TAU, H, has_h, out, status)
     return bad
 
@@ -206,6 +220,102 @@ FORWARD_DYNAMICS = Drivers(forward_dynamics_serial, forward_dynamics_parallel)
 INVERSE_DYNAMICS = batched(inverse_dynamics_state)
 #: ``(lo, hi, n, P, Q, out, status)``: out[i] = B(q_i) (n, n) by composite rigid bodies
 INERTIA_MATRIX = batched(inertia_matrix_state)
+#: ``SIMULATE``'s arguments: ``simulate_state`` one state after another, what :data:`SIMULATE`
+#: runs for the batches and states its lanes do not take
+SIMULATE_STATEWISE = batched(simulate_state)
+_SIM_STATEWISE_SERIAL, _SIM_STATEWISE_PARALLEL = SIMULATE_STATEWISE
+
+
+@njit(inline="always", **JIT)
+def _lanes_apply(lo, hi, P2, has_h, method, C2):
+    """Whether the simulation of the states lo..hi-1 takes the lanes (:func:`simulate_serial`):
+    one model, no wrench, semi-implicit Euler and no contact plane active for any of them."""
+    if has_h or method != 0 or P2.shape[0] != 1:
+        return False
+    rows = (lo, hi) if C2.shape[0] > 1 else (0, 1)
+    for r in range(rows[0], rows[1]):
+        if C2[r, PLANE_ACTIVE] > 0.5:
+            return False
+    return True
+
+
+@njit(**JIT)
+def simulate_serial(lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status):
+    """``simulate_state`` for the states lo..hi-1 on one thread. Where every state shares one
+    model and there is no wrench, no contact plane and the integrator is semi-implicit Euler (the
+    envs' Reach and Track), each block of :data:`~lanes.LANES` states from lo that
+    ``simulation.block_in_lanes`` admits takes its forward dynamics in SIMD lanes
+    (``simulation.simulate_block``: the same result, bit for bit); the other blocks, the states a
+    block leaves, the last hi - lo mod LANES states and every other batch go state by state (runs
+    of them in one call: each call allocates a workspace, about 1.3 us)."""
+    if not _lanes_apply(lo, hi, P2, has_h, method, C2):
+        return _SIM_STATEWISE_SERIAL(
+            lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status
+        )
+    P = P2[0]
+    V = np.empty(scratch_size(n))
+    V[F_AW * LANES : (F_AW + 3) * LANES] = 0.0  # as in forward_dynamics_serial
+    S = np.empty((5 * LANES, n))
+    redo = np.empty(LANES, np.bool_)
+    bad = 0
+    pending = lo  # states from here to i0 still to step state by state
+    i0 = lo
+    while i0 + LANES <= hi:
+        if block_in_lanes(i0, P, n, Q, QD, U):
+            if pending < i0:
+                bad += _SIM_STATEWISE_SERIAL(
+                    pending, i0, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status
+                )
+            if simulate_block(i0, V, S, redo, n, P, Q, QD, U, dt, substeps, mode, ctrl, Hout, status):
+                for i in range(i0, i0 + LANES):
+                    if redo[i - i0]:
+                        bad += _SIM_STATEWISE_SERIAL(
+                            i,
+                            i + 1,
+                            n,
+                            P2,
+                            Q,
+                            QD,
+                            U,
+                            H,
+                            has_h,
+                            dt,
+                            substeps,
+                            method,
+                            mode,
+                            ctrl,
+                            C2,
+                            Hout,
+                            status,
+                        )
+            pending = i0 + LANES
+        i0 += LANES
+    if pending == hi:
+        return bad
+    return bad + _SIM_STATEWISE_SERIAL(
+        pending, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status
+    )
+
+
+@njit(**PARALLEL_PIPELINE)
+def simulate_parallel(lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status):
+    """:func:`simulate_serial` on numba's threads over up to 64 chunks of whole blocks (the last
+    chunk ends at hi), so every state takes the same path as on one thread; a batch the lanes do
+    not take, the statewise threaded driver."""
+    if not _lanes_apply(lo, hi, P2, has_h, method, C2):
+        return _SIM_STATEWISE_PARALLEL(
+            lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status
+        )
+    per, nchunk = block_chunks(lo, hi)
+    bad = 0
+    for c in prange(nchunk):
+        a, b = block_chunk(lo, hi, per, nchunk, c)
+        bad += simulate_serial(
+            a, b, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status
+        )
+    return bad
+
+
 #: ``(lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, contact, Hout,
 #: status)``: integrate the states in place (Q, QD) under commands U (N, n) for substeps * dt
 #: seconds. P2: (1, L) one packed model for all, or (N, L) one per state (domain randomisation).
@@ -213,8 +323,9 @@ INERTIA_MATRIX = batched(inertia_matrix_state)
 #: Euler, 1: RK4. mode: CONTROL_* (``simulation.actuate``); ctrl (CTRL_ROWS, n): the
 #: actuation-and-bounds record (CTRL_* rows). contact (1, PLANE_SIZE) or (N, PLANE_SIZE): plane
 #: records (PLANE_* columns). Hout (N, 6) receives the contact wrench at the end (a (0, 6) array
-#: skips it). A failed state keeps its value from before the step.
-SIMULATE = batched(simulate_state)
+#: skips it). A failed state keeps its value from before the step. Blocks of 16 states in SIMD
+#: lanes where the batch allows (:func:`simulate_serial`), bit for bit what state by state gives.
+SIMULATE = Drivers(simulate_serial, simulate_parallel)
 #: ``(lo, hi, n, P2, Q, QD, revolute, qd_scale, tools, features)``: the tool poses (N, 4, 4) and
 #: joint features of what an env observes (``simulation.observe_state``)
 OBSERVE = batched(observe_state)
@@ -228,7 +339,7 @@ FORWARD_DYNAMICS_DERIVATIVES = batched(forward_dynamics_derivatives_state)
 
 _ID_SERIAL = INVERSE_DYNAMICS.serial
 _IDD_SERIAL, _FDD_SERIAL = INVERSE_DYNAMICS_DERIVATIVES.serial, FORWARD_DYNAMICS_DERIVATIVES.serial
-_SIM_SERIAL, _OBS_SERIAL = SIMULATE.serial, OBSERVE.serial
+_OBS_SERIAL = OBSERVE.serial
 
 # The one-state kernels below call the serial drivers with the state range, the flags and the
 # gravity scale as computed values, not as constants: numba types a constant argument as a literal
@@ -309,6 +420,8 @@ def step_observe(
     the compiled drivers rather than inlining their per-state code again, which would compile the
     simulation a second time on a fresh machine. No threaded twin: at 4096 states one prange loop
     over both per-state functions ran 2 to 7 % slower than the two threaded drivers (measured)."""
-    bad = _SIM_SERIAL(lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status)
+    bad = simulate_serial(
+        lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status
+    )
     _OBS_SERIAL(lo, hi, n, P2, Q, QD, revolute, qd_scale, tools, features)
     return bad

@@ -15,6 +15,10 @@ select per access that hides the affine address from LLVM (without it, the loops
 and the block ran no faster than the per-state kernel). ``sin``/``cos`` stay scalar calls, in
 loops of their own.
 
+The lanes give the per-state kernel's results bit for bit (tested on every library robot and
+random arms), so the simulation's Euler substeps can take them too
+(:func:`~armgym.dynamics.kernels.simulation.simulate_block`) without changing any trajectory.
+
 A lane's result stands only where the per-state kernel would take its common path: no joint with
 Coulomb friction at rest (stick-slip), every pivot of B positive and finite, a finite result, and
 finite inputs. The driver (:mod:`~armgym.dynamics.kernels.drivers`) checks that per lane
@@ -303,7 +307,6 @@ def lane_crba(P, n, V):
         b = G_SIZE + J_SIZE * j
         bj = (j + 1) * BLOCK
         cr = P[b + J_IM] * P[b + J_KR]
-        ckr = cr * P[b + J_KR]
         for l in range(W):
             c = sums + l
             ib = bj + F_IB * W + l
@@ -333,8 +336,11 @@ def lane_crba(P, n, V):
             f = bj + F_FRC * W + l
             V[u64(f)], V[u64(f + W)], V[u64(f + 2 * W)] = Fn0 + zc0, Fn1 + zc1, Fn2 + zc2
             V[u64(f + 3 * W)], V[u64(f + 4 * W)], V[u64(f + 5 * W)] = Ff0, Ff1, Ff2
+            # kr^2 Im as a product added here, as in the per-state code, so that LLVM fuses the
+            # same multiply-add (added as one product made before the loop, it left 74 % of the
+            # PUMA's states an ulp away from the per-state kernel's)
             V[u64(Bo + (j * n + j) * W + l)] = (
-                sw0 * Fn0 + sw1 * Fn1 + sw2 * Fn2 + sv0 * Ff0 + sv1 * Ff1 + sv2 * Ff2 + ckr
+                sw0 * Fn0 + sw1 * Fn1 + sw2 * Fn2 + sv0 * Ff0 + sv1 * Ff1 + sv2 * Ff2 + cr * P[b + J_KR]
             )
         for k in range(j):
             bk = (k + 1) * BLOCK

@@ -26,6 +26,7 @@ from armgym.dynamics.kernels.common import (
 )
 from armgym.dynamics.kernels.forward import cholesky_solve, forward_dynamics, ldl_factor, ldl_solve
 from armgym.dynamics.kernels.kinematics import body_inertias, frames
+from armgym.dynamics.kernels.lanes import LANES, forward_dynamics_lanes, lane_result, lane_stands
 from armgym.dynamics.kernels.newton_euler import crba
 from armgym.dynamics.layout import (
     CONTROL_POSITION,
@@ -297,11 +298,7 @@ def simulate_state(i, ws, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode,
         saved[Q_SAVED, j], saved[QD_SAVED, j] = q[j], qd[j]
     st = step_state(P, n, q, qd, U[i], h, has_h, dt, substeps, method, mode, ctrl, contact, ws)
     if st == STATUS_OK:
-        for j in range(n):
-            if abs(qd[j]) > ctrl[CTRL_QD_BOUND, j]:
-                st = STATUS_EXPLODED
-            elif q[j] < ctrl[CTRL_Q_LOW, j] or q[j] > ctrl[CTRL_Q_HIGH, j]:
-                st = STATUS_OUT_OF_RANGE
+        st = bounds_status(n, q, qd, ctrl)
     if st != STATUS_OK:  # the state before the step is kept: nothing non-finite leaves the kernel
         for j in range(n):
             q[j], qd[j] = saved[Q_SAVED, j], saved[QD_SAVED, j]
@@ -312,6 +309,98 @@ def simulate_state(i, ws, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode,
             contact_wrench(P, n, q, qd, contact, ws, Hout[i])
     status[i] = st
     return 1 if st != STATUS_OK else 0
+
+
+@njit(inline="always", **JIT)
+def bounds_status(n, q, qd, ctrl):
+    """STATUS_OK, or STATUS_EXPLODED for a velocity beyond its bound (``ctrl`` row
+    CTRL_QD_BOUND), or STATUS_OUT_OF_RANGE for a position outside CTRL_Q_LOW .. CTRL_Q_HIGH (the
+    last joint out decides)."""
+    st = STATUS_OK
+    for j in range(n):
+        if abs(qd[j]) > ctrl[CTRL_QD_BOUND, j]:
+            st = STATUS_EXPLODED
+        elif q[j] < ctrl[CTRL_Q_LOW, j] or q[j] > ctrl[CTRL_Q_HIGH, j]:
+            st = STATUS_OUT_OF_RANGE
+    return st
+
+
+@njit(inline="always", **JIT)
+def block_in_lanes(i0, P, n, Q, QD, U):
+    """Whether the states i0 .. i0 + LANES - 1 start a step as :func:`simulate_block` needs: every
+    input finite and no joint with Coulomb friction at rest (those start stuck, by the per-state
+    kernel's stick-slip)."""
+    for i in range(i0, i0 + LANES):
+        if input_status(Q[i], QD[i], U[i], U[i], False) != STATUS_OK:
+            return False
+        for j in range(n):
+            if QD[i, j] == 0.0 and P[G_SIZE + J_SIZE * j + J_FS] > 0.0:
+                return False
+    return True
+
+
+@njit(inline="always", **JIT)
+def simulate_block(i0, V, S, redo, n, P, Q, QD, U, dt, substeps, mode, ctrl, Hout, status):
+    """The semi-implicit Euler substeps of the states i0 .. i0 + LANES - 1 of a batch with one
+    model, no wrench and no contact plane (``drivers.SIMULATE``'s common case), their forward
+    dynamics in SIMD lanes (:func:`~armgym.dynamics.kernels.lanes.forward_dynamics_lanes`); the
+    block starts as :func:`block_in_lanes` says.
+
+    A lane is finished here only when every substep takes :func:`euler_steps`' common path: the
+    lanes' forward dynamics standing (:func:`lane_stands`), no Coulomb joint reversing, a finite
+    state, and the bounds held at the end. Those are :func:`simulate_state`'s operations in the
+    same order, and the lanes' forward dynamics is the per-state kernel's bit for bit, so the
+    result is too. Every other lane comes back restored to its state before the step with
+    ``redo[l]`` True, for the caller to step again by :func:`simulate_state` (reversal impulses,
+    failures). ``V``: the lanes' scratch; ``S`` (5 LANES, n): the block's q, qd and torques of a
+    substep, then its q and qd before the step; ``redo`` (LANES,) bool. Returns the number of
+    lanes to redo."""
+    W = LANES
+    for l in range(W):
+        redo[l] = False
+        for j in range(n):
+            S[3 * W + l, j], S[4 * W + l, j] = Q[i0 + l, j], QD[i0 + l, j]
+    for _ in range(substeps):
+        for l in range(W):
+            i = i0 + l
+            for j in range(n):
+                S[l, j], S[W + l, j] = Q[i, j], QD[i, j]
+            actuate(n, Q[i], QD[i], U[i], mode, ctrl, S[2 * W + l])
+        forward_dynamics_lanes(P, n, S[:W], S[W : 2 * W], S[2 * W : 3 * W], 0, V)
+        for l in range(W):
+            if redo[l]:
+                continue
+            if not lane_stands(P, n, V, l):
+                redo[l] = True
+                continue
+            q, qd = Q[i0 + l], QD[i0 + l]
+            qdd = S[2 * W + l]  # the torques are spent: the lane's qdd goes there
+            lane_result(n, V, l, qdd)
+            for j in range(n):
+                qd[j] += dt * qdd[j]
+            if any_reversal(P, n, qd, S[W + l]):
+                redo[l] = True
+                continue
+            for j in range(n):
+                q[j] += dt * qd[j]
+            for j in range(n):
+                if not (np.isfinite(q[j]) and np.isfinite(qd[j])):
+                    redo[l] = True
+    bad = 0
+    for l in range(W):
+        i = i0 + l
+        if not redo[l]:
+            redo[l] = bounds_status(n, Q[i], QD[i], ctrl) != STATUS_OK
+        if redo[l]:
+            for j in range(n):
+                Q[i, j], QD[i, j] = S[3 * W + l, j], S[4 * W + l, j]
+            bad += 1
+        else:
+            if Hout.shape[0] == Q.shape[0]:  # no contact plane: no contact wrench
+                for c in range(6):
+                    Hout[i, c] = 0.0
+            status[i] = STATUS_OK
+    return bad
 
 
 @njit(inline="always", **JIT)

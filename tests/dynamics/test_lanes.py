@@ -1,6 +1,8 @@
 """Forward dynamics in SIMD lanes (`kernels.lanes`): the batch drivers give what the per-state
-kernel gives, to round-off, for every state of any batch (whole blocks, the tail, stick-slip, bad
-inputs, failures), and the same statuses; on one thread and on several, bit for bit the same."""
+kernel gives, bit for bit, for every state of any batch (whole blocks, the tail, stick-slip, bad
+inputs, failures), and the same statuses, on one thread and on several; and the simulation's
+Euler substeps in lanes (`simulation.simulate_block`) step every state as the per-state
+simulation does, bit for bit, the states they hand back included."""
 
 from __future__ import annotations
 
@@ -42,9 +44,9 @@ def test_lanes_equal_the_per_state_kernel(m):
     """Every library robot and random arms of both DH conventions with prismatic joints, rotors
     and friction; a batch of 5 blocks and a tail, with joints at rest (stick-slip) in two states
     and inputs that are not finite in two others: those take the per-state path, inside a block.
-    Equal to round-off: the same operations in the same order, but LLVM fuses multiply-adds of
-    the vector code in places of its own (on arms without rotors the results came out bit for
-    bit equal; with rotors up to 5e-14 relative)."""
+    Bit for bit: the same operations in the same order, and the same multiply-adds fused (the
+    rotor's kr^2 Im on B's diagonal is a product added in the lane loop, as in the per-state
+    code: added as one precomputed product, it made 74 % of the PUMA's states differ by an ulp)."""
     rng = np.random.default_rng(5)
     N = 5 * LANES + 7
     q, qd, tau = random_state(m, rng, (N,))
@@ -60,9 +62,7 @@ def test_lanes_equal_the_per_state_kernel(m):
     for bad, out, status in results:
         assert bad == bad_ref
         np.testing.assert_array_equal(status, status_ref)
-        np.testing.assert_allclose(out, ref, rtol=1e-12, atol=1e-12 * np.nanmax(np.abs(ref)))
-        failed = status_ref != 0  # the per-state kernel's own output for these
-        np.testing.assert_array_equal(out[failed], ref[failed])
+        np.testing.assert_array_equal(out, ref)
     np.testing.assert_array_equal(results[0][1], results[1][1])
 
 
@@ -96,7 +96,7 @@ def test_every_batch_size_and_range_takes_the_same_path_on_threads(N):
         assert np.all(status_s[lo:hi] == kernels.STATUS_OK) and np.all(status_s[:lo] == -1)
         assert np.all(out_s[:lo] == 7.0) and np.all(out_s[hi:] == 7.0) and np.all(status_s[hi:] == -1)
         ref = _statewise(m, P, q[lo:hi], qd[lo:hi], tau[lo:hi])[1]
-        np.testing.assert_allclose(out_s[lo:hi], ref, rtol=1e-12, atol=1e-12 * np.abs(ref).max())
+        np.testing.assert_array_equal(out_s[lo:hi], ref)
 
 
 def test_a_state_whose_inertia_matrix_is_not_positive_definite_fails_alone():
@@ -115,7 +115,7 @@ def test_a_state_whose_inertia_matrix_is_not_positive_definite_fails_alone():
         bad, out, status = _run(driver, m, P, q, qd, tau)
         assert bad == bad_ref
         np.testing.assert_array_equal(status, status_ref)
-        np.testing.assert_allclose(out, ref, rtol=1e-12, atol=1e-12 * np.nanmax(np.abs(ref)))
+        np.testing.assert_array_equal(out, ref)
 
 
 def test_a_wrench_takes_the_per_state_kernel():
@@ -132,3 +132,112 @@ def test_a_wrench_takes_the_per_state_kernel():
         outs.append(out)
     np.testing.assert_array_equal(outs[1], outs[0])
     np.testing.assert_array_equal(outs[2], outs[0])
+
+
+# ------------------------------------------------------------------ the simulation in lanes
+
+
+def _simulator(m, N, control, substeps=3, **kwargs):
+    from armgym.dynamics.simulator import Simulator
+
+    kp = kd = None
+    if control != "torque":
+        kp, kd = 50.0 * np.ones(m.n), 5.0 * np.ones(m.n)
+    return Simulator(m, N, sim_dt=2e-3, substeps=substeps, control=control, kp=kp, kd=kd, **kwargs)
+
+
+def _simulate(driver, sim, u, h=None):
+    status = np.full(sim.num_envs, -1, dtype=np.int64)
+    bad = driver(0, sim.num_envs, sim.n, *sim._step_args(u, h), status)
+    return bad, sim.q.copy(), sim.qd.copy(), status, sim.wrench.copy()
+
+
+def _simulated_thrice(m, control, N, steps, seed, **kwargs):
+    """Three simulators from one start stepped under the same commands by the statewise serial
+    driver and by SIMULATE's two: each driver's results, step by step."""
+    rng = np.random.default_rng(seed)
+    sims = [_simulator(m, N, control, **kwargs) for _ in range(3)]
+    q0, qd0, _ = random_state(m, rng, (N,))
+    for sim in sims:
+        sim.q[:], sim.qd[:] = q0, qd0
+        sim.wrench[:] = 9.0  # each state that steps writes zeros (no plane)
+    runs = [[], [], []]
+    for t in range(steps):
+        u = rng.uniform(-1.5, 1.5, (N, m.n)) * (m.torque_limits if control == "torque" else 1.0)
+        if t == 2:
+            u[LANES + 3, 0] = np.nan  # a bad input: its block goes state by state
+        if t == 6:
+            u[3 * LANES + 2] *= 1e6  # a failure mid-block
+        for sim, driver, run in zip(
+            sims, (drivers.SIMULATE_STATEWISE.serial, *kernels.SIMULATE), runs, strict=True
+        ):
+            if t == 4:
+                sim.qd[2 * LANES + 1] = 0.0  # every joint at rest: stick-slip where there is friction
+            run.append(_simulate(driver, sim, u.copy()))
+    return runs
+
+
+@pytest.mark.parametrize("control", ["torque", "position"])
+@pytest.mark.parametrize("m", _models(), ids=lambda m: f"{m.name}-{m.convention}-{m.n}")
+def test_the_simulation_in_lanes_equals_it_state_by_state(m, control):
+    """Every library robot and random arms (prismatic joints, rotors, Coulomb friction that sticks
+    and reverses), torque and PD control, 5 blocks and a tail, 12 steps of 3 substeps under
+    random commands up to 1.5x the torque limits, with a bad command in one step, a state put at
+    rest in another and a command a million times too large in a third: SIMULATE (one thread and
+    threads) gives every step's positions, velocities, statuses, failure count and wrench rows as
+    the statewise driver does, bit for bit."""
+    N = 5 * LANES + 7
+    ref, serial, parallel = _simulated_thrice(m, control, N, 12, seed=m.n, qd_bound=200.0 * np.ones(m.n))
+    for t, (a, b, c) in enumerate(zip(ref, serial, parallel, strict=True)):
+        for x, y, z in zip(a, b, c, strict=True):
+            np.testing.assert_array_equal(x, y, err_msg=f"step {t}")
+            np.testing.assert_array_equal(x, z, err_msg=f"step {t}")
+    statuses = np.array([r[3] for r in ref])
+    assert (statuses == kernels.STATUS_OK).mean() > 0.9  # most states stepped
+    assert set(statuses[2][LANES : 2 * LANES]) == {kernels.STATUS_OK, kernels.STATUS_BAD_INPUT + 2}
+    if np.any(m.coulomb > 0):  # reversals stopped joints: the paths the lanes hand back were taken
+        at_rest = [((r[2] == 0) & (m.coulomb > 0)).any(axis=1) for r in ref]
+        assert sum(a.sum() for a in at_rest[5:]) > 0
+
+
+def test_which_blocks_take_the_lanes():
+    """A block of moving states with finite commands takes the lanes; one state with a Coulomb
+    joint at rest, or a command that is not finite, sends its block state by state."""
+    from armgym.dynamics.kernels.simulation import block_in_lanes
+
+    m = load_robot("puma560")
+    rng = np.random.default_rng(4)
+    q, qd, u = random_state(m, rng, (2 * LANES,))
+    P = packed(m)
+    assert block_in_lanes(0, P, m.n, q, qd, u) and block_in_lanes(LANES, P, m.n, q, qd, u)
+    qd[LANES + 5, 2] = 0.0  # the PUMA's elbow has Coulomb friction
+    assert m.coulomb[2] > 0 and not block_in_lanes(LANES, P, m.n, q, qd, u)
+    u[3, 1] = np.inf
+    assert not block_in_lanes(0, P, m.n, q, qd, u)
+
+
+@pytest.mark.parametrize("setting", ["wrench", "contact", "rk4", "per_env_models"])
+def test_batches_the_lanes_do_not_take_equal_the_statewise_driver(setting):
+    """A wrench, a contact plane (one state's), RK4 or one model per state: SIMULATE gives what
+    the statewise driver does (it runs it)."""
+    m = load_robot("two_link_planar")
+    N = 3 * LANES
+    kwargs = {"integrator": "rk4"} if setting == "rk4" else {}
+    if setting == "per_env_models":
+        kwargs["per_env_models"] = True
+    rng = np.random.default_rng(6)
+    q0, qd0, _ = random_state(m, rng, (N,))
+    u = rng.uniform(-1, 1, (N, m.n)) * m.torque_limits
+    h = rng.normal(size=(N, 6)) if setting == "wrench" else None
+    results = []
+    for driver in (drivers.SIMULATE_STATEWISE.serial, *kernels.SIMULATE):
+        sim = _simulator(m, N, "torque", **kwargs)
+        sim.q[:], sim.qd[:] = q0, qd0
+        if setting == "contact":
+            tool = sim.tool_poses()[LANES + 1, :3, 3]  # the plane 1 cm into the tool: pressed at once
+            sim.set_surface(LANES + 1, [0.0, 1.0, 0.0], tool + [0.0, 0.01, 0.0], 1e4, 50.0, 0.3)
+        results.append([_simulate(driver, sim, u, h) for _ in range(3)])
+    for run in results[1:]:
+        for a, b in zip(results[0], run, strict=True):
+            for x, y in zip(a, b, strict=True):
+                np.testing.assert_array_equal(x, y)
