@@ -93,7 +93,8 @@ def step(
         _NO_CONTACT,
         _NO_HOUT,
     )
-    if kernels.SIMULATE.pick(N)(0, N, n, P2, Q, QD, TAU, H, h is not None, *args, status):
+    drivers = kernels.simulate_drivers(h is not None, METHODS[method], False, False)
+    if drivers.pick(N)(0, N, n, P2, Q, QD, TAU, H, h is not None, *args, status):
         bad_input = status >= kernels.STATUS_BAD_INPUT
         if bad_input.any():  # bad arguments are the caller's error; numerical failures are reported
             raise_for_status(np.where(bad_input, status, 0), batch, names)

@@ -124,6 +124,7 @@ class Simulator:
         #: (prismatic), qd
         self.feature_size = n + int(self._revolute.sum()) + n
         self._plane = np.zeros((self.num_envs, L.PLANE_SIZE))
+        self._contact = False  # whether any robot has a plane (set_surface)
         self.q = np.zeros((self.num_envs, n))
         self.qd = np.zeros((self.num_envs, n))
         self.wrench = np.zeros((self.num_envs, 6))  # what each tool exerts on its plane, last step
@@ -132,6 +133,7 @@ class Simulator:
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
+        self._contact = bool(np.any(self._plane[:, L.PLANE_ACTIVE] > 0.5))  # not in older pickles
         self._P.setflags(write=False)  # an unpickled array comes back writable
         self._revolute.setflags(write=False)
 
@@ -167,6 +169,7 @@ class Simulator:
         on it, ``stiffness`` [N/m], ``damping`` [N s/m], ``friction`` mu."""
         c = self._plane[i]
         c[L.PLANE_ACTIVE] = 1.0
+        self._contact = True
         c[L.PLANE_NORMAL : L.PLANE_NORMAL + 3] = normal
         c[L.PLANE_POINT : L.PLANE_POINT + 3] = point
         c[L.PLANE_STIFFNESS], c[L.PLANE_DAMPING], c[L.PLANE_FRICTION] = stiffness, damping, friction
@@ -187,7 +190,8 @@ class Simulator:
         tool exerts, [N, N m]; None for none). Returns True when every robot stepped (``status``
         all ``OK``)."""
         N = self.num_envs
-        return not kernels.SIMULATE.pick(N)(0, N, self.n, *self._step_args(u, h), self.status)
+        drivers = kernels.simulate_drivers(h is not None, self._method, self.per_env_models, self._contact)
+        return not drivers.pick(N)(0, N, self.n, *self._step_args(u, h), self.status)
 
     def step_observe(self, u: Array, h: Array | None, qd_scale: Array) -> tuple[bool, Array, Array]:
         """:meth:`step`, then :meth:`observe` at the states it leaves (what an env step needs):

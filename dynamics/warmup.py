@@ -47,20 +47,39 @@ def _dynamics(function: str, N: int) -> None:
         f(m, q[0], qd[0], x[0])
 
 
-def _simulation(N: int) -> None:
+def _simulation_lanes() -> None:
+    """The simulation's drivers with lanes (``kernels.SIMULATE``) at both sizes, which call the
+    statewise serial driver, and what an env step calls after them."""
     from armgym import dynamics as D
     from armgym.dynamics.simulator import Simulator
 
     m = D.load_robot("two_link_planar")
-    q, qd, u = _states(m.n, N)
+    for N in _SIZES.values():
+        q, qd, u = _states(m.n, N)
+        sim = Simulator(m, N, sim_dt=1e-3)
+        sim.step(u)
+        if N == _SIZES["serial"]:  # the statewise serial driver (compiled above); the threaded one:
+            sim.step(u, np.zeros((N, 6)))  # _simulation_statewise
+        sim.tool_poses()
+        sim.observe(np.ones(m.n))
+        _, tools, features = sim.step_observe(u, None, np.ones(m.n))
+        D.step(m, q, qd, u, 1e-3)
+        _env_step(tools, features, u)
+
+
+def _simulation_statewise() -> None:
+    """The simulation's statewise threaded driver (a wrench, a contact plane, RK4 or a model per
+    state), in a process apart from the lanes' drivers: neither calls the other, and each is a
+    long compilation."""
+    from armgym import dynamics as D
+    from armgym.dynamics.kernels import SIMULATE_STATEWISE
+    from armgym.dynamics.simulator import Simulator
+
+    m = D.load_robot("two_link_planar")
+    N = PARALLEL_MIN_BATCH
+    _, _, u = _states(m.n, N)
     sim = Simulator(m, N, sim_dt=1e-3)
-    sim.step(u)
-    sim.step(u, np.zeros((N, 6)))
-    sim.tool_poses()
-    sim.observe(np.ones(m.n))
-    _, tools, features = sim.step_observe(u, None, np.ones(m.n))
-    D.step(m, q, qd, u, 1e-3)
-    _env_step(tools, features, u)
+    SIMULATE_STATEWISE.parallel(0, N, m.n, *sim._step_args(u, np.zeros((N, 6))), sim.status)
 
 
 def _env_step(tools: np.ndarray, features: np.ndarray, action: np.ndarray) -> None:
@@ -106,7 +125,8 @@ def _both_drivers(task: Callable[..., None], *args: object) -> None:
 
 #: name -> (function, arguments), the longest first (the simulation compiles the integrator too)
 TASKS: dict[str, tuple[Callable[..., None], tuple]] = {
-    "simulate": (_both_drivers, (_simulation,)),
+    "simulate": (_simulation_lanes, ()),
+    "simulate_statewise": (_simulation_statewise, ()),
     "forward_dynamics": (_both_drivers, (_dynamics, "forward_dynamics")),
     "derivatives": (_derivatives, ()),
     **{f"{f}_{kind}": (_dynamics, (f, N)) for kind, N in _SIZES.items() for f in _FUNCTIONS},

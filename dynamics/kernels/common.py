@@ -163,6 +163,23 @@ def spatial_inertia_times(m, h0, h1, h2, Ixx, Iyy, Izz, Ixy, Ixz, Iyz, x0, x1, x
 
 
 @njit(inline="always", **JIT)
+def inertial_force(
+    m, h0, h1, h2, Ixx, Iyy, Izz, Ixy, Ixz, Iyz, v0, v1, v2, v3, v4, v5, a0, a1, a2, a3, a4, a5
+):
+    """The force I a + v x* (I v) that gives a body of spatial inertia I (as in
+    :func:`spatial_inertia_times`) moving with velocity v the acceleration a (motion vectors):
+    Newton-Euler's body force, the momentum I v first."""
+    L0, L1, L2, L3, L4, L5 = spatial_inertia_times(
+        m, h0, h1, h2, Ixx, Iyy, Izz, Ixy, Ixz, Iyz, v0, v1, v2, v3, v4, v5
+    )
+    f0, f1, f2, f3, f4, f5 = spatial_inertia_times(
+        m, h0, h1, h2, Ixx, Iyy, Izz, Ixy, Ixz, Iyz, a0, a1, a2, a3, a4, a5
+    )
+    x0, x1, x2, y0, y1, y2 = crf(v0, v1, v2, v3, v4, v5, L0, L1, L2, L3, L4, L5)
+    return f0 + x0, f1 + x1, f2 + x2, f3 + y0, f4 + y1, f5 + y2
+
+
+@njit(inline="always", **JIT)
 def inertia_times(Ib, j, x0, x1, x2, x3, x4, x5):
     """:func:`spatial_inertia_times` for body j's row of ``Ib`` (m, h, IO xx yy zz xy xz yz)."""
     return spatial_inertia_times(

@@ -228,7 +228,7 @@ _SIM_STATEWISE_SERIAL, _SIM_STATEWISE_PARALLEL = SIMULATE_STATEWISE
 
 @njit(inline="always", **JIT)
 def _lanes_apply(lo, hi, P2, has_h, method, C2):
-    """Whether the simulation of the states lo..hi-1 takes the lanes (:func:`simulate_serial`):
+    """Whether the simulation of the states lo..hi-1 takes the lanes (:func:`simulate_lanes_serial`):
     one model, no wrench, semi-implicit Euler and no contact plane active for any of them."""
     if has_h or method != 0 or P2.shape[0] != 1:
         return False
@@ -240,7 +240,9 @@ def _lanes_apply(lo, hi, P2, has_h, method, C2):
 
 
 @njit(**JIT)
-def simulate_serial(lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status):
+def simulate_lanes_serial(
+    lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status
+):
     """``simulate_state`` for the states lo..hi-1 on one thread. Where every state shares one
     model and there is no wrench, no contact plane and the integrator is semi-implicit Euler (the
     envs' Reach and Track), each block of :data:`~lanes.LANES` states from lo that
@@ -298,22 +300,29 @@ def simulate_serial(lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mod
 
 
 @njit(**PARALLEL_PIPELINE)
-def simulate_parallel(lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status):
-    """:func:`simulate_serial` on numba's threads over up to 64 chunks of whole blocks (the last
-    chunk ends at hi), so every state takes the same path as on one thread; a batch the lanes do
-    not take, the statewise threaded driver."""
-    if not _lanes_apply(lo, hi, P2, has_h, method, C2):
-        return _SIM_STATEWISE_PARALLEL(
-            lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status
-        )
+def simulate_lanes_parallel(
+    lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status
+):
+    """:func:`simulate_lanes_serial` on numba's threads over up to 64 chunks of whole blocks (the
+    last chunk ends at hi), so every state takes the same path as on one thread. Right for any
+    batch, but one the lanes do not take runs faster on the statewise threaded driver, which has
+    the per-state code in its ``prange`` loop (:func:`simulate_drivers` picks it). It does not
+    call that driver, so that the two compile apart (the warm-up runs them in two processes)."""
     per, nchunk = block_chunks(lo, hi)
     bad = 0
     for c in prange(nchunk):
         a, b = block_chunk(lo, hi, per, nchunk, c)
-        bad += simulate_serial(
+        bad += simulate_lanes_serial(
             a, b, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status
         )
     return bad
+
+
+def simulate_drivers(has_h: bool, method: int, per_state_models: bool, contact: bool) -> Drivers:
+    """The simulation drivers that step a batch fastest (both give the same results, bit for
+    bit): :data:`SIMULATE` where its lanes can take the batch (no wrench, semi-implicit Euler,
+    one model, no contact plane), else :data:`SIMULATE_STATEWISE`."""
+    return SIMULATE_STATEWISE if has_h or method != 0 or per_state_models or contact else SIMULATE
 
 
 #: ``(lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, contact, Hout,
@@ -324,8 +333,8 @@ def simulate_parallel(lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, m
 #: actuation-and-bounds record (CTRL_* rows). contact (1, PLANE_SIZE) or (N, PLANE_SIZE): plane
 #: records (PLANE_* columns). Hout (N, 6) receives the contact wrench at the end (a (0, 6) array
 #: skips it). A failed state keeps its value from before the step. Blocks of 16 states in SIMD
-#: lanes where the batch allows (:func:`simulate_serial`), bit for bit what state by state gives.
-SIMULATE = Drivers(simulate_serial, simulate_parallel)
+#: lanes where the batch allows (:func:`simulate_lanes_serial`), bit for bit what state by state gives.
+SIMULATE = Drivers(simulate_lanes_serial, simulate_lanes_parallel)
 #: ``(lo, hi, n, P2, Q, QD, revolute, qd_scale, tools, features)``: the tool poses (N, 4, 4) and
 #: joint features of what an env observes (``simulation.observe_state``)
 OBSERVE = batched(observe_state)
@@ -420,7 +429,7 @@ def step_observe(
     the compiled drivers rather than inlining their per-state code again, which would compile the
     simulation a second time on a fresh machine. No threaded twin: at 4096 states one prange loop
     over both per-state functions ran 2 to 7 % slower than the two threaded drivers (measured)."""
-    bad = simulate_serial(
+    bad = simulate_lanes_serial(
         lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status
     )
     _OBS_SERIAL(lo, hi, n, P2, Q, QD, revolute, qd_scale, tools, features)

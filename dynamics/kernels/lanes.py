@@ -36,7 +36,7 @@ import numpy as np
 from numba import njit
 from numba import uint64 as u64
 
-from armgym.dynamics.kernels.common import JIT, crf, crm, cross, spatial_inertia_times
+from armgym.dynamics.kernels.common import JIT, crm, cross, inertial_force, spatial_inertia_times
 from armgym.dynamics.kernels.kinematics import body_inertia, dh_link, general_link
 from armgym.dynamics.layout import (
     G_BASE,
@@ -241,20 +241,30 @@ def lane_rhs(P, n, V):
             m, h0, h1, h2 = V[u64(ib)], V[u64(ib + W)], V[u64(ib + 2 * W)], V[u64(ib + 3 * W)]
             Ixx, Iyy, Izz = V[u64(ib + 4 * W)], V[u64(ib + 5 * W)], V[u64(ib + 6 * W)]
             Ixy, Ixz, Iyz = V[u64(ib + 7 * W)], V[u64(ib + 8 * W)], V[u64(ib + 9 * W)]
-            # momentum I v, then I a + v x* (I v)
-            L0, L1, L2, L3, L4, L5 = spatial_inertia_times(
-                m, h0, h1, h2, Ixx, Iyy, Izz, Ixy, Ixz, Iyz, vw0, vw1, vw2, vv0, vv1, vv2
+            fn0, fn1, fn2, ff0, ff1, ff2 = inertial_force(
+                m,
+                h0,
+                h1,
+                h2,
+                Ixx,
+                Iyy,
+                Izz,
+                Ixy,
+                Ixz,
+                Iyz,
+                vw0,
+                vw1,
+                vw2,
+                vv0,
+                vv1,
+                vv2,
+                aw0,
+                aw1,
+                aw2,
+                av0,
+                av1,
+                av2,
             )
-            fn0, fn1, fn2, ff0, ff1, ff2 = spatial_inertia_times(
-                m, h0, h1, h2, Ixx, Iyy, Izz, Ixy, Ixz, Iyz, aw0, aw1, aw2, av0, av1, av2
-            )
-            x0, x1, x2, y0, y1, y2 = crf(vw0, vw1, vw2, vv0, vv1, vv2, L0, L1, L2, L3, L4, L5)
-            fn0 += x0
-            fn1 += x1
-            fn2 += x2
-            ff0 += y0
-            ff1 += y1
-            ff2 += y2
             s = zn + F_Z * W + l
             zz0, zz1, zz2 = V[u64(s)], V[u64(s + W)], V[u64(s + 2 * W)]
             qn = V[u64(zn + F_QD * W + l)]

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from armgym.dynamics.kernels.common import JIT, crf, cross, inertia_times, spatial_inertia_times
+from armgym.dynamics.kernels.common import JIT, cross, inertial_force, spatial_inertia_times
 from armgym.dynamics.kernels.kinematics import body_inertias, frames, motion_subspace
 from armgym.dynamics.layout import G_GRAV, G_SIZE, J_FS, J_FV, J_IM, J_KR, J_REV, J_SIZE
 
@@ -50,16 +50,12 @@ def rnea(P, n, q, qd, qdd, gravity_scale, ws, tau, has_qdd=True):
         av2 += sv2 * qddj + d2 + e2
         vel[j, 0], vel[j, 1], vel[j, 2] = vw0, vw1, vw2
         acc[j, 0], acc[j, 1], acc[j, 2] = aw0, aw1, aw2
-        # momentum I v, then I a + v x* (I v)
-        L0, L1, L2, L3, L4, L5 = inertia_times(Ib, j, vw0, vw1, vw2, vv0, vv1, vv2)
-        fn0, fn1, fn2, ff0, ff1, ff2 = inertia_times(Ib, j, aw0, aw1, aw2, av0, av1, av2)
-        x0, x1, x2, y0, y1, y2 = crf(vw0, vw1, vw2, vv0, vv1, vv2, L0, L1, L2, L3, L4, L5)
-        fn0 += x0
-        fn1 += x1
-        fn2 += x2
-        ff0 += y0
-        ff1 += y1
-        ff2 += y2
+        fn0, fn1, fn2, ff0, ff1, ff2 = inertial_force(
+            Ib[j, 0], Ib[j, 1], Ib[j, 2], Ib[j, 3], Ib[j, 4],
+            Ib[j, 5], Ib[j, 6], Ib[j, 7], Ib[j, 8], Ib[j, 9],
+            vw0, vw1, vw2, vv0, vv1, vv2,
+            aw0, aw1, aw2, av0, av1, av2,
+        )  # fmt: skip
         if j + 1 < n:  # spin couple of rotor j+1 carried by body j
             bn = G_SIZE + J_SIZE * (j + 1)
             k = P[bn + J_IM] * P[bn + J_KR]

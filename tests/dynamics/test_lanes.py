@@ -219,7 +219,8 @@ def test_which_blocks_take_the_lanes():
 @pytest.mark.parametrize("setting", ["wrench", "contact", "rk4", "per_env_models"])
 def test_batches_the_lanes_do_not_take_equal_the_statewise_driver(setting):
     """A wrench, a contact plane (one state's), RK4 or one model per state: SIMULATE gives what
-    the statewise driver does (it runs it)."""
+    the statewise driver does (its lanes hand every state to it), and so does Simulator.step,
+    which runs the statewise drivers for such a batch."""
     m = load_robot("two_link_planar")
     N = 3 * LANES
     kwargs = {"integrator": "rk4"} if setting == "rk4" else {}
@@ -229,14 +230,26 @@ def test_batches_the_lanes_do_not_take_equal_the_statewise_driver(setting):
     q0, qd0, _ = random_state(m, rng, (N,))
     u = rng.uniform(-1, 1, (N, m.n)) * m.torque_limits
     h = rng.normal(size=(N, 6)) if setting == "wrench" else None
+
+    def public(sim):  # Simulator.step, which picks the drivers (kernels.simulate_drivers)
+        sim.step(u, h)
+        return sim.status.copy()
+
     results = []
-    for driver in (drivers.SIMULATE_STATEWISE.serial, *kernels.SIMULATE):
+    for driver in (drivers.SIMULATE_STATEWISE.serial, *kernels.SIMULATE, public):
         sim = _simulator(m, N, "torque", **kwargs)
         sim.q[:], sim.qd[:] = q0, qd0
         if setting == "contact":
             tool = sim.tool_poses()[LANES + 1, :3, 3]  # the plane 1 cm into the tool: pressed at once
             sim.set_surface(LANES + 1, [0.0, 1.0, 0.0], tool + [0.0, 0.01, 0.0], 1e4, 50.0, 0.3)
-        results.append([_simulate(driver, sim, u, h) for _ in range(3)])
+        if driver is public:
+            results.append([(public(sim), sim.q.copy(), sim.qd.copy(), sim.wrench.copy()) for _ in range(3)])
+            results[-1] = [(int((st != 0).sum()), q, qd, st, w) for st, q, qd, w in results[-1]]
+        else:
+            results.append([_simulate(driver, sim, u, h) for _ in range(3)])
+    picked = kernels.simulate_drivers(h is not None, sim._method, sim.per_env_models, sim._contact)
+    assert picked is kernels.SIMULATE_STATEWISE
+    assert kernels.simulate_drivers(False, 0, False, False) is kernels.SIMULATE
     for run in results[1:]:
         for a, b in zip(results[0], run, strict=True):
             for x, y in zip(a, b, strict=True):

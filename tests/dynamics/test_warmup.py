@@ -24,8 +24,6 @@ def test_warm_up_in_process_leaves_every_driver_compiled():
         drivers = getattr(kernels, name)
         assert drivers.serial.signatures and drivers.parallel.signatures, name
         assert len(drivers.serial.signatures) == 1, (name, drivers.serial.signatures)  # one array type
-    statewise = kernels.drivers.SIMULATE_STATEWISE  # what SIMULATE hands the states its lanes leave
-    assert statewise.serial.signatures and statewise.parallel.signatures
     assert kernels.tool_poses.signatures
     assert len(kernels.step_observe.signatures) == 1, kernels.step_observe.signatures
     for kernel in (tasks.saturation, tasks.tick, tasks.reach_position):  # the envs' step
