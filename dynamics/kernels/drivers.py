@@ -250,53 +250,29 @@ def simulate_lanes_serial(
     (``simulation.simulate_block``: the same result, bit for bit); the other blocks, the states a
     block leaves, the last hi - lo mod LANES states and every other batch go state by state (runs
     of them in one call: each call allocates a workspace, about 1.3 us)."""
-    if not _lanes_apply(lo, hi, P2, has_h, method, C2):
-        return _SIM_STATEWISE_SERIAL(
-            lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status
-        )
-    P = P2[0]
-    V = np.empty(scratch_size(n))
-    V[F_AW * LANES : (F_AW + 3) * LANES] = 0.0  # as in forward_dynamics_serial
-    S = np.empty((5 * LANES, n))
-    redo = np.empty(LANES, np.bool_)
+    todo = np.ones(hi - lo, np.bool_)  # the states still to step state by state
+    if _lanes_apply(lo, hi, P2, has_h, method, C2):
+        P = P2[0]
+        V = np.empty(scratch_size(n))
+        V[F_AW * LANES : (F_AW + 3) * LANES] = 0.0  # as in forward_dynamics_serial
+        S = np.empty((5 * LANES, n))
+        redo = np.empty(LANES, np.bool_)
+        for i0 in range(lo, hi - LANES + 1, LANES):
+            if block_in_lanes(i0, P, n, Q, QD, U):
+                simulate_block(i0, V, S, redo, n, P, Q, QD, U, dt, substeps, mode, ctrl, Hout, status)
+                todo[i0 - lo : i0 - lo + LANES] = redo
     bad = 0
-    pending = lo  # states from here to i0 still to step state by state
-    i0 = lo
-    while i0 + LANES <= hi:
-        if block_in_lanes(i0, P, n, Q, QD, U):
-            if pending < i0:
-                bad += _SIM_STATEWISE_SERIAL(
-                    pending, i0, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status
-                )
-            if simulate_block(i0, V, S, redo, n, P, Q, QD, U, dt, substeps, mode, ctrl, Hout, status):
-                for i in range(i0, i0 + LANES):
-                    if redo[i - i0]:
-                        bad += _SIM_STATEWISE_SERIAL(
-                            i,
-                            i + 1,
-                            n,
-                            P2,
-                            Q,
-                            QD,
-                            U,
-                            H,
-                            has_h,
-                            dt,
-                            substeps,
-                            method,
-                            mode,
-                            ctrl,
-                            C2,
-                            Hout,
-                            status,
-                        )
-            pending = i0 + LANES
-        i0 += LANES
-    if pending == hi:
-        return bad
-    return bad + _SIM_STATEWISE_SERIAL(
-        pending, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status
-    )
+    a = 0
+    while a < hi - lo:  # each run of states left in one call
+        b = a
+        while b < hi - lo and todo[b]:
+            b += 1
+        if b > a:
+            bad += _SIM_STATEWISE_SERIAL(
+                lo + a, lo + b, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status
+            )
+        a = b + 1
+    return bad
 
 
 @njit(**PARALLEL_PIPELINE)
