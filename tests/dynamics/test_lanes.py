@@ -254,3 +254,21 @@ def test_batches_the_lanes_do_not_take_equal_the_statewise_driver(setting):
         for a, b in zip(results[0], run, strict=True):
             for x, y in zip(a, b, strict=True):
                 np.testing.assert_array_equal(x, y)
+
+
+def test_a_batch_mostly_at_rest_steps_state_by_state():
+    """Simulator.step takes the statewise drivers when fewer than half of its blocks would take
+    the lanes (a Coulomb joint at rest sends a block state by state), the lanes' otherwise, and
+    a robot without Coulomb friction always the lanes'; both give the same results (above)."""
+    puma, two_link = load_robot("puma560"), load_robot("two_link_planar")
+    assert puma.coulomb[0] > 0 and not np.any(two_link.coulomb > 0)
+    sim = _simulator(puma, 4 * LANES, "torque")
+    sim.qd[:] = 0.1
+    assert not sim._lanes_mostly_refused()
+    sim.qd[::LANES, 0] = 0.0  # one robot per block: (15/16)^16 = 0.36 of the blocks would go in lanes
+    assert sim._lanes_mostly_refused()
+    sim.qd[::LANES, 0] = 0.1
+    sim.qd[0, 0] = 0.0  # one block of four
+    assert not sim._lanes_mostly_refused()
+    resting = _simulator(two_link, 4 * LANES, "torque")  # at rest, no Coulomb friction
+    assert not resting._lanes_mostly_refused()
