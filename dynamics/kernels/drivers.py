@@ -223,7 +223,7 @@ INERTIA_MATRIX = batched(inertia_matrix_state)
 #: ``SIMULATE``'s arguments: ``simulate_state`` one state after another, what :data:`SIMULATE`
 #: runs for the batches and states its lanes do not take
 SIMULATE_STATEWISE = batched(simulate_state)
-_SIM_STATEWISE_SERIAL, _SIM_STATEWISE_PARALLEL = SIMULATE_STATEWISE
+_SIM_STATEWISE_SERIAL = SIMULATE_STATEWISE.serial
 
 
 @njit(inline="always", **JIT)

@@ -353,8 +353,7 @@ def simulate_block(i0, V, S, redo, n, P, Q, QD, U, dt, substeps, mode, ctrl, Hou
     result is too. Every other lane comes back restored to its state before the step with
     ``redo[l]`` True, for the caller to step again by :func:`simulate_state` (reversal impulses,
     failures). ``V``: the lanes' scratch; ``S`` (5 LANES, n): the block's q, qd and torques of a
-    substep, then its q and qd before the step; ``redo`` (LANES,) bool. Returns the number of
-    lanes to redo."""
+    substep, then its q and qd before the step; ``redo`` (LANES,) bool."""
     W = LANES
     for l in range(W):
         redo[l] = False
@@ -386,7 +385,6 @@ def simulate_block(i0, V, S, redo, n, P, Q, QD, U, dt, substeps, mode, ctrl, Hou
             for j in range(n):
                 if not (np.isfinite(q[j]) and np.isfinite(qd[j])):
                     redo[l] = True
-    bad = 0
     for l in range(W):
         i = i0 + l
         if not redo[l]:
@@ -394,13 +392,11 @@ def simulate_block(i0, V, S, redo, n, P, Q, QD, U, dt, substeps, mode, ctrl, Hou
         if redo[l]:
             for j in range(n):
                 Q[i, j], QD[i, j] = S[3 * W + l, j], S[4 * W + l, j]
-            bad += 1
         else:
             if Hout.shape[0] == Q.shape[0]:  # no contact plane: no contact wrench
                 for c in range(6):
                     Hout[i, c] = 0.0
             status[i] = STATUS_OK
-    return bad
 
 
 @njit(inline="always", **JIT)
