@@ -49,14 +49,15 @@ def test_a_lost_worker_node_loses_no_trial(tmp_path):
 
     def remove_worker_when_a_checkpoint_exists():
         deadline = time.time() + 600
-        # two trials are running (a trial writes metrics.json when it ends), so one of them runs on
-        # the worker (waiting for checkpoints alone once removed an idle worker, the trials done),
-        # and both have a registered checkpoint, so the one on the worker resumes from it (waiting
-        # for any two checkpoints raced a trial just started there)
+        # two trials are running with a registered checkpoint each (a trial writes metrics.json
+        # when it ends): with one CPU a node, one of them runs on the worker and resumes from its
+        # checkpoint. (Waiting for checkpoints alone once removed an idle worker, the trials done;
+        # waiting for any two checkpoints raced a trial just started there; waiting for two trial
+        # folders without metrics.json counted pending trials, whose folders Tune may make at the
+        # start, and the last two trials then did not overlap past their first checkpoints.)
         while time.time() < deadline:
-            started = {p.name for p in out.glob("tune/*") if p.is_dir()}
-            running = {t for t in started if not (out / "runs" / t / "metrics.json").exists()}
-            if len(running) == 2 and running <= registered():
+            running = {t for t in registered() if not (out / "runs" / t / "metrics.json").exists()}
+            if len(running) == 2:
                 break
             time.sleep(0.05)
         checkpointed.update(registered())
