@@ -28,7 +28,6 @@ from armgym.dynamics import layout as L
 from armgym.dynamics.integrators import METHODS
 from armgym.dynamics.jacobians import geometric_jacobian
 from armgym.dynamics.kernels import tasks
-from armgym.dynamics.kernels.lanes import LANES
 from armgym.dynamics.kinematics import forward_kinematics
 from armgym.dynamics.parameters import pack
 from armgym.dynamics.robot import RobotModel
@@ -126,7 +125,6 @@ class Simulator:
         self.feature_size = n + int(self._revolute.sum()) + n
         self._plane = np.zeros((self.num_envs, L.PLANE_SIZE))
         self._contact = False  # whether any robot has a plane (set_surface)
-        self._coulomb = np.asarray(model.coulomb) > 0.0  # (n,) the joints with Coulomb friction
         self.q = np.zeros((self.num_envs, n))
         self.qd = np.zeros((self.num_envs, n))
         self.wrench = np.zeros((self.num_envs, 6))  # what each tool exerts on its plane, last step
@@ -136,7 +134,6 @@ class Simulator:
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
         self._contact = bool(np.any(self._plane[:, L.PLANE_ACTIVE] > 0.5))  # not in older pickles
-        self._coulomb = np.asarray(self.model.coulomb) > 0.0
         self._P.setflags(write=False)  # an unpickled array comes back writable
         self._revolute.setflags(write=False)
 
@@ -193,24 +190,8 @@ class Simulator:
         tool exerts, [N, N m]; None for none). Returns True when every robot stepped (``status``
         all ``OK``)."""
         N = self.num_envs
-        if self._lanes_mostly_refused():
-            drivers = kernels.SIMULATE_STATEWISE
-        else:
-            drivers = kernels.simulate_drivers(
-                h is not None, self._method, self.per_env_models, self._contact
-            )
+        drivers = kernels.simulate_drivers(h is not None, self._method, self.per_env_models, self._contact)
         return not drivers.pick(N)(0, N, self.n, *self._step_args(u, h), self.status)
-
-    def _lanes_mostly_refused(self) -> bool:
-        """Whether fewer than half of the blocks of :data:`~armgym.dynamics.kernels.lanes.LANES`
-        robots would take the simulation's lanes, by the share of robots with a Coulomb joint at
-        rest (each sends its block state by state): the statewise drivers then step the batch a
-        few per cent faster, with the same results. A PUMA 560 under random torques has a third
-        of its robots so at any time."""
-        if not self._coulomb.any():
-            return False
-        resting = np.mean(np.any((self.qd == 0.0) & self._coulomb, axis=1))
-        return (1.0 - resting) ** LANES < 0.5
 
     def step_observe(self, u: Array, h: Array | None, qd_scale: Array) -> tuple[bool, Array, Array]:
         """:meth:`step`, then :meth:`observe` at the states it leaves (what an env step needs):

@@ -257,9 +257,10 @@ def simulate_lanes_serial(
         V[F_AW * LANES : (F_AW + 3) * LANES] = 0.0  # as in forward_dynamics_serial
         S = np.empty((5 * LANES, n))
         redo = np.empty(LANES, np.bool_)
+        ws = workspace(n)
         for i0 in range(lo, hi - LANES + 1, LANES):
-            if block_in_lanes(i0, P, n, Q, QD, U):
-                simulate_block(i0, V, S, redo, n, P, Q, QD, U, dt, substeps, mode, ctrl, Hout, status)
+            if block_in_lanes(i0, Q, QD, U):
+                simulate_block(i0, V, S, redo, ws, n, P, Q, QD, U, dt, substeps, mode, ctrl, Hout, status)
                 todo[i0 - lo : i0 - lo + LANES] = redo
     bad = 0
     a = 0

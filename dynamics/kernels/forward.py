@@ -61,14 +61,20 @@ def cholesky_solve(A, k, b, L, x):
 
 @njit(**PARALLEL_PIPELINE)
 def stick_slip(P, n, B, rhs, stuck, nstuck, ws, qdd):
+    """:func:`stick_slip_solve` with the scratch of ``ws``. Out of line (not inlined): it runs
+    only when a joint with Coulomb friction is exactly at rest, and keeps the common path of
+    :func:`forward_dynamics` small."""
+    return stick_slip_solve(P, n, B, rhs, stuck, nstuck, ws.L, ws.x, ws.idx, ws.A, ws.e, qdd)
+
+
+@njit(inline="always", **JIT)
+def stick_slip_solve(P, n, B, rhs, stuck, nstuck, L, x, idx, A, e, qdd):
     """qdd with the ``stuck`` joints held (qdd_j = 0) while their holding torque stays within
     F_s; the joint that needs the most beyond its level breaks away (friction F_s opposing its
     tendency; ``rhs`` updated) and the rest are solved again. False if B is not positive definite.
-
-    Out of line (not inlined): it runs only when a joint with Coulomb friction is exactly at rest,
-    and keeps the common path of :func:`forward_dynamics` small.
-    """
-    L, x, idx, A, e = ws.L, ws.x, ws.idx, ws.A, ws.e
+    ``B`` (n, n) arrives as its lower triangle; ``L``, ``A`` (n, n), ``x``, ``e`` (n,) and ``idx``
+    (n,) int: scratch. Inlined into the simulation's lanes (the per-state kernel calls it through
+    :func:`stick_slip`)."""
     for r in range(n):  # B arrives as its lower triangle
         for c in range(r):
             B[c, r] = B[r, c]

@@ -26,7 +26,14 @@ from armgym.dynamics.kernels.common import (
 )
 from armgym.dynamics.kernels.forward import cholesky_solve, forward_dynamics, ldl_factor, ldl_solve
 from armgym.dynamics.kernels.kinematics import body_inertias, frames
-from armgym.dynamics.kernels.lanes import LANES, forward_dynamics_lanes, lane_result, lane_stands
+from armgym.dynamics.kernels.lanes import (
+    LANES,
+    forward_dynamics_lanes,
+    lane_factors,
+    lane_result,
+    lane_stands,
+    lane_stick_slip,
+)
 from armgym.dynamics.kernels.newton_euler import crba
 from armgym.dynamics.layout import (
     CONTROL_POSITION,
@@ -229,26 +236,15 @@ def any_reversal(P, n, qd, qd_before):
 
 @njit(**PARALLEL_PIPELINE)
 def stop_reversals(P, n, q, qd, qd_before, ws, have_B):
-    """Stop the Coulomb joints whose velocity reversed during the step, by the joint-space impulse
-    that zeroes exactly their velocities: qd+ = qd - B^-1 E (E^T B^-1 E)^-1 E^T qd. It removes
-    1/2 qd_S^T (E^T B^-1 E)^-1 qd_S >= 0 of kinetic energy and no other joint is jerked more
-    than the inertial coupling requires.
+    """Stop the Coulomb joints whose velocity reversed during the step (:func:`stop_impulse`).
 
     ``have_B``: the workspace holds what :func:`~armgym.dynamics.kernels.forward.forward_dynamics`
     left at this q, as a semi-implicit Euler step has it: B(q) in ``ws.B`` (at least its lower
     triangle, all the factorisation reads) and, when it held no joint stuck, the factors of B in
-    ``ws.L`` (its last solve was then with the whole of B); else B(q) is computed here. B is
-    factorised at most once for the k columns of B^-1 E."""
-    idx2 = ws.idx2
-    k = 0
-    for j in range(n):
-        if P[G_SIZE + J_SIZE * j + J_FS] > 0.0 and qd[j] * qd_before[j] < 0.0:
-            idx2[k] = j
-            k += 1
+    ``ws.L`` (its last solve was then with the whole of B); else B(q) is computed here."""
+    k = reversed_joints(P, n, qd, qd_before, ws.idx2)
     if k == 0:
         return True
-    B, L = ws.B, ws.L
-    X, A, e, y = ws.X, ws.A, ws.e, ws.x
     factored = have_B
     if have_B:
         for j in range(n):
@@ -256,7 +252,29 @@ def stop_reversals(P, n, q, qd, qd_before, ws, have_B):
     else:
         frames(P, n, q, ws)
         body_inertias(P, n, ws)
-        crba(P, n, ws, B, False)
+        crba(P, n, ws, ws.B, False)
+    return stop_impulse(n, qd, k, ws.idx2, ws.B, ws.L, factored, ws.X, ws.A, ws.e, ws.x)
+
+
+@njit(inline="always", **JIT)
+def reversed_joints(P, n, qd, qd_before, idx2):
+    """The Coulomb joints whose velocity reversed in the step into ``idx2``; returns their number."""
+    k = 0
+    for j in range(n):
+        if P[G_SIZE + J_SIZE * j + J_FS] > 0.0 and qd[j] * qd_before[j] < 0.0:
+            idx2[k] = j
+            k += 1
+    return k
+
+
+@njit(inline="always", **JIT)
+def stop_impulse(n, qd, k, idx2, B, L, factored, X, A, e, y):
+    """The joint-space impulse that zeroes exactly the velocities of the k joints ``idx2``:
+    qd+ = qd - B^-1 E (E^T B^-1 E)^-1 E^T qd. It removes 1/2 qd_S^T (E^T B^-1 E)^-1 qd_S >= 0 of
+    kinetic energy and no other joint is jerked more than the inertial coupling requires.
+    ``factored``: ``L`` holds the factors of B(q) (``ldl_factor``), else ``B`` its lower triangle
+    and B is factorised here, once for the k columns of B^-1 E. False if it is not positive
+    definite. ``X``, ``A`` (n, n), ``e``, ``y`` (n,): scratch."""
     if not factored and not ldl_factor(B, n, L):
         return False
     for c in range(k):
@@ -326,34 +344,35 @@ def bounds_status(n, q, qd, ctrl):
 
 
 @njit(inline="always", **JIT)
-def block_in_lanes(i0, P, n, Q, QD, U):
+def block_in_lanes(i0, Q, QD, U):
     """Whether the states i0 .. i0 + LANES - 1 start a step as :func:`simulate_block` needs: every
-    input finite and no joint with Coulomb friction at rest (those start stuck, by the per-state
-    kernel's stick-slip)."""
+    input finite."""
     for i in range(i0, i0 + LANES):
         if input_status(Q[i], QD[i], U[i], U[i], False) != STATUS_OK:
             return False
-        for j in range(n):
-            if QD[i, j] == 0.0 and P[G_SIZE + J_SIZE * j + J_FS] > 0.0:
-                return False
     return True
 
 
 @njit(inline="always", **JIT)
-def simulate_block(i0, V, S, redo, n, P, Q, QD, U, dt, substeps, mode, ctrl, Hout, status):
+def simulate_block(i0, V, S, redo, ws, n, P, Q, QD, U, dt, substeps, mode, ctrl, Hout, status):
     """The semi-implicit Euler substeps of the states i0 .. i0 + LANES - 1 of a batch with one
     model, no wrench and no contact plane (``drivers.SIMULATE``'s common case), their forward
     dynamics in SIMD lanes (:func:`~armgym.dynamics.kernels.lanes.forward_dynamics_lanes`); the
     block starts as :func:`block_in_lanes` says.
 
-    A lane is finished here only when every substep takes :func:`euler_steps`' common path: the
-    lanes' forward dynamics standing (:func:`lane_stands`), no Coulomb joint reversing, a finite
-    state, and the bounds held at the end. Those are :func:`simulate_state`'s operations in the
-    same order, and the lanes' forward dynamics is the per-state kernel's bit for bit, so the
-    result is too. Every other lane comes back restored to its state before the step with
-    ``redo[l]`` True, for the caller to step again by :func:`simulate_state` (reversal impulses,
-    failures). ``V``: the lanes' scratch; ``S`` (5 LANES, n): the block's q, qd and torques of a
-    substep, then its q and qd before the step; ``redo`` (LANES,) bool."""
+    Each lane takes :func:`euler_steps`' operations in the same order: the lanes' forward
+    dynamics, or the per-state stick-slip on the lane's B(q) where a Coulomb joint is at rest
+    (:func:`~armgym.dynamics.kernels.lanes.lane_stick_slip`); the velocity update; the impulse
+    that stops a Coulomb joint whose velocity reverses (:func:`stop_impulse`, one lane at a
+    time, on the factors of B the per-state step would have); the position update; then the
+    bounds at the end. The lanes' forward dynamics is the per-state kernel's bit for bit, so the
+    result is too. All of it is inlined: a call out of line that takes the workspace costs about
+    0.3 us (numba's reference counts of its arrays), more than the lanes save on a state. A lane where
+    any of these would fail comes back restored to its state before the step with ``redo[l]``
+    True, for the caller to step again by :func:`simulate_state`, which gives its status.
+    ``V``: the lanes' scratch; ``S`` (5 LANES, n): the block's q, qd and torques of a substep,
+    then its q and qd before the step; ``redo`` (LANES,) bool; ``ws``: a workspace for the
+    scalar parts."""
     W = LANES
     for l in range(W):
         redo[l] = False
@@ -369,17 +388,26 @@ def simulate_block(i0, V, S, redo, n, P, Q, QD, U, dt, substeps, mode, ctrl, Hou
         for l in range(W):
             if redo[l]:
                 continue
-            if not lane_stands(P, n, V, l):
-                redo[l] = True
-                continue
             q, qd = Q[i0 + l], QD[i0 + l]
             qdd = S[2 * W + l]  # the torques are spent: the lane's qdd goes there
-            lane_result(n, V, l, qdd)
+            standing = lane_stands(P, n, V, l)
+            nstuck = 0
+            if standing:
+                lane_result(n, V, l, qdd)
+            else:
+                solved, nstuck = lane_stick_slip(P, n, V, l, ws, qdd)
+                if not solved:
+                    redo[l] = True
+                    continue
             for j in range(n):
                 qd[j] += dt * qdd[j]
-            if any_reversal(P, n, qd, S[W + l]):
-                redo[l] = True
-                continue
+            k = reversed_joints(P, n, qd, S[W + l], ws.idx2)
+            if k > 0:  # on B's factors, as the per-state step: the lanes', the solve's, or B's anew
+                if standing:
+                    lane_factors(n, V, l, ws.L)
+                if not stop_impulse(n, qd, k, ws.idx2, ws.B, ws.L, nstuck == 0, ws.X, ws.A, ws.e, ws.x):
+                    redo[l] = True
+                    continue
             for j in range(n):
                 q[j] += dt * qd[j]
             for j in range(n):

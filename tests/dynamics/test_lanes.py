@@ -201,19 +201,19 @@ def test_the_simulation_in_lanes_equals_it_state_by_state(m, control):
 
 
 def test_which_blocks_take_the_lanes():
-    """A block of moving states with finite commands takes the lanes; one state with a Coulomb
-    joint at rest, or a command that is not finite, sends its block state by state."""
+    """A block of finite inputs takes the lanes, Coulomb joints at rest included (their lanes
+    take the per-state stick-slip on the lanes' B); a command that is not finite sends its block
+    state by state."""
     from armgym.dynamics.kernels.simulation import block_in_lanes
 
     m = load_robot("puma560")
     rng = np.random.default_rng(4)
     q, qd, u = random_state(m, rng, (2 * LANES,))
-    P = packed(m)
-    assert block_in_lanes(0, P, m.n, q, qd, u) and block_in_lanes(LANES, P, m.n, q, qd, u)
+    assert block_in_lanes(0, q, qd, u) and block_in_lanes(LANES, q, qd, u)
     qd[LANES + 5, 2] = 0.0  # the PUMA's elbow has Coulomb friction
-    assert m.coulomb[2] > 0 and not block_in_lanes(LANES, P, m.n, q, qd, u)
+    assert m.coulomb[2] > 0 and block_in_lanes(LANES, q, qd, u)
     u[3, 1] = np.inf
-    assert not block_in_lanes(0, P, m.n, q, qd, u)
+    assert not block_in_lanes(0, q, qd, u)
 
 
 @pytest.mark.parametrize("setting", ["wrench", "contact", "rk4", "per_env_models"])
@@ -254,21 +254,3 @@ def test_batches_the_lanes_do_not_take_equal_the_statewise_driver(setting):
         for a, b in zip(results[0], run, strict=True):
             for x, y in zip(a, b, strict=True):
                 np.testing.assert_array_equal(x, y)
-
-
-def test_a_batch_mostly_at_rest_steps_state_by_state():
-    """Simulator.step takes the statewise drivers when fewer than half of its blocks would take
-    the lanes (a Coulomb joint at rest sends a block state by state), the lanes' otherwise, and
-    a robot without Coulomb friction always the lanes'; both give the same results (above)."""
-    puma, two_link = load_robot("puma560"), load_robot("two_link_planar")
-    assert puma.coulomb[0] > 0 and not np.any(two_link.coulomb > 0)
-    sim = _simulator(puma, 4 * LANES, "torque")
-    sim.qd[:] = 0.1
-    assert not sim._lanes_mostly_refused()
-    sim.qd[::LANES, 0] = 0.0  # one robot per block: (15/16)^16 = 0.36 of the blocks would go in lanes
-    assert sim._lanes_mostly_refused()
-    sim.qd[::LANES, 0] = 0.1
-    sim.qd[0, 0] = 0.0  # one block of four
-    assert not sim._lanes_mostly_refused()
-    resting = _simulator(two_link, 4 * LANES, "torque")  # at rest, no Coulomb friction
-    assert not resting._lanes_mostly_refused()
