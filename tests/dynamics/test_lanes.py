@@ -195,7 +195,8 @@ def test_the_simulation_in_lanes_equals_it_state_by_state(m, control):
     statuses = np.array([r[3] for r in ref])
     assert (statuses == kernels.STATUS_OK).mean() > 0.9  # most states stepped
     assert set(statuses[2][LANES : 2 * LANES]) == {kernels.STATUS_OK, kernels.STATUS_BAD_INPUT + 2}
-    if np.any(m.coulomb > 0):  # reversals stopped joints: the paths the lanes hand back were taken
+    if np.any(m.coulomb > 0):  # reversals stopped joints, which then start steps at rest: the lanes'
+        # stick-slip and stop impulse had work in the steps compared above
         at_rest = [((r[2] == 0) & (m.coulomb > 0)).any(axis=1) for r in ref]
         assert sum(a.sum() for a in at_rest[5:]) > 0
 
