@@ -17,7 +17,8 @@
 # session's VM, same code and seeds, 10 M: PUMA 0.667 [0.604, 0.750]; Panda 0.823 [0.766, 0.854]
 # at 10 M, 0.880 [0.854, 0.901] resumed to 15 M.
 # The Panda's five 15 M runs resumed to 20 M: 0.906 [0.833, 0.943] (0.812, 0.922, 0.953, 0.922,
-# 0.875), every seed and the interval above 0.8; so the Panda's budget is 20 M.
+# 0.875), every seed and the interval above 0.8; so the Panda's budget is 20 M. Seed 0 trained
+# 20 M in one go (the slow test): 0.859.
 # The PUMA's section then changed (ppo.yaml: 256 x 256 networks at 3e-4 and the precision term).
 # Its half of this file, 15 M steps in one go (5 seeds, 9.5 to 10.5 min each here): 0.865
 # [0.818, 0.875] (0.859, 0.875, 0.859, 0.797, 0.875; seed 3 still rising, 0.719, 0.766, 0.797 at

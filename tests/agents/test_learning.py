@@ -2,9 +2,9 @@
 (``slow``: minutes of training on 2 cores each), at the budget the README states for each: the
 demo's for Reach and Contact (the demo's Contact residual regulates the force better than the
 controller it corrects), the Track sweep's for Track (within 1.5x the median RMS error of
-computed torque), the arms sweep's for the PUMA 560 and the Panda, and about ten minutes of steps
-for SAC and TD3. Each threshold is what the config's measurement (seed 0, its comments) clears
-with margin."""
+computed torque), the arms sweep's for the PUMA 560 and the Panda (success >= 0.8), and the
+env steps of ten minutes for SAC and TD3 (success >= 0.8). Each threshold is #15's own; seed 0
+clears it (the measurement in each docstring)."""
 
 from __future__ import annotations
 
@@ -97,46 +97,47 @@ def test_the_demo_contact_agent_regulates_the_force_better_than_the_controller_i
 
 @pytest.mark.slow
 def test_the_panda_learns_reach_with_gravity_compensated_position_control(tmp_path):
-    """The Panda on the benchmark's held-out episodes after 15 M steps (about 9.5 min) of the
-    default agent with its Panda section (gravity-compensated joint position control). #15's 0.8
-    is met by the IQM over 5 seeds (configs/sweeps/arms.yaml: 0.859 at 15 M, 0.906 and every seed
-    at 20 M, the budget of the sweep now), not by every seed at 15 M, and a seed's number changes
-    with the machine: seed 0 measured 0.766 at 15 M steps on one VM, 0.828 at 10 M on another
-    (0.719 on the first). So a single seed is held to 0.7, the lowest of the ten 15 M runs measured
-    (0.766) less four goals of 64."""
+    """#15's 0.8 on the Panda at the arms sweep's budget, 20 M steps (about 13 min) of the default
+    agent with its Panda section (gravity-compensated joint position control), on the benchmark's
+    held-out episodes. Seed 0 trained in one go measured 0.859 (55 of 64 goals; 16.5 min beside
+    another job); the sweep's 5 seeds resumed from 15 M to 20 M gave 0.906 IQM [0.833, 0.943],
+    every seed above 0.8 (configs/sweeps/arms.yaml)."""
     env = "armgym/Reach-v0"
-    policy = _trained(tmp_path, env, 15_000_000, robot="panda")
+    policy = _trained(tmp_path, env, 20_000_000, robot="panda")
     assert policy.actuation == {"control": "position", "gravity_compensation": True, "pd_bandwidth": 10.0}
     trained = held_out(policy.for_env, env, {"robot": "panda", **policy.actuation})
-    assert trained["success"].mean() >= 0.7
+    print(f"panda 20 M steps: held-out success {trained['success'].mean():.3f}")
+    assert trained["success"].mean() >= 0.8
 
 
 @pytest.mark.slow
 def test_the_puma_learns_reach_with_gravity_compensated_position_control(tmp_path):
-    """The PUMA 560 after the arms sweep's 15 M steps (about 10 min) of its section of the default
-    agent (256 x 256 networks, the precision term). #15's 0.8 is met by the IQM over 5 seeds and
-    its interval (configs/sweeps/arms.yaml: 0.865 [0.818, 0.875]), not by every seed (0.859,
-    0.875, 0.859, 0.797, 0.875; seed 0 is this test's), and a seed's number changes with the
-    machine, so one seed is held to 0.73: the lowest of the five (0.797) less four goals of 64."""
+    """#15's 0.8 on the PUMA 560 at the arms sweep's budget, 15 M steps (about 10 min) of its
+    section of the default agent (256 x 256 networks, the precision term), on the benchmark's
+    held-out episodes. Seed 0 measured 0.859 (55 of 64 goals) in the sweep, and again in this
+    test after the simulation's lanes took the Coulomb stick-slip (10.8 min); the sweep's 5 seeds
+    0.865 IQM [0.818, 0.875] (configs/sweeps/arms.yaml)."""
     env = "armgym/Reach-v0"
     policy = _trained(tmp_path, env, 15_000_000, robot="puma560")
     assert policy.actuation == {"control": "position", "gravity_compensation": True, "pd_bandwidth": 10.0}
     trained = held_out(policy.for_env, env, {"robot": "puma560", **policy.actuation})
-    assert trained["success"].mean() >= 0.73
+    print(f"puma560 15 M steps: held-out success {trained['success'].mean():.3f}")
+    assert trained["success"].mean() >= 0.8
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("algo", "steps", "least"), [("sac", 600_000, 0.67), ("td3", 900_000, 0.67)])
-def test_the_off_policy_agents_learn_reach_in_about_ten_minutes_of_steps(tmp_path, algo, steps, least):
-    """#15's SAC and TD3 point is two-link Reach past 0.8 within 10 minutes on this machine; their
-    gradient steps bound them, so there the wall clock was the budget, and the IQM over 5 seeds
-    passed it (README, "What learns": TD3 0.917, SAC 0.875, SAC's seed 3 0.797). This test trains
-    a fixed number of env steps instead, fewer than any of those seeds made in 10 min (SAC 637 k
-    to 685 k, TD3 915 k to 1.13 M; configs/training/sac.yaml, td3.yaml). Seed 0 measured 0.734 for
-    both (47 of 64 goals; TD3's seed 0 reached 0.875 at 1.13 M), so each is held to that less four
-    goals of 64, the rule of the arms' tests: below #15's 0.8, which these step counts do not
-    reach on seed 0 (about 7.5 min each here)."""
+@pytest.mark.parametrize(("algo", "steps"), [("sac", 672_000), ("td3", 1_130_000)])
+def test_the_off_policy_agents_learn_reach_in_about_ten_minutes_of_steps(tmp_path, algo, steps):
+    """#15's SAC and TD3 point: two-link Reach past 0.8 within 10 minutes on this machine. Their
+    gradient steps bound them, so the 5-seed runs had the wall clock as their budget (README,
+    "What learns": SAC 0.875 IQM [0.818, 0.911], TD3 0.917 [0.875, 0.948]). This test trains
+    seed 0 for the env steps its 10-minute run made (SAC 672 k, TD3 1.13 M; configs/training/
+    sac.yaml, td3.yaml), which reached 0.92 and 0.875 there. Measured in this test: SAC 0.938 (60
+    of 64 goals, 12.9 min with the evaluation in a slow spell), TD3 0.859 (55 of 64, 9.9 min). At
+    600 k and 900 k steps seed 0 had reached 0.734 with either: a fixed budget's number moves with
+    where the run stops."""
     env = "armgym/Reach-v0"
     policy = _trained(tmp_path, env, steps, algo=algo)
     trained = held_out(policy.for_env, env)
-    assert trained["success"].mean() >= least
+    print(f"{algo} {steps} steps: held-out success {trained['success'].mean():.3f}")
+    assert trained["success"].mean() >= 0.8
