@@ -19,12 +19,12 @@ $(STAMP): pyproject.toml | $(BIN)/python
 
 setup: $(STAMP)
 
-# the kernels are compiled first, on every core at once (a fresh machine compiles them in about
-# a minute and a half that way, against two and a half in the first test that needs them)
+# the kernels are compiled first, on every core at once (python -m armgym.dynamics.warmup), then
+# the tests run in two processes (pytest-xdist); every Ray test in one of them, one after another
 test: setup
 	$(BIN)/python -m ruff check .
 	$(BIN)/python -m armgym.dynamics.warmup
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n 2 --dist loadgroup
 
 # exploratory fuzzing: random seeds and 1000 examples per property (make test runs a fixed sequence)
 fuzz: setup

@@ -47,9 +47,51 @@ def _dynamics(function: str, N: int) -> None:
         f(m, q[0], qd[0], x[0])
 
 
-def _simulation_lanes() -> None:
-    """The simulation's drivers with lanes (``kernels.SIMULATE``) at both sizes, which call the
-    statewise serial driver, and what an env step calls after them."""
+def _simulation_statewise() -> None:
+    """The simulation's statewise drivers (a wrench, a contact plane, RK4, a model per state, and
+    every state the lanes leave) at both sizes: the threaded one calls the serial one."""
+    from armgym import dynamics as D
+    from armgym.dynamics.kernels import SIMULATE_STATEWISE
+    from armgym.dynamics.simulator import Simulator
+
+    m = D.load_robot("two_link_planar")
+    for N in _SIZES.values():
+        _, _, u = _states(m.n, N)
+        sim = Simulator(m, N, sim_dt=1e-3)
+        SIMULATE_STATEWISE.pick(N)(0, N, m.n, *sim._step_args(u, np.zeros((N, 6))), sim.status)
+
+
+def _simulation_blocks() -> None:
+    """The simulation's blocks in SIMD lanes (``drivers.simulate_blocks``), which call no
+    statewise driver: they compile beside :func:`_simulation_statewise`."""
+    from armgym import dynamics as D
+    from armgym.dynamics.kernels.drivers import simulate_blocks
+    from armgym.dynamics.simulator import Simulator
+
+    m = D.load_robot("two_link_planar")
+    N = PARALLEL_MIN_BATCH
+    _, _, u = _states(m.n, N)
+    sim = Simulator(m, N, sim_dt=1e-3)
+    simulate_blocks(0, N, m.n, *sim._step_args(u, None), sim.status, np.ones(N, dtype=np.bool_))
+
+
+def _observation() -> None:
+    """What an env observes and its compiled step bookkeeping, at both sizes."""
+    from armgym import dynamics as D
+    from armgym.dynamics.simulator import Simulator
+
+    m = D.load_robot("two_link_planar")
+    for N in _SIZES.values():
+        _, _, u = _states(m.n, N)
+        sim = Simulator(m, N, sim_dt=1e-3)
+        sim.tool_poses()
+        _env_step(*sim.observe(np.ones(m.n)), u)
+
+
+def _simulation() -> None:
+    """The simulation's drivers (``kernels.SIMULATE``: the lanes' blocks, then the statewise
+    serial driver for the states they leave), the env step's ``step_observe`` and the public
+    step, at both sizes; after the tasks that compile what they call."""
     from armgym import dynamics as D
     from armgym.dynamics.simulator import Simulator
 
@@ -58,28 +100,8 @@ def _simulation_lanes() -> None:
         q, qd, u = _states(m.n, N)
         sim = Simulator(m, N, sim_dt=1e-3)
         sim.step(u)
-        if N == _SIZES["serial"]:  # the statewise serial driver (compiled above); the threaded one:
-            sim.step(u, np.zeros((N, 6)))  # _simulation_statewise
-        sim.tool_poses()
-        sim.observe(np.ones(m.n))
-        _, tools, features = sim.step_observe(u, None, np.ones(m.n))
+        sim.step_observe(u, None, np.ones(m.n))
         D.step(m, q, qd, u, 1e-3)
-        _env_step(tools, features, u)
-
-
-def _simulation_statewise() -> None:
-    """The simulation's statewise threaded driver (a wrench, a contact plane, RK4 or a model per
-    state), in a process apart from the lanes' drivers: neither calls the other, and each is a
-    long compilation."""
-    from armgym import dynamics as D
-    from armgym.dynamics.kernels import SIMULATE_STATEWISE
-    from armgym.dynamics.simulator import Simulator
-
-    m = D.load_robot("two_link_planar")
-    N = PARALLEL_MIN_BATCH
-    _, _, u = _states(m.n, N)
-    sim = Simulator(m, N, sim_dt=1e-3)
-    SIMULATE_STATEWISE.parallel(0, N, m.n, *sim._step_args(u, np.zeros((N, 6))), sim.status)
 
 
 def _env_step(tools: np.ndarray, features: np.ndarray, action: np.ndarray) -> None:
@@ -116,26 +138,29 @@ _FUNCTIONS = ("inverse_dynamics", "inertia_matrix")
 
 def _both_drivers(task: Callable[..., None], *args: object) -> None:
     """``task(*args, N)`` at the batch size of the threaded driver, then of the serial one, in
-    one process: the serial drivers of the simulation and of forward dynamics call functions the
-    threaded ones compile too (cold, here: the simulation's serial driver 76 s after the threaded
-    one against 125 s alone, forward dynamics' 1 s against 39 s)."""
+    one process: each threaded driver calls its serial one per chunk, which a second process
+    would compile again."""
     for N in _SIZES.values():
         task(*args, N)
 
 
-#: name -> (function, arguments), the longest first (the simulation compiles the integrator too)
+#: name -> (function, arguments): the tasks that run at once, the longest first (the statewise
+#: simulation compiles the RK4 steps too), so that two processes end them at about one time
 TASKS: dict[str, tuple[Callable[..., None], tuple]] = {
-    "simulate": (_simulation_lanes, ()),
     "simulate_statewise": (_simulation_statewise, ()),
+    "simulate_blocks": (_simulation_blocks, ()),
     "forward_dynamics": (_both_drivers, (_dynamics, "forward_dynamics")),
     "derivatives": (_derivatives, ()),
-    **{f"{f}_{kind}": (_dynamics, (f, N)) for kind, N in _SIZES.items() for f in _FUNCTIONS},
+    "observe": (_observation, ()),
+    **{f: (_both_drivers, (_dynamics, f)) for f in _FUNCTIONS},
 }
+#: the tasks that call what ``TASKS`` compiled, run after them (else they would compile it again)
+AFTER: dict[str, tuple[Callable[..., None], tuple]] = {"simulate": (_simulation, ())}
 
 
 def _run(name: str) -> tuple[str, float]:
     start = time.perf_counter()
-    function, args = TASKS[name]
+    function, args = {**TASKS, **AFTER}[name]
     function(*args)
     return name, time.perf_counter() - start
 
@@ -149,12 +174,13 @@ def warm_up(processes: int | None = None, verbose: bool = False) -> float:
         raise ValueError(f"processes must be >= 1, got {processes}")
     start = time.perf_counter()
     if processes == 1:
-        results = [_run(name) for name in TASKS]
+        results = [_run(name) for name in (*TASKS, *AFTER)]
     else:
         # spawn: a fresh interpreter per worker, so nothing compiled here is shared by fork
         context = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(processes, mp_context=context) as pool:
             results = list(pool.map(_run, TASKS))
+            results += pool.map(_run, AFTER)
     if verbose:
         for name, seconds in results:
             print(f"  {name:28s} {seconds:6.1f} s")

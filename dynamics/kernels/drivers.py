@@ -70,10 +70,14 @@ class Drivers(NamedTuple):
 
 # The two loops, written once and specialised per operation by `batched`, with the per-state
 # function's own parameters spelled out: numba inlines a function only when it is called with
-# explicit arguments (not *args), and the per-state code must be inlined into the prange loop
-# for numba to compile the threaded loop as fast as it did when each driver was written by hand
-# (measured: calling a separately compiled serial driver per chunk made forward dynamics of 4096
-# two-link states 1.9x slower). Compiled against this file's name, so numba caches them here.
+# explicit arguments (not *args). The per-state code is inlined into the serial loop only; the
+# threaded loop calls the serial driver per chunk, so each operation's per-state code compiles
+# once (a cold warm-up, ...). Measured against the per-state code inlined into the prange loop,
+# 4096 states on 2 threads, the same process, 7 interleaved rounds: inverse dynamics, B(q),
+# forward dynamics with a wrench and the statewise simulation within 1 % (two-link, PUMA 560);
+# the observation 1.3x to 1.8x faster; the derivatives of forward dynamics 5 % slower on the PUMA.
+# (Before the serial drivers had numba's parallel pipeline, a serial driver per chunk made
+# forward dynamics 1.9x slower.) Compiled against this file's name, so numba caches them here.
 _LOOPS = """
 def {name}_serial(lo, hi, n, {args}):
     ws = workspace(n)
@@ -88,9 +92,7 @@ def {name}_parallel(lo, hi, n, {args}):
     size = (hi - lo + nchunk - 1) // nchunk
     bad = 0
     for c in prange(nchunk):
-        ws = workspace(n)
-        for i in range(lo + c * size, min(hi, lo + (c + 1) * size)):
-            bad += state(i, ws, n, {args})
+        bad += serial(lo + c * size, min(hi, lo + (c + 1) * size), n, {args})
     return bad
 """
 
@@ -106,10 +108,12 @@ def batched(state) -> Drivers:
     namespace = {"__name__": __name__, "prange": prange, "state": state, "workspace": workspace}
     source = _LOOPS.format(name=name, args=", ".join(params[3:]))
     exec(compile(source, __file__, "exec"), namespace)
-    serial, parallel = namespace[f"{name}_serial"], namespace[f"{name}_parallel"]
-    for f, where in ((serial, "one thread"), (parallel, "numba's threads (up to 64 chunks)")):
+    loops = namespace[f"{name}_serial"], namespace[f"{name}_parallel"]
+    for f, where in zip(loops, ("one thread", "numba's threads (up to 64 chunks)"), strict=True):
         f.__doc__ = f"``{state.py_func.__name__}`` for the states lo..hi-1, on {where}."
-    return Drivers(njit(**PARALLEL_PIPELINE)(serial), njit(**PARALLEL_PIPELINE)(parallel))
+    serial, parallel = (njit(**PARALLEL_PIPELINE)(f) for f in loops)
+    namespace["serial"] = serial  # what the threaded loop calls per chunk
+    return Drivers(serial, parallel)
 
 
 @njit(inline="always", **JIT)
@@ -240,28 +244,43 @@ def _lanes_apply(lo, hi, P2, has_h, method, C2):
 
 
 @njit(**JIT)
+def simulate_blocks(
+    lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status, todo
+):
+    """The blocks of :data:`~lanes.LANES` states from lo (up to hi) that the simulation's lanes
+    take: where every state shares one model and there is no wrench, no contact plane and the
+    integrator is semi-implicit Euler (the envs' Reach and Track), each block that
+    ``simulation.block_in_lanes`` admits is stepped by ``simulation.simulate_block`` (bit for bit
+    what ``simulate_state`` gives). ``todo`` (hi - lo,) bool, True on entry: False for each state
+    stepped here. Compiled apart from the statewise drivers, which it does not call (so the two
+    compile at once in the warm-up)."""
+    if not _lanes_apply(lo, hi, P2, has_h, method, C2):
+        return
+    P = P2[0]
+    V = np.empty(scratch_size(n))
+    V[F_AW * LANES : (F_AW + 3) * LANES] = 0.0  # as in forward_dynamics_serial
+    S = np.empty((5 * LANES, n))
+    redo = np.empty(LANES, np.bool_)
+    ws = workspace(n)
+    for i0 in range(lo, hi - LANES + 1, LANES):
+        if block_in_lanes(i0, Q, QD, U):
+            simulate_block(i0, V, S, redo, ws, n, P, Q, QD, U, dt, substeps, mode, ctrl, Hout, status)
+            todo[i0 - lo : i0 - lo + LANES] = redo
+
+
+@njit(**JIT)
 def simulate_lanes_serial(
     lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status
 ):
-    """``simulate_state`` for the states lo..hi-1 on one thread. Where every state shares one
-    model and there is no wrench, no contact plane and the integrator is semi-implicit Euler (the
-    envs' Reach and Track), each block of :data:`~lanes.LANES` states from lo that
-    ``simulation.block_in_lanes`` admits takes its forward dynamics in SIMD lanes
-    (``simulation.simulate_block``: the same result, bit for bit); the other blocks, the states a
-    block leaves, the last hi - lo mod LANES states and every other batch go state by state (runs
-    of them in one call: each call allocates a workspace, about 1.3 us)."""
+    """``simulate_state`` for the states lo..hi-1 on one thread: the blocks the lanes take
+    (:func:`simulate_blocks`), then every state they leave (a block they do not take, a state a
+    block hands back, the last hi - lo mod LANES states, every state of a batch they do not take)
+    by the statewise serial driver, runs of them in one call (each call allocates a workspace,
+    about 1.3 us)."""
     todo = np.ones(hi - lo, np.bool_)  # the states still to step state by state
-    if _lanes_apply(lo, hi, P2, has_h, method, C2):
-        P = P2[0]
-        V = np.empty(scratch_size(n))
-        V[F_AW * LANES : (F_AW + 3) * LANES] = 0.0  # as in forward_dynamics_serial
-        S = np.empty((5 * LANES, n))
-        redo = np.empty(LANES, np.bool_)
-        ws = workspace(n)
-        for i0 in range(lo, hi - LANES + 1, LANES):
-            if block_in_lanes(i0, Q, QD, U):
-                simulate_block(i0, V, S, redo, ws, n, P, Q, QD, U, dt, substeps, mode, ctrl, Hout, status)
-                todo[i0 - lo : i0 - lo + LANES] = redo
+    simulate_blocks(
+        lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status, todo
+    )
     bad = 0
     a = 0
     while a < hi - lo:  # each run of states left in one call
@@ -282,9 +301,8 @@ def simulate_lanes_parallel(
 ):
     """:func:`simulate_lanes_serial` on numba's threads over up to 64 chunks of whole blocks (the
     last chunk ends at hi), so every state takes the same path as on one thread. Right for any
-    batch, but one the lanes do not take runs faster on the statewise threaded driver, which has
-    the per-state code in its ``prange`` loop (:func:`simulate_drivers` picks it). It does not
-    call that driver, so that the two compile apart (the warm-up runs them in two processes)."""
+    batch; :func:`simulate_drivers` picks the statewise threaded driver for a batch the lanes do
+    not take."""
     per, nchunk = block_chunks(lo, hi)
     bad = 0
     for c in prange(nchunk):

@@ -171,7 +171,8 @@ def euler_steps(P, n, q, qd, u, h_ext, has_h, dt, substeps, mode, ctrl, contact,
             return st
         for j in range(n):
             qd[j] += dt * qdd[j]
-        if any_reversal(P, n, qd, k[QD_BEFORE]) and not stop_reversals(P, n, q, qd, k[QD_BEFORE], ws, True):
+        stops = reversed_joints(P, n, qd, k[QD_BEFORE], ws.idx2)
+        if stops > 0 and not stop_reversals(P, n, q, qd, stops, ws, True):
             return STATUS_NOT_PD
         for j in range(n):
             q[j] += dt * qd[j]
@@ -218,7 +219,8 @@ def rk4_steps(P, n, q, qd, u, h_ext, has_h, dt, substeps, mode, ctrl, contact, w
         for j in range(n):
             q[j] = q0[j] + dt / 6.0 * dq_acc[j]
             qd[j] = qd0[j] + dt / 6.0 * dqd_acc[j]
-        if any_reversal(P, n, qd, k[QD_BEFORE]) and not stop_reversals(P, n, q, qd, k[QD_BEFORE], ws, False):
+        stops = reversed_joints(P, n, qd, k[QD_BEFORE], ws.idx2)
+        if stops > 0 and not stop_reversals(P, n, q, qd, stops, ws, False):
             return STATUS_NOT_PD
         for j in range(n):
             if not (np.isfinite(q[j]) and np.isfinite(qd[j])):
@@ -226,25 +228,16 @@ def rk4_steps(P, n, q, qd, u, h_ext, has_h, dt, substeps, mode, ctrl, contact, w
     return STATUS_OK
 
 
-@njit(inline="always", **JIT)
-def any_reversal(P, n, qd, qd_before):
-    for j in range(n):
-        if P[G_SIZE + J_SIZE * j + J_FS] > 0.0 and qd[j] * qd_before[j] < 0.0:
-            return True
-    return False
-
-
 @njit(**PARALLEL_PIPELINE)
-def stop_reversals(P, n, q, qd, qd_before, ws, have_B):
-    """Stop the Coulomb joints whose velocity reversed during the step (:func:`stop_impulse`).
+def stop_reversals(P, n, q, qd, k, ws, have_B):
+    """Stop the k Coulomb joints whose velocity reversed during the step, listed in ``ws.idx2``
+    by :func:`reversed_joints` (:func:`stop_impulse`). Out of line: the steps call it only when
+    a joint reversed.
 
     ``have_B``: the workspace holds what :func:`~armgym.dynamics.kernels.forward.forward_dynamics`
     left at this q, as a semi-implicit Euler step has it: B(q) in ``ws.B`` (at least its lower
     triangle, all the factorisation reads) and, when it held no joint stuck, the factors of B in
     ``ws.L`` (its last solve was then with the whole of B); else B(q) is computed here."""
-    k = reversed_joints(P, n, qd, qd_before, ws.idx2)
-    if k == 0:
-        return True
     factored = have_B
     if have_B:
         for j in range(n):
@@ -391,11 +384,11 @@ def simulate_block(i0, V, S, redo, ws, n, P, Q, QD, U, dt, substeps, mode, ctrl,
             q, qd = Q[i0 + l], QD[i0 + l]
             qdd = S[2 * W + l]  # the torques are spent: the lane's qdd goes there
             standing = lane_stands(P, n, V, l)
-            nstuck = 0
+            held = False
             if standing:
                 lane_result(n, V, l, qdd)
             else:
-                solved, nstuck = lane_stick_slip(P, n, V, l, ws, qdd)
+                solved, held = lane_stick_slip(P, n, V, l, ws, qdd)
                 if not solved:
                     redo[l] = True
                     continue
@@ -405,7 +398,7 @@ def simulate_block(i0, V, S, redo, ws, n, P, Q, QD, U, dt, substeps, mode, ctrl,
             if k > 0:  # on B's factors, as the per-state step: the lanes', the solve's, or B's anew
                 if standing:
                     lane_factors(n, V, l, ws.L)
-                if not stop_impulse(n, qd, k, ws.idx2, ws.B, ws.L, nstuck == 0, ws.X, ws.A, ws.e, ws.x):
+                if not stop_impulse(n, qd, k, ws.idx2, ws.B, ws.L, not held, ws.X, ws.A, ws.e, ws.x):
                     redo[l] = True
                     continue
             for j in range(n):

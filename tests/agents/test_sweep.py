@@ -21,6 +21,8 @@ import yaml
 
 os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"
 ray = pytest.importorskip("ray")
+#: one xdist worker runs every Ray test, one after another (`make test` runs two workers)
+pytestmark = pytest.mark.xdist_group("ray")
 
 from armgym.agents.evaluation import evaluate_blocks  # noqa: E402
 from armgym.agents.sweep import init_ray, read_trials_csv, run_sweep  # noqa: E402

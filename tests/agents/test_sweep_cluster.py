@@ -13,6 +13,8 @@ import pytest
 
 os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"
 ray = pytest.importorskip("ray")
+#: one xdist worker runs every Ray test, one after another (`make test` runs two workers)
+pytestmark = pytest.mark.xdist_group("ray")
 from ray.cluster_utils import Cluster  # noqa: E402
 
 from armgym.agents.sweep import read_trials_csv, run_sweep  # noqa: E402

@@ -12,6 +12,7 @@ DRIVERS = (
     "INVERSE_DYNAMICS",
     "INERTIA_MATRIX",
     "SIMULATE",
+    "SIMULATE_STATEWISE",
     "FORWARD_DYNAMICS_DERIVATIVES",
     "INVERSE_DYNAMICS_DERIVATIVES",
     "OBSERVE",
@@ -33,7 +34,8 @@ def test_warm_up_in_process_leaves_every_driver_compiled():
 def test_warm_up_in_worker_processes_and_its_arguments(capsys):
     assert warmup.main(["--processes", "2"]) == 0
     out = capsys.readouterr().out
-    assert all(f"{name.lower()}_{kind}" in out for name in DRIVERS[1:3] for kind in ("serial", "parallel"))
-    assert all(name in out for name in ("simulate", "forward_dynamics", "derivatives"))
+    *tasks_done, total = out.splitlines()
+    assert [line.split()[0] for line in tasks_done] == [*warmup.TASKS, *warmup.AFTER]  # each one timed
+    assert total.startswith("armgym kernels compiled or loaded in")
     with pytest.raises(ValueError, match="processes"):
         warmup.warm_up(processes=-1)
