@@ -137,7 +137,7 @@ def forward_dynamics(P, n, q, qd, tau, h, has_h, ws, qdd):
     crba(P, n, ws, B, False)  # the lower triangle is all the solve reads
     # Coulomb: sliding joints get -F_s sgn(qd); resting joints start stuck
     stuck = ws.stuck
-    nstuck = 0
+    nstuck = n - n  # 0, typed int64: from the literal 0 numba compiled stick_slip for Literal[int](0) too
     for j in range(n):
         fs = P[G_SIZE + J_SIZE * j + J_FS]
         stuck[j] = False

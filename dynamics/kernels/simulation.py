@@ -172,7 +172,8 @@ def euler_steps(P, n, q, qd, u, h_ext, has_h, dt, substeps, mode, ctrl, contact,
         for j in range(n):
             qd[j] += dt * qdd[j]
         stops = reversed_joints(P, n, qd, k[QD_BEFORE], ws.idx2)
-        if stops > 0 and not stop_reversals(P, n, q, qd, stops, ws, True):
+        # have_B as a computed bool: numba compiled stop_reversals apart for Literal[bool] True and False
+        if stops > 0 and not stop_reversals(P, n, q, qd, stops, ws, n > 0):
             return STATUS_NOT_PD
         for j in range(n):
             q[j] += dt * qd[j]
@@ -220,7 +221,7 @@ def rk4_steps(P, n, q, qd, u, h_ext, has_h, dt, substeps, mode, ctrl, contact, w
             q[j] = q0[j] + dt / 6.0 * dq_acc[j]
             qd[j] = qd0[j] + dt / 6.0 * dqd_acc[j]
         stops = reversed_joints(P, n, qd, k[QD_BEFORE], ws.idx2)
-        if stops > 0 and not stop_reversals(P, n, q, qd, stops, ws, False):
+        if stops > 0 and not stop_reversals(P, n, q, qd, stops, ws, n < 0):  # have_B False, computed
             return STATUS_NOT_PD
         for j in range(n):
             if not (np.isfinite(q[j]) and np.isfinite(qd[j])):
@@ -252,7 +253,7 @@ def stop_reversals(P, n, q, qd, k, ws, have_B):
 @njit(inline="always", **JIT)
 def reversed_joints(P, n, qd, qd_before, idx2):
     """The Coulomb joints whose velocity reversed in the step into ``idx2``; returns their number."""
-    k = 0
+    k = n - n  # 0, typed int64 (as in forward.forward_dynamics: one signature of stop_reversals)
     for j in range(n):
         if P[G_SIZE + J_SIZE * j + J_FS] > 0.0 and qd[j] * qd_before[j] < 0.0:
             idx2[k] = j
