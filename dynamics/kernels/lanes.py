@@ -460,21 +460,15 @@ def lane_stands(P, n, V, l):
     driver checks the inputs.)"""
     _, _, Lo, _ = _offsets(n)
     for j in range(n):
-        if lane_joint_at_rest(P, V, l, j):
+        bj = (j + 1) * BLOCK
+        if V[u64(bj + F_QD * W + l)] == 0.0 and P[G_SIZE + J_SIZE * j + J_FS] > 0.0:
             return False
         inv = V[u64(Lo + (j * n + j) * W + l)]  # 1 / pivot
         if not (inv > 0.0 and inv < np.inf):
             return False
-        if not np.isfinite(V[u64((j + 1) * BLOCK + F_X * W + l)]):
+        if not np.isfinite(V[u64(bj + F_X * W + l)]):
             return False
     return True
-
-
-@njit(inline="always", **JIT)
-def lane_joint_at_rest(P, V, l, j):
-    """Whether joint j of lane l has Coulomb friction and is exactly at rest: the per-state
-    kernel then starts it held (``forward.forward_dynamics``)."""
-    return V[u64((j + 1) * BLOCK + F_QD * W + l)] == 0.0 and P[G_SIZE + J_SIZE * j + J_FS] > 0.0
 
 
 @njit(inline="always", **JIT)
@@ -482,9 +476,13 @@ def lane_stick_slip(P, n, V, l, ws, qdd):
     """Lane l's qdd where it does not stand (:func:`lane_stands`), as the per-state kernel gives it:
     :func:`~armgym.dynamics.kernels.forward.stick_slip_solve` on the lane's B(q) and right-hand side
     copied into ``ws`` (with no joint held, that is its plain solve), then its finiteness test.
-    Returns (whether it stands now, whether a joint is still held after the solve); ``ws`` is then
-    as the per-state kernel leaves it: ``ws.stuck``, ``ws.B`` with B(q), and with no joint held
-    the factors of B in ``ws.L``.
+    Returns (whether it stands now, the number of joints held at the start); ``ws`` is then as
+    the per-state kernel leaves it: ``ws.stuck``, ``ws.B`` with B(q), and with no joint held the
+    factors of B in ``ws.L``. (When every held joint breaks away in the solve, ``ws.L`` holds B's
+    factors too but the count says otherwise, so a reversal impulse factorises B again, to the
+    same numbers. Counting the joints still held after the solve instead, with one predicate
+    for "at rest" shared with :func:`lane_stands`, made the PUMA 560's simulation in lanes 10 %
+    slower: 7 interleaved rounds in one process, 1.107 [1.055, 1.156].)
 
     Inlined into the simulation's lanes (``simulation.simulate_block``), as all their code: called
     out of line, each call passed ``ws`` with numba's reference counts of its 22 arrays (about
@@ -495,7 +493,7 @@ def lane_stick_slip(P, n, V, l, ws, qdd):
     stuck, B, rhs = ws.stuck, ws.B, ws.rhs
     nstuck = 0
     for j in range(n):
-        stuck[j] = lane_joint_at_rest(P, V, l, j)
+        stuck[j] = V[u64((j + 1) * BLOCK + F_QD * W + l)] == 0.0 and P[G_SIZE + J_SIZE * j + J_FS] > 0.0
         if stuck[j]:
             nstuck += 1
     for r in range(n):
@@ -503,10 +501,7 @@ def lane_stick_slip(P, n, V, l, ws, qdd):
         for c in range(r + 1):
             B[r, c] = V[u64(Bo + (r * n + c) * W + l)]
     ok = stick_slip_solve(P, n, B, rhs, stuck, nstuck, ws.L, ws.x, ws.idx, ws.A, ws.e, qdd)
-    held = False
-    for j in range(n):
-        held |= stuck[j]
-    return ok and all_finite(qdd), held
+    return ok and all_finite(qdd), nstuck
 
 
 @njit(inline="always", **JIT)

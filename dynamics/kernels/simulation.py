@@ -385,11 +385,11 @@ def simulate_block(i0, V, S, redo, ws, n, P, Q, QD, U, dt, substeps, mode, ctrl,
             q, qd = Q[i0 + l], QD[i0 + l]
             qdd = S[2 * W + l]  # the torques are spent: the lane's qdd goes there
             standing = lane_stands(P, n, V, l)
-            held = False
+            nstuck = 0
             if standing:
                 lane_result(n, V, l, qdd)
             else:
-                solved, held = lane_stick_slip(P, n, V, l, ws, qdd)
+                solved, nstuck = lane_stick_slip(P, n, V, l, ws, qdd)
                 if not solved:
                     redo[l] = True
                     continue
@@ -399,7 +399,7 @@ def simulate_block(i0, V, S, redo, ws, n, P, Q, QD, U, dt, substeps, mode, ctrl,
             if k > 0:  # on B's factors, as the per-state step: the lanes', the solve's, or B's anew
                 if standing:
                     lane_factors(n, V, l, ws.L)
-                if not stop_impulse(n, qd, k, ws.idx2, ws.B, ws.L, not held, ws.X, ws.A, ws.e, ws.x):
+                if not stop_impulse(n, qd, k, ws.idx2, ws.B, ws.L, nstuck == 0, ws.X, ws.A, ws.e, ws.x):
                     redo[l] = True
                     continue
             for j in range(n):
