@@ -14,6 +14,9 @@ are cached under ``$XDG_CACHE_HOME/armgym/numba/<hostname>/<key>`` (``~/.cache``
   :mod:`armgym.dynamics.layout`) would be loaded stale after that module changed, and would
   read wrong offsets. A changed source gives a new key, so a fresh directory.
 
+Every change of a kernel source leaves the old key's directory behind: :func:`prune` (``python -m
+armgym.dynamics.warmup --prune``) removes this node's directories of other keys.
+
 A cache directory that cannot be created falls back to the temporary directory. Setting it here
 moves the cache of any other numba code in the same process too (set ``NUMBA_CACHE_DIR``
 yourself to choose; it is then used as given, without the key).
@@ -23,6 +26,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import shutil
 import socket
 import tempfile
 from collections.abc import Iterable
@@ -79,6 +83,34 @@ def node_cache_dir(key: str | None = None) -> Path:
         if os.access(path, os.W_OK):
             return path
     return Path(tempfile.mkdtemp(prefix="armgym-numba-"))
+
+
+_KEY_LENGTH = 16  # the hex digits of source_key
+
+
+def _is_key(name: str) -> bool:
+    return len(name) == _KEY_LENGTH and all(c in "0123456789abcdef" for c in name)
+
+
+def stale_cache_dirs(current: Path | None = None) -> list[Path]:
+    """This node's cache directories of other keys (older or newer kernels or numba) beside
+    ``current`` (default: the one this process uses). None when ``current`` is not one of
+    armgym's keyed directories (``NUMBA_CACHE_DIR`` chosen by hand)."""
+    current = Path(os.environ["NUMBA_CACHE_DIR"]) if current is None else Path(current)
+    host = current.parent
+    if not (_is_key(current.name) and host.parent.name == "numba" and host.parent.parent.name == "armgym"):
+        return []
+    return sorted(p for p in host.iterdir() if p.is_dir() and p.name != current.name and _is_key(p.name))
+
+
+def prune(current: Path | None = None) -> tuple[int, int]:
+    """Remove :func:`stale_cache_dirs`; returns (directories removed, bytes freed). No process
+    may be using them: run it when no other armgym version runs on this node."""
+    stale = stale_cache_dirs(current)
+    freed = sum(f.stat().st_size for d in stale for f in d.rglob("*") if f.is_file())
+    for d in stale:
+        shutil.rmtree(d)
+    return len(stale), freed
 
 
 os.environ["NUMBA_CACHE_DIR"] = str(node_cache_dir())

@@ -8,6 +8,7 @@ trial of a sweep that starts before the cache is filled). :func:`warm_up` compil
 
     python -m armgym.dynamics.warmup            # one process per core
     python -m armgym.dynamics.warmup --processes 1
+    python -m armgym.dynamics.warmup --prune    # first remove the caches of other versions
 
 Each task calls the public functions the way the library does, so the signatures compiled are
 the ones later calls look up; the kernels do not depend on the robot, so one robot serves all.
@@ -24,6 +25,7 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
+from armgym.dynamics import _numba_cache
 from armgym.dynamics.kernels import PARALLEL_MIN_BATCH
 
 
@@ -192,7 +194,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         prog="python -m armgym.dynamics.warmup", description=__doc__.split("\n")[0]
     )
     parser.add_argument("--processes", type=int, default=None, help="worker processes (default: one a core)")
+    parser.add_argument(
+        "--prune",
+        action="store_true",
+        help="first remove this node's kernel caches of other armgym or numba versions (none may be in use)",
+    )
     args = parser.parse_args(argv)
+    if args.prune:
+        removed, freed = _numba_cache.prune()
+        print(f"removed {removed} stale kernel cache folders ({freed / 1e6:.0f} MB)")
     seconds = warm_up(args.processes, verbose=True)
     print(f"armgym kernels compiled or loaded in {seconds:.1f} s")
     return 0

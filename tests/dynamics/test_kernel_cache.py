@@ -86,3 +86,45 @@ def test_a_changed_constants_module_recompiles_under_the_key_and_is_stale_withou
     assert _run(tmp_path / "src", keyed()) == 2
     # what the key prevents: numba alone loads the kernel compiled with the old constant
     assert _run(tmp_path / "src", tmp_path / "plain") == 1
+
+
+def _cache_tree(root: Path) -> tuple[Path, Path]:
+    """A node's cache folder as armgym lays it out: the current key, a stale one holding a kernel
+    file, and what is not a key (a folder with another name, a file)."""
+    host = root / "armgym" / "numba" / "node"
+    current, stale = host / "0123456789abcdef", host / "fedcba9876543210"
+    for d in (current, stale, host / "notes", host / "0123"):
+        d.mkdir(parents=True)
+    (stale / "kernels_x").mkdir()
+    (stale / "kernels_x" / "drivers.f-1.py311.1.nbc").write_bytes(b"x" * 1000)
+    (host / "abcdefabcdefabcd").write_text("a file, not a folder")
+    return current, stale
+
+
+def test_prune_removes_only_the_other_keys_of_this_node(tmp_path):
+    current, stale = _cache_tree(tmp_path)
+    assert _numba_cache.stale_cache_dirs(current) == [stale]
+    assert _numba_cache.prune(current) == (1, 1000)
+    assert not stale.exists()
+    left = sorted(p.name for p in current.parent.iterdir())
+    assert left == ["0123", "0123456789abcdef", "abcdefabcdefabcd", "notes"]
+    assert _numba_cache.prune(current) == (0, 0)
+
+
+def test_prune_leaves_a_cache_folder_chosen_by_hand_alone(tmp_path):
+    _, stale = _cache_tree(tmp_path)
+    chosen = tmp_path / "my-numba-cache"  # NUMBA_CACHE_DIR set by hand: no keyed siblings
+    chosen.mkdir()
+    assert _numba_cache.stale_cache_dirs(chosen) == []
+    assert _numba_cache.stale_cache_dirs(stale.parent / "notes") == []  # not a key: not armgym's
+    assert _numba_cache.prune(chosen) == (0, 0) and stale.exists()
+
+
+def test_the_warm_up_prunes_on_request(tmp_path, monkeypatch, capsys):
+    from armgym.dynamics import warmup
+
+    current, stale = _cache_tree(tmp_path)
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(current))  # what the prune reads (numba's own is set)
+    assert warmup.main(["--prune", "--processes", "1"]) == 0
+    assert not stale.exists() and current.exists()
+    assert "removed 1 stale kernel cache folders" in capsys.readouterr().out
