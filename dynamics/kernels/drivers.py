@@ -72,8 +72,9 @@ class Drivers(NamedTuple):
 # function's own parameters spelled out: numba inlines a function only when it is called with
 # explicit arguments (not *args). The per-state code is inlined into the serial loop only; the
 # threaded loop calls the serial driver per chunk, so each operation's per-state code compiles
-# once (a cold warm-up, ...). Measured against the per-state code inlined into the prange loop,
-# 4096 states on 2 threads, the same process, 7 interleaved rounds: inverse dynamics, B(q),
+# once (a cold warm-up of every kernel: 297 to 317 s before, 251 s after, on 2 cores). Measured
+# against the per-state code inlined into the prange loop, 4096 states on 2 threads, the same
+# process, 7 interleaved rounds: inverse dynamics, B(q),
 # forward dynamics with a wrench and the statewise simulation within 1 % (two-link, PUMA 560);
 # the observation 1.3x to 1.8x faster; the derivatives of forward dynamics 5 % slower on the PUMA.
 # (Before the serial drivers had numba's parallel pipeline, a serial driver per chunk made
