@@ -42,6 +42,9 @@ KERNEL_SOURCES = (
 )
 
 
+_KEY_LENGTH = 16  # hex digits of a key (source_key)
+
+
 def source_key(paths: Iterable[Path], salt: str = "") -> str:
     """A short hash of ``salt`` and the bytes of each file in ``paths`` (in the order given)."""
     digest = hashlib.sha256(salt.encode())
@@ -49,7 +52,7 @@ def source_key(paths: Iterable[Path], salt: str = "") -> str:
         data = Path(path).read_bytes()
         digest.update(len(data).to_bytes(8, "little"))
         digest.update(data)
-    return digest.hexdigest()[:16]
+    return digest.hexdigest()[:_KEY_LENGTH]
 
 
 def kernel_key() -> str:
@@ -83,9 +86,6 @@ def node_cache_dir(key: str | None = None) -> Path:
         if os.access(path, os.W_OK):
             return path
     return Path(tempfile.mkdtemp(prefix="armgym-numba-"))
-
-
-_KEY_LENGTH = 16  # the hex digits of source_key
 
 
 def _is_key(name: str) -> bool:
