@@ -21,8 +21,10 @@ import yaml
 
 os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"
 ray = pytest.importorskip("ray")
-#: one xdist worker runs every Ray test, one after another (`make test` runs two workers)
-pytestmark = pytest.mark.xdist_group("ray")
+#: the tests that start Ray: one xdist worker runs every one of them (here and in
+#: test_sweep_cluster.py), one after another (`make test` runs two workers); this module's other
+#: tests, which never reach `init_ray`, go to either worker
+RAY = pytest.mark.xdist_group("ray")
 
 from armgym.agents.evaluation import evaluate_blocks  # noqa: E402
 from armgym.agents.sweep import init_ray, read_trials_csv, run_sweep  # noqa: E402
@@ -63,6 +65,7 @@ def local_ray():
     ray.shutdown()
 
 
+@RAY
 def test_local_sweep_has_a_row_per_trial_with_the_metrics_of_an_in_process_evaluation(local_ray, tmp_path):
     assert {n["NodeManagerAddress"] for n in ray.nodes()} == {"127.0.0.1"}
     _assert_nothing_listens_beyond_loopback()
@@ -101,6 +104,7 @@ def test_local_sweep_has_a_row_per_trial_with_the_metrics_of_an_in_process_evalu
     assert ppo[0]["final_error"] != ppo[1]["final_error"]
 
 
+@RAY
 def test_a_residual_agent_trains_on_its_baseline_and_is_evaluated_as_baseline_plus_residual(
     local_ray, tmp_path
 ):
@@ -124,6 +128,7 @@ def test_a_residual_agent_trains_on_its_baseline_and_is_evaluated_as_baseline_pl
         assert rows["ppo_res"][k] == pytest.approx(expected[k], rel=1e-12), k
 
 
+@RAY
 def test_a_policy_trained_with_position_control_is_evaluated_with_it_beside_torque_baselines(
     local_ray, tmp_path
 ):
@@ -170,6 +175,7 @@ def _assert_nothing_listens_beyond_loopback() -> None:
         assert ip.is_loopback, f"{psutil.Process(c.pid).name()} listens on {c.laddr}"
 
 
+@RAY
 def test_a_failing_trial_is_retried_and_one_that_always_fails_is_reported(local_ray, tmp_path):
     marker = tmp_path / "marker"
     spec = tiny(
@@ -190,6 +196,7 @@ def test_a_failing_trial_is_retried_and_one_that_always_fails_is_reported(local_
     assert np.isfinite(status["flaky"]["success"])
 
 
+@RAY
 def test_sigint_then_resume_reruns_no_finished_trial(tmp_path):
     spec = tiny(
         agents=["pd_gravity", "osc_ct", "clik_pd"],
@@ -235,6 +242,7 @@ def test_sigint_then_resume_reruns_no_finished_trial(tmp_path):
     assert again.returncode != 0 and b"--force" in again.stderr
 
 
+@RAY
 def test_search_samples_hyperparameters_in_their_ranges(local_ray, tmp_path):
     spec = tiny(
         agents=[{"name": "ppo", "algo": "ppo", "hyperparameters": TINY_PPO}],
