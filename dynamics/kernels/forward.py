@@ -121,8 +121,15 @@ def forward_dynamics(P, n, q, qd, tau, h, has_h, ws, qdd):
     joints held, and, with none held, ``ws.L`` the factors of B (what
     :func:`~armgym.dynamics.kernels.simulation.stop_reversals` reuses).
     """
-    B, L, rhs, x = ws.B, ws.L, ws.rhs, ws.x
     frames(P, n, q, ws)
+    return forward_dynamics_at_frames(P, n, q, qd, tau, h, has_h, ws, qdd)
+
+
+@njit(inline="always", **JIT)
+def forward_dynamics_at_frames(P, n, q, qd, tau, h, has_h, ws, qdd):
+    """:func:`forward_dynamics` with ``ws`` already holding :func:`frames` at q: the
+    simulation's acceleration computes them once for the contact wrench and for this."""
+    B, L, rhs, x = ws.B, ws.L, ws.rhs, ws.x
     body_inertias(P, n, ws)
     rnea(P, n, q, qd, x, 1.0, ws, rhs, False)  # rhs = bias C qd + g for now
     for j in range(n):

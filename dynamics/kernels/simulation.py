@@ -24,7 +24,7 @@ from armgym.dynamics.kernels.common import (
     input_status,
     workspace,
 )
-from armgym.dynamics.kernels.forward import cholesky_solve, forward_dynamics, ldl_factor, ldl_solve
+from armgym.dynamics.kernels.forward import cholesky_solve, forward_dynamics_at_frames, ldl_factor, ldl_solve
 from armgym.dynamics.kernels.kinematics import body_inertias, frames
 from armgym.dynamics.kernels.lanes import (
     LANES,
@@ -92,9 +92,16 @@ def contact_wrench(P, n, q, qd, contact, ws, h):
     ``contact``: the plane record (PLANE_* columns). Penetration delta = (point - p_e) . n;
     normal force f_n = max(0, k delta + d (-v_e . n)) while delta > 0; tangential friction
     mu f_n against the sliding velocity (smoothed below 1 mm/s)."""
+    frames(P, n, q, ws)
+    contact_wrench_at_frames(n, qd, contact, ws, h)
+
+
+@njit(inline="always", **JIT)
+def contact_wrench_at_frames(n, qd, contact, ws, h):
+    """:func:`contact_wrench` with ``ws`` already holding :func:`frames` at q (its tool point
+    and joint motion subspaces are what it reads)."""
     for c in range(6):
         h[c] = 0.0
-    frames(P, n, q, ws)
     pe, S = ws.pe, ws.S
     n0, n1, n2 = contact[PLANE_NORMAL], contact[PLANE_NORMAL + 1], contact[PLANE_NORMAL + 2]
     x0, x1, x2 = contact[PLANE_POINT], contact[PLANE_POINT + 1], contact[PLANE_POINT + 2]
@@ -122,12 +129,14 @@ def contact_wrench(P, n, q, qd, contact, ws, h):
 
 @njit(inline="always", **JIT)
 def acceleration(P, n, q, qd, u, mode, ctrl, h_ext, has_h, contact, ws, k, qdd):
-    """qdd at (q, qd) under the command u, the external wrench and the contact plane."""
+    """qdd at (q, qd) under the command u, the external wrench and the contact plane. The link
+    frames at q are computed once, for the contact wrench and the forward dynamics."""
     tau, h = k[TAU], k[WRENCH, :6]
     actuate(n, q, qd, u, mode, ctrl, tau)
+    frames(P, n, q, ws)
     use_h = has_h
     if contact[PLANE_ACTIVE] > 0.5:
-        contact_wrench(P, n, q, qd, contact, ws, h)
+        contact_wrench_at_frames(n, qd, contact, ws, h)
         if has_h:
             for c in range(6):
                 h[c] += h_ext[c]
@@ -135,7 +144,7 @@ def acceleration(P, n, q, qd, u, mode, ctrl, h_ext, has_h, contact, ws, k, qdd):
     elif has_h:
         for c in range(6):
             h[c] = h_ext[c]
-    return forward_dynamics(P, n, q, qd, tau, h, use_h, ws, qdd)
+    return forward_dynamics_at_frames(P, n, q, qd, tau, h, use_h, ws, qdd)
 
 
 @njit(inline="always", **JIT)
