@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import multiprocessing
 import os
+import sys
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -160,6 +161,24 @@ TASKS: dict[str, tuple[Callable[..., None], tuple]] = {
 AFTER: dict[str, tuple[Callable[..., None], tuple]] = {"simulate": (_simulation, ())}
 
 
+def _end_with_parent(parent: int) -> None:
+    """A worker's initializer: on Linux, the kernel sends the worker SIGTERM when the process that
+    started it ends, so a warm-up killed by a script (``timeout``, ``kill``) leaves no worker
+    compiling on (a terminal's Ctrl-C reaches the whole process group anyway). Where the call is
+    missing (not Linux) the workers end after their task, as before."""
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+    import signal
+
+    PR_SET_PDEATHSIG = 1
+    libc = ctypes.CDLL(None, use_errno=True)
+    if libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0) != 0:
+        return  # the kernel refused: the old behaviour, the task runs to its end
+    if os.getppid() != parent:  # the parent ended before the call took effect
+        os._exit(1)
+
+
 def _run(name: str) -> tuple[str, float]:
     start = time.perf_counter()
     function, args = {**TASKS, **AFTER}[name]
@@ -180,7 +199,9 @@ def warm_up(processes: int | None = None, verbose: bool = False) -> float:
     else:
         # spawn: a fresh interpreter per worker, so nothing compiled here is shared by fork
         context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(processes, mp_context=context) as pool:
+        with ProcessPoolExecutor(
+            processes, mp_context=context, initializer=_end_with_parent, initargs=(os.getpid(),)
+        ) as pool:
             results = list(pool.map(_run, TASKS))
             results += pool.map(_run, AFTER)
     if verbose:
