@@ -51,9 +51,33 @@ OK, NOT_PD, NONFINITE, EXPLODED, OUT_OF_RANGE = (
 all_finite = kernels.all_finite
 #: the envs' compiled step (:mod:`armgym.dynamics.kernels.tasks`, twins of their numpy methods):
 #: the bookkeeping every task's step does and the Reach task's outcome, with the rows of its
-#: reward-term array; the envs reach the kernels only through this module
+#: reward-term array (and :func:`path_references` below); the envs reach the kernels only through
+#: this module
 saturation, tick, reach_position = tasks.saturation, tasks.tick, tasks.reach_position
 REACH_TERMS, REACH_ROWS = tasks.REACH_TERMS, tasks.REACH_ROWS
+
+
+def path_references(
+    kind: NDArray[np.int64],
+    start: Array,
+    u: Array,
+    v: Array,
+    size: Array,
+    period: Array,
+    phase: Array,
+    t: Array,
+) -> tuple[Array, Array, Array]:
+    """The tracking tasks' N paths at times t (N, K) [s], compiled (``kernels.tasks``, threaded
+    for a large batch): positions [m], velocities [m/s] and accelerations [m/s^2], each
+    (N, K, 3). The paths come as :class:`armgym.envs.trajectories.Paths` holds them, every array
+    C-contiguous: kind (N,) int64 (0 circle, 1 figure-eight, 2 line), start, u, v (N, 3) [m, unit,
+    unit], size (N,) [m], period (N,) [s], phase (N,) [rad]; t float64."""
+    pos, vel, acc = (np.empty(t.shape + (3,)) for _ in range(3))
+    kernel = tasks.path_references_parallel if kernels.threaded(t.shape[0]) else tasks.path_references
+    kernel(kind, start, u, v, size, period, phase, t, pos, vel, acc)
+    return pos, vel, acc
+
+
 #: the plane's friction acts against v / sqrt(|v|^2 + FRICTION_SMOOTHING) for a sliding velocity v:
 #: smoothed below about 1 mm/s [m^2/s^2]
 FRICTION_SMOOTHING = 1e-6

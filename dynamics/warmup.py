@@ -79,9 +79,10 @@ def _simulation_blocks() -> None:
 
 
 def _observation() -> None:
-    """What an env observes and its compiled step bookkeeping, at both sizes."""
+    """What an env observes, its compiled step bookkeeping and the tracking tasks' paths, at both
+    sizes."""
     from armgym import dynamics as D
-    from armgym.dynamics.simulator import Simulator
+    from armgym.dynamics.simulator import Simulator, path_references
 
     m = D.load_robot("two_link_planar")
     for N in _SIZES.values():
@@ -89,6 +90,9 @@ def _observation() -> None:
         sim = Simulator(m, N, sim_dt=1e-3)
         sim.tool_poses()
         _env_step(*sim.observe(np.ones(m.n)), u)
+        # the paths' arrays as armgym.envs.trajectories.Paths holds them
+        z3, z = np.zeros((N, 3)), np.zeros(N)
+        path_references(np.zeros(N, dtype=np.int64), z3, z3, z3, z, np.ones(N), z, np.zeros((N, 4)))
 
 
 def _simulation() -> None:

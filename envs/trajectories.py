@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from armgym.dynamics.simulator import path_references
 from armgym.envs.checks import positive
 
 Array = NDArray[np.float64]
@@ -70,7 +71,18 @@ class Paths:
     def evaluate_with_acceleration(self, t: Array) -> tuple[Array, Array, Array]:
         """Positions [m], velocities [m/s] and accelerations [m/s^2], each (N, K, 3), at times
         t (N, K) [s]. The line's acceleration is that of the quintic timing law inside the move
-        and zero outside it (the timing law's own jerk is finite at both ends)."""
+        and zero outside it (the timing law's own jerk is finite at both ends). Compiled
+        (:func:`armgym.dynamics.simulator.path_references`, threaded for a large batch); the
+        same, to round-off, as :meth:`evaluate_numpy`."""
+        t = np.ascontiguousarray(t, dtype=np.float64)
+        if t.ndim != 2 or t.shape[0] != len(self.kind):
+            raise ValueError(f"t must have shape ({len(self.kind)}, K), got {t.shape}")
+        arrays = (self.kind, self.start, self.u, self.v, self.size, self.period, self.phase)
+        return path_references(*(np.ascontiguousarray(a) for a in arrays), t)
+
+    def evaluate_numpy(self, t: Array) -> tuple[Array, Array, Array]:
+        """:meth:`evaluate_with_acceleration` in numpy, every kind of path evaluated for every env
+        and then chosen: the readable twin of the compiled kernel, which the tests compare it with."""
         w = 2 * np.pi / self.period[:, None]
         th = w * t
         r = self.size[:, None]

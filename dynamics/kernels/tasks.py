@@ -1,19 +1,20 @@
-"""The envs' per-step bookkeeping and the Reach task's step, compiled: the parts of an env step
-around the physics that numpy spends most of a small env's time on (dozens of calls on arrays of
-one or a few elements).
+"""The envs' per-step bookkeeping, the Reach task's step and the Track and Contact tasks' paths,
+compiled: the parts of an env step around the physics that numpy spends most of a small env's
+time on (dozens of calls on arrays of one or a few elements), and, for the paths, a large
+vector env's too (numpy evaluated every kind of path for every env and then chose).
 
 Their readable twins are the numpy methods of :class:`armgym.envs.base.ArmTask` and
 :class:`armgym.envs.reach.ReachTask` (``_measure``, ``_observe``, ``_reward_terms``, ``_success``),
-which the envs use where these do not apply (pose goals, the other tasks) and which the tests
-compare these kernels with.
+which the envs use where these do not apply (pose goals, the other tasks), and
+:meth:`armgym.envs.trajectories.Paths.evaluate_numpy`; the tests compare these kernels with them.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
-from armgym.dynamics.kernels.common import JIT
+from armgym.dynamics.kernels.common import JIT, PARALLEL_PIPELINE
 
 #: rows of the reward-term array :func:`reach_position` fills: dense terms, or the sparse one (row 0)
 REACH_DISTANCE, REACH_CONTROL, REACH_VELOCITY, REACH_SUCCESS, REACH_PRECISION = 0, 1, 2, 3, 4
@@ -105,3 +106,59 @@ def reach_position(tools, features, goal, action, weights, tolerance, sparse, ob
         if w_s != 0.0:
             reward[i] += terms[REACH_SUCCESS, i]
     return reward
+
+
+#: path kinds of :func:`path_references` (``armgym.envs.trajectories.KINDS`` order)
+PATH_CIRCLE, PATH_FIGURE_EIGHT, PATH_LINE = 0, 1, 2
+
+
+@njit(inline="always", **JIT)
+def path_point(i, k, kind, start, u, v, size, period, phase, t, pos, vel, acc):
+    """Path i at its time t[i, k] [s]: position [m], velocity [m/s] and acceleration [m/s^2]
+    into row (i, k) of ``pos``, ``vel``, ``acc``. The in-plane coordinates (a, b) along (u, v)
+    are those of the circle through ``start`` (phase ph), the figure-eight (r sin th,
+    r sin th cos th) or the line r s(tau) along u with the quintic timing law s(tau) = 10 tau^3 -
+    15 tau^4 + 6 tau^5, tau = t / period (at rest outside the move). Indexed, never viewed: a
+    view of a row costs numba tens of nanoseconds, as much as the point's arithmetic."""
+    r, T, ph, tk = size[i], period[i], phase[i], t[i, k]
+    w = 2 * np.pi / T
+    th = w * tk
+    if kind[i] == PATH_CIRCLE:
+        c, s = np.cos(th + ph), np.sin(th + ph)
+        a, b = r * (c - np.cos(ph)), r * (s - np.sin(ph))
+        da, db = -r * w * s, r * w * c
+        dda, ddb = -r * w**2 * c, -r * w**2 * s
+    elif kind[i] == PATH_FIGURE_EIGHT:
+        s1, c1, s2, c2 = np.sin(th), np.cos(th), np.sin(2 * th), np.cos(2 * th)
+        a, b = r * s1, r * s1 * c1
+        da, db = r * w * c1, r * w * c2
+        dda, ddb = -r * w**2 * s1, -2 * r * w**2 * s2
+    else:
+        tau = min(max(tk / T, 0.0), 1.0)
+        inside = tk > 0 and tk < T
+        s = tau**3.0 * (10 - 15 * tau + 6 * tau**2)
+        ds = (30 * tau**2 * (1 - tau) ** 2 if inside else 0.0) / T
+        dds = (60 * tau * (1 - tau) * (1 - 2 * tau) if inside else 0.0) / T**2
+        a, b, da, db, dda, ddb = r * s, 0.0, r * ds, 0.0, r * dds, 0.0
+    for c in range(3):
+        pos[i, k, c] = start[i, c] + a * u[i, c] + b * v[i, c]
+        vel[i, k, c] = da * u[i, c] + db * v[i, c]
+        acc[i, k, c] = dda * u[i, c] + ddb * v[i, c]
+
+
+@njit(**JIT)
+def path_references(kind, start, u, v, size, period, phase, t, pos, vel, acc):
+    """N paths (the arrays of ``armgym.envs.trajectories.Paths``) at times t (N, K) [s]: their
+    positions, velocities and accelerations into ``pos``, ``vel``, ``acc`` (N, K, 3), each path
+    evaluated as its own kind only (:func:`path_point`), on one thread."""
+    for i in range(t.shape[0]):
+        for k in range(t.shape[1]):
+            path_point(i, k, kind, start, u, v, size, period, phase, t, pos, vel, acc)
+
+
+@njit(**PARALLEL_PIPELINE)
+def path_references_parallel(kind, start, u, v, size, period, phase, t, pos, vel, acc):
+    """:func:`path_references` on numba's threads (for a large vector env)."""
+    for i in prange(t.shape[0]):
+        for k in range(t.shape[1]):
+            path_point(i, k, kind, start, u, v, size, period, phase, t, pos, vel, acc)
