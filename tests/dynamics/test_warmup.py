@@ -36,7 +36,14 @@ def test_warm_up_in_process_leaves_every_driver_compiled():
         assert len(drivers.serial.signatures) == 1, (name, drivers.serial.signatures)  # one array type
     assert kernels.tool_poses.signatures
     assert len(kernels.step_observe.signatures) == 1, kernels.step_observe.signatures
-    for kernel in (tasks.saturation, tasks.tick, tasks.reach_position):  # the envs' step
+    # the envs' step, and the tracking tasks' paths on one thread and on numba's
+    for kernel in (
+        tasks.saturation,
+        tasks.tick,
+        tasks.reach_position,
+        tasks.path_references,
+        tasks.path_references_parallel,
+    ):
         assert len(kernel.signatures) == 1, kernel.signatures
 
 
