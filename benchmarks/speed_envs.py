@@ -1,6 +1,7 @@
 """``armgym speed envs``: env steps per second, single and vectorised, side by side in the same run
 with Gymnasium's ``Reacher-v5`` (MuJoCo; single and ``SyncVectorEnv``) and, when installed,
-panda-gym's ``PandaReach-v3``.
+panda-gym's ``PandaReach-v3``: Reach on the two-link (Reacher-v5's integration settings) and the
+PUMA 560 at every size, Track and Contact with their defaults single and at the largest size.
 
 All envs are created with ``gym.make`` / ``gym.make_vec`` as a user would; actions are drawn
 beforehand so that sampling is not timed; episodes are reset when they end. Every env is timed
@@ -110,6 +111,20 @@ def _one_round(seconds: float, vector_sizes: tuple[int, ...]) -> list[EnvTiming]
                 )
 
             out.append(EnvTiming("armgym/Reach-v0", label, N, _time_vector(make, seconds)))
+    # the tracking tasks with their defaults (the two-link), single and at the largest size: their
+    # steps evaluate each env's path beside the physics
+    N = max(vector_sizes)
+    for env_id in ("armgym/Track-v0", "armgym/Contact-v0"):
+        out.append(
+            EnvTiming(
+                env_id, "two_link_planar, defaults", 1, _time_single(lambda e=env_id: gym.make(e), seconds)
+            )
+        )
+
+        def make_vec(env_id=env_id):
+            return gym.make_vec(env_id, num_envs=N, vectorization_mode="vector_entry_point")
+
+        out.append(EnvTiming(env_id, "two_link_planar, defaults", N, _time_vector(make_vec, seconds)))
     try:
         import mujoco
     except ImportError:
