@@ -89,10 +89,12 @@ def _observation() -> None:
         _, _, u = _states(m.n, N)
         sim = Simulator(m, N, sim_dt=1e-3)
         sim.tool_poses()
-        _env_step(*sim.observe(np.ones(m.n)), u)
         # the paths' arrays as armgym.envs.trajectories.Paths holds them
         z3, z = np.zeros((N, 3)), np.zeros(N)
-        path_references(np.zeros(N, dtype=np.int64), z3, z3, z3, z, np.ones(N), z, np.zeros((N, 4)))
+        pos, vel, _ = path_references(
+            np.zeros(N, dtype=np.int64), z3, z3, z3, z, np.ones(N), z, np.zeros((N, 4))
+        )
+        _env_step(*sim.observe(np.ones(m.n)), u, pos, vel)
 
 
 def _simulation() -> None:
@@ -111,8 +113,11 @@ def _simulation() -> None:
         D.step(m, q, qd, u, 1e-3)
 
 
-def _env_step(tools: np.ndarray, features: np.ndarray, action: np.ndarray) -> None:
-    """The envs' compiled step bookkeeping and Reach outcome, with the array types the envs pass."""
+def _env_step(
+    tools: np.ndarray, features: np.ndarray, action: np.ndarray, pos: np.ndarray, vel: np.ndarray
+) -> None:
+    """The envs' compiled step bookkeeping and the Reach and Track outcomes (Track's from the
+    paths' points ``pos``, ``vel``), with the array types the envs pass."""
     from armgym.dynamics.kernels import tasks
 
     N = action.shape[0]
@@ -121,6 +126,11 @@ def _env_step(tools: np.ndarray, features: np.ndarray, action: np.ndarray) -> No
     obs = np.empty((N, features.shape[1] + 6))
     out = (obs, np.empty(N), np.empty(N, dtype=np.bool_), np.empty((tasks.REACH_TERMS, N)))
     tasks.reach_position(tools, features, np.zeros((N, 3)), action, np.ones(6), 0.05, False, *out)
+    F = features.shape[1]
+    track = (np.empty((N, F + 6 + 3 * pos.shape[1])), np.empty(N), np.empty(N, dtype=np.bool_))
+    tasks.track_outcome(
+        tools, features, pos, vel, action, np.ones(5), 0.05, False, *track, np.empty((tasks.TRACK_TERMS, N))
+    )
 
 
 def _derivatives() -> None:

@@ -8,6 +8,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from armgym.dynamics.simulator import TRACK_ROWS, TRACK_TERMS, track_outcome
 from armgym.envs import checks
 from armgym.envs.base import ArmEnv, ArmTask, ArmVectorEnv, _checked, precision
 from armgym.envs.trajectories import KINDS, Paths, evaluate_with_preview, random_plane, reference_now
@@ -45,6 +46,15 @@ class TrackTask(ArmTask):
         self.paths = Paths.empty(num_envs)
         self.planar = self.model.planar
         self.sq_error_sum = np.zeros(num_envs)
+        w = self.reward_weights
+        self._weights = np.array(
+            [w["tracking"], w["control"], w["precision"], w["success"], self.precision_scale]
+        )
+        #: the reward terms the compiled step reports, named as the numpy methods name them
+        names = ["sparse"] if self.reward_type == "sparse" else ["tracking", "control"]
+        if self.reward_type == "dense":
+            names += [name for name in ("precision", "success") if w[name]]
+        self._term_rows = tuple((name, TRACK_ROWS[name]) for name in names)
 
     def observation_layout(self) -> list[tuple[str, int]]:
         return [
@@ -142,6 +152,35 @@ class TrackTask(ArmTask):
 
     def _success(self, measured: Mapping[str, Array]) -> NDArray[np.bool_]:
         return measured["tracking_error"] < self.success_tolerance
+
+    def _outcome(
+        self, tool: Array, action: Array
+    ) -> tuple[Array, Array, NDArray[np.bool_], dict[str, Array], dict[str, Array]]:
+        """The numpy methods' results (``_measure``, ``_observe``, ``_success``, ``_reward_terms``)
+        in one compiled pass after the paths' (:func:`armgym.dynamics.kernels.tasks.track_outcome`,
+        tested equal to them)."""
+        pos, vel = evaluate_with_preview(self.paths, self.t, self.physics.dt, self.preview_steps)
+        features = self.physics.features
+        N, F = features.shape
+        obs, error = np.empty((N, F + 9 + 3 * len(self.preview_steps))), np.empty(N)
+        success, terms = np.empty(N, dtype=np.bool_), np.empty((TRACK_TERMS, N))
+        sparse = self.reward_type == "sparse"
+        reward = track_outcome(
+            tool,
+            features,
+            pos,
+            vel,
+            action,
+            self._weights,
+            self.success_tolerance,
+            sparse,
+            obs,
+            error,
+            success,
+            terms,
+        )
+        terms_by_name = {name: terms[row] for name, row in self._term_rows}
+        return obs, reward, success, terms_by_name, {"tracking_error": error}
 
     def _after_step(self, measured: Mapping[str, Array]) -> None:
         self.sq_error_sum += measured["tracking_error"] ** 2  # the episode's running RMS

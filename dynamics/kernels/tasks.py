@@ -1,12 +1,13 @@
-"""The envs' per-step bookkeeping, the Reach task's step and the Track and Contact tasks' paths,
-compiled: the parts of an env step around the physics that numpy spends most of a small env's
-time on (dozens of calls on arrays of one or a few elements), and, for the paths, a large
-vector env's too (numpy evaluated every kind of path for every env and then chose).
+"""The envs' per-step bookkeeping, the Reach and Track tasks' step outcomes and the Track and
+Contact tasks' paths, compiled: the parts of an env step around the physics that numpy spends
+most of a small env's time on (dozens of calls on arrays of one or a few elements), and, for the
+paths, a large vector env's too (numpy evaluated every kind of path for every env, then chose).
 
-Their readable twins are the numpy methods of :class:`armgym.envs.base.ArmTask` and
-:class:`armgym.envs.reach.ReachTask` (``_measure``, ``_observe``, ``_reward_terms``, ``_success``),
-which the envs use where these do not apply (pose goals, the other tasks), and
-:meth:`armgym.envs.trajectories.Paths.evaluate_numpy`; the tests compare these kernels with them.
+Their readable twins are the numpy methods of :class:`armgym.envs.base.ArmTask`,
+:class:`armgym.envs.reach.ReachTask` and :class:`armgym.envs.track.TrackTask` (``_measure``,
+``_observe``, ``_reward_terms``, ``_success``), which the envs use where these do not apply
+(pose goals, the Contact task), and :meth:`armgym.envs.trajectories.Paths.evaluate_numpy`; the
+tests compare these kernels with them.
 """
 
 from __future__ import annotations
@@ -162,3 +163,67 @@ def path_references_parallel(kind, start, u, v, size, period, phase, t, pos, vel
     for i in prange(t.shape[0]):
         for k in range(t.shape[1]):
             path_point(i, k, kind, start, u, v, size, period, phase, t, pos, vel, acc)
+
+
+#: rows of the reward-term array :func:`track_outcome` fills: dense terms, or the sparse one (row 0)
+TRACK_TRACKING, TRACK_CONTROL, TRACK_PRECISION, TRACK_SUCCESS = 0, 1, 2, 3
+TRACK_SPARSE = 0
+TRACK_TERMS = 4
+#: those rows by the name the numpy methods give each term
+TRACK_ROWS = {
+    "tracking": TRACK_TRACKING,
+    "control": TRACK_CONTROL,
+    "precision": TRACK_PRECISION,
+    "success": TRACK_SUCCESS,
+    "sparse": TRACK_SPARSE,
+}
+
+
+@njit(**JIT)
+def track_outcome(tools, features, pos, vel, action, weights, tolerance, sparse, obs, error, success, terms):
+    """One Track step's outcome for N envs from the paths' points now and previewed, ``pos`` and
+    ``vel`` (N, 1 + K, 3) (:func:`path_references`): ``obs`` (N, F + 9 + 3 K) = (joint features,
+    tool position p, r - p, the reference velocity, the previewed r_k - p), ``error`` |r - p| [m],
+    ``success`` (error < ``tolerance``) and the reward terms ``terms`` (TRACK_TERMS, N) (dense:
+    -w_t |r - p|, -w_u |a|^2, w_p exp(-|r - p| / s), w_s success, with ``weights`` = (w_t, w_u,
+    w_p, w_s, s); ``sparse``: success - 1 in row TRACK_SPARSE); returns the reward (N,), the sum of
+    the terms in that order (the zero-weight precision and success terms left out)."""
+    N, F = features.shape
+    K1 = pos.shape[1]
+    n = action.shape[1]
+    w_t, w_u, w_p, w_s, scale = weights[0], weights[1], weights[2], weights[3], weights[4]
+    reward = np.empty(N)
+    for i in range(N):
+        for k in range(F):
+            obs[i, k] = features[i, k]
+        e2 = 0.0
+        for c in range(3):
+            p = tools[i, c, 3]
+            d = pos[i, 0, c] - p
+            obs[i, F + c] = p
+            obs[i, F + 3 + c] = d
+            obs[i, F + 6 + c] = vel[i, 0, c]
+            e2 += d * d
+            for k in range(1, K1):
+                obs[i, F + 9 + 3 * (k - 1) + c] = pos[i, k, c] - p
+        e = np.sqrt(e2)
+        error[i] = e
+        ok = e < tolerance
+        success[i] = ok
+        if sparse:
+            terms[TRACK_SPARSE, i] = (1.0 if ok else 0.0) - 1.0
+            reward[i] = terms[TRACK_SPARSE, i]
+            continue
+        u2 = 0.0
+        for j in range(n):
+            u2 += action[i, j] * action[i, j]
+        terms[TRACK_TRACKING, i] = -w_t * e
+        terms[TRACK_CONTROL, i] = -w_u * u2
+        terms[TRACK_PRECISION, i] = w_p * np.exp(-e / scale) if w_p != 0.0 else 0.0
+        terms[TRACK_SUCCESS, i] = w_s * (1.0 if ok else 0.0)
+        reward[i] = terms[TRACK_TRACKING, i] + terms[TRACK_CONTROL, i]
+        if w_p != 0.0:
+            reward[i] += terms[TRACK_PRECISION, i]
+        if w_s != 0.0:
+            reward[i] += terms[TRACK_SUCCESS, i]
+    return reward

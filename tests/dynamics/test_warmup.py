@@ -36,13 +36,14 @@ def test_warm_up_in_process_leaves_every_driver_compiled():
         assert len(drivers.serial.signatures) == 1, (name, drivers.serial.signatures)  # one array type
     assert kernels.tool_poses.signatures
     assert len(kernels.step_observe.signatures) == 1, kernels.step_observe.signatures
-    # the envs' step, and the tracking tasks' paths on one thread and on numba's
+    # the envs' step and outcomes, and the tracking tasks' paths on one thread and on numba's
     for kernel in (
         tasks.saturation,
         tasks.tick,
         tasks.reach_position,
         tasks.path_references,
         tasks.path_references_parallel,
+        tasks.track_outcome,
     ):
         assert len(kernel.signatures) == 1, kernel.signatures
 

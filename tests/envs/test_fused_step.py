@@ -1,6 +1,7 @@
-"""The Reach task's compiled step outcome (``armgym.dynamics.kernels.tasks.reach_position``) equals its numpy
-methods (``_measure``, ``_observe``, ``_success``, ``_reward_terms``, run by
-``ArmTask._outcome``), and the compiled bookkeeping (saturation, clocks) the numpy it replaced."""
+"""The Reach and Track tasks' compiled step outcomes (``armgym.dynamics.kernels.tasks.reach_position``,
+``track_outcome``) equal their numpy methods (``_measure``, ``_observe``, ``_success``,
+``_reward_terms``, run by ``ArmTask._outcome``), and the compiled bookkeeping (saturation,
+clocks) the numpy it replaced."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ from armgym.dynamics.kernels import tasks
 from armgym.envs.base import ArmTask
 from armgym.envs.physics import ArmPhysics
 from armgym.envs.reach import ReachTask, ReachVectorEnv
+from armgym.envs.track import TrackTask, TrackVectorEnv
 from tests.conftest import random_arm
 
 SETTINGS = {
@@ -34,7 +36,7 @@ SETTINGS = {
 }
 
 
-def _numpy_twin(venv: ReachVectorEnv) -> ReachVectorEnv:
+def _numpy_twin(venv):
     """``venv`` made to run the numpy methods instead of the compiled outcome."""
     venv.task._outcome = ArmTask._outcome.__get__(venv.task)
     return venv
@@ -77,6 +79,51 @@ def test_the_compiled_reach_outcome_equals_the_numpy_methods(robot, setting):
     if setting == "dense, every term":
         assert {"reward_velocity", "reward_success"} <= set(out_fused[4])
         assert np.any(out_fused[4]["reward_velocity"] < 0)
+    if setting.startswith("terminate"):
+        assert 0 < successes < 30 * N  # the success path was compared, and the other
+
+
+TRACK_SETTINGS = {
+    "dense": {},
+    "dense, every term": {
+        "reward_weights": {"success": 2.0, "control": 0.5, "precision": 1.5},
+        "precision_scale": 0.03,
+        "preview_steps": (1, 7),
+    },
+    "sparse, position control": {"reward_type": "sparse", "control": "position", "paths": ("line",)},
+    "terminate on success, disturbed, randomised": {
+        # with a tolerance of 1 % of the reach: under these random torques 1 of 90 (Stanford) to
+        # 78 of 90 (two-link) steps track that closely (a success ends the episode, the path
+        # starts again at the tool)
+        "terminate_on_success": True,
+        "disturbance_std": (2.0, 0.1),
+        "randomize": {"mass": 0.2, "friction": 0.2},
+    },
+}
+
+
+@pytest.mark.parametrize("setting", list(TRACK_SETTINGS))
+@pytest.mark.parametrize("robot", ["two_link_planar", "puma560", "stanford", "random"])
+def test_the_compiled_track_outcome_equals_the_numpy_methods(robot, setting):
+    model = random_arm(np.random.default_rng(4)) if robot == "random" else robot
+    kwargs = {"robot": model, "max_episode_steps": 12, **TRACK_SETTINGS[setting]}
+    if setting.startswith("terminate"):
+        kwargs["success_tolerance"] = 0.01 * ArmPhysics(model).reach(within_limits=True)
+    N = 70 if robot in ("puma560", "random") else 3  # 70 >= 64: the threaded physics and paths
+    fused, numpy = TrackVectorEnv(num_envs=N, **kwargs), _numpy_twin(TrackVectorEnv(num_envs=N, **kwargs))
+    assert type(fused.task)._outcome is TrackTask._outcome  # the compiled one runs
+    np.testing.assert_array_equal(fused.reset(seed=5)[0], numpy.reset(seed=5)[0])
+    rng = np.random.default_rng(0)
+    successes = 0
+    for _ in range(30):  # past two time limits: the autoresets are compared too
+        a = rng.uniform(-1.3, 1.3, (N, fused.task.n)).astype(np.float32)
+        out_fused, out_numpy = fused.step(a), numpy.step(a)
+        _assert_steps_equal(out_fused, out_numpy)
+        successes += int(out_fused[4]["is_success"].sum())
+    names = {f"reward_{k}" for k in fused.task.reward_weights if fused.task.reward_weights[k]}
+    expected_terms = {"reward_sparse"} if setting.startswith("sparse") else names
+    assert expected_terms <= set(out_fused[4])
+    assert {"tracking_error", "rms_error"} <= set(out_fused[4])
     if setting.startswith("terminate"):
         assert 0 < successes < 30 * N  # the success path was compared, and the other
 
