@@ -55,6 +55,23 @@ def _assert_steps_equal(a, b):
             np.testing.assert_allclose(a[4][key], b[4][key], rtol=1e-13, atol=1e-15, err_msg=key)
 
 
+def _compare_steps(env_class, N: int, kwargs: dict) -> tuple[tuple, int]:
+    """Step an env of ``env_class`` with its compiled outcome and its numpy twin under the same
+    actions, 30 steps past two time limits (the autoresets are compared too), asserting each step
+    equal; returns the last step's results and the number of successes."""
+    fused, numpy = env_class(num_envs=N, **kwargs), _numpy_twin(env_class(num_envs=N, **kwargs))
+    assert type(fused.task)._outcome is not ArmTask._outcome  # the compiled one runs
+    np.testing.assert_array_equal(fused.reset(seed=5)[0], numpy.reset(seed=5)[0])
+    rng = np.random.default_rng(0)
+    successes = 0
+    for _ in range(30):
+        a = rng.uniform(-1.3, 1.3, (N, fused.task.n)).astype(np.float32)
+        out_fused, out_numpy = fused.step(a), numpy.step(a)
+        _assert_steps_equal(out_fused, out_numpy)
+        successes += int(out_fused[4]["is_success"].sum())
+    return out_fused, successes
+
+
 @pytest.mark.parametrize("setting", list(SETTINGS))
 @pytest.mark.parametrize("robot", [*library_robots(), "random"])
 def test_the_compiled_reach_outcome_equals_the_numpy_methods(robot, setting):
@@ -63,15 +80,7 @@ def test_the_compiled_reach_outcome_equals_the_numpy_methods(robot, setting):
     if setting.startswith("terminate"):
         kwargs["success_tolerance"] = 0.5 * ArmPhysics(model).reach(within_limits=True)
     N = 70 if robot in ("puma560", "random") else 3  # 70 >= 64: the threaded physics
-    fused, numpy = ReachVectorEnv(num_envs=N, **kwargs), _numpy_twin(ReachVectorEnv(num_envs=N, **kwargs))
-    np.testing.assert_array_equal(fused.reset(seed=5)[0], numpy.reset(seed=5)[0])
-    rng = np.random.default_rng(0)
-    successes = 0
-    for _ in range(30):  # past two time limits: the autoresets are compared too
-        a = rng.uniform(-1.3, 1.3, (N, fused.task.n)).astype(np.float32)
-        out_fused, out_numpy = fused.step(a), numpy.step(a)
-        _assert_steps_equal(out_fused, out_numpy)
-        successes += int(out_fused[4]["is_success"].sum())
+    out_fused, successes = _compare_steps(ReachVectorEnv, N, kwargs)
     expected_terms = (
         {"reward_sparse"} if setting.startswith("sparse") else {"reward_distance", "reward_control"}
     )
@@ -110,17 +119,9 @@ def test_the_compiled_track_outcome_equals_the_numpy_methods(robot, setting):
     if setting.startswith("terminate"):
         kwargs["success_tolerance"] = 0.01 * ArmPhysics(model).reach(within_limits=True)
     N = 70 if robot in ("puma560", "random") else 3  # 70 >= 64: the threaded physics and paths
-    fused, numpy = TrackVectorEnv(num_envs=N, **kwargs), _numpy_twin(TrackVectorEnv(num_envs=N, **kwargs))
-    assert type(fused.task)._outcome is TrackTask._outcome  # the compiled one runs
-    np.testing.assert_array_equal(fused.reset(seed=5)[0], numpy.reset(seed=5)[0])
-    rng = np.random.default_rng(0)
-    successes = 0
-    for _ in range(30):  # past two time limits: the autoresets are compared too
-        a = rng.uniform(-1.3, 1.3, (N, fused.task.n)).astype(np.float32)
-        out_fused, out_numpy = fused.step(a), numpy.step(a)
-        _assert_steps_equal(out_fused, out_numpy)
-        successes += int(out_fused[4]["is_success"].sum())
-    names = {f"reward_{k}" for k in fused.task.reward_weights if fused.task.reward_weights[k]}
+    out_fused, successes = _compare_steps(TrackVectorEnv, N, kwargs)
+    weights = {**TrackTask.reward_weights_default, "success": 0.0, **kwargs.get("reward_weights", {})}
+    names = {f"reward_{k}" for k, w in weights.items() if w}
     expected_terms = {"reward_sparse"} if setting.startswith("sparse") else names
     assert expected_terms <= set(out_fused[4])
     assert {"tracking_error", "rms_error"} <= set(out_fused[4])
