@@ -116,8 +116,8 @@ def _simulation() -> None:
 def _env_step(
     tools: np.ndarray, features: np.ndarray, action: np.ndarray, pos: np.ndarray, vel: np.ndarray
 ) -> None:
-    """The envs' compiled step bookkeeping and the Reach and Track outcomes (Track's from the
-    paths' points ``pos``, ``vel``), with the array types the envs pass."""
+    """The envs' compiled step bookkeeping and the Reach, Track and Contact outcomes (the last two
+    from the paths' points ``pos``, ``vel``), with the array types the envs pass."""
     from armgym.dynamics.kernels import tasks
 
     N = action.shape[0]
@@ -131,6 +131,15 @@ def _env_step(
     tasks.track_outcome(
         tools, features, pos, vel, action, np.ones(5), 0.05, False, *track, np.empty((tasks.TRACK_TERMS, N))
     )
+    contact = (
+        np.empty((N, F + 11 + 3 * pos.shape[1])),
+        np.empty(N),
+        np.empty(N),
+        np.empty(N, dtype=np.bool_),
+    )
+    planes = (np.zeros((N, 6)), np.ones((N, 3)), np.zeros((N, 3)))  # wrench, normal, point
+    args = (tools, features, pos, *planes, action, np.ones(8), False)
+    tasks.contact_outcome(*args, *contact, np.empty((tasks.CONTACT_TERMS, N)))
 
 
 def _derivatives() -> None:

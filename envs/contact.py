@@ -8,6 +8,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from armgym.dynamics.simulator import CONTACT_ROWS, CONTACT_TERMS, contact_outcome
 from armgym.envs import checks
 from armgym.envs.base import ArmEnv, ArmTask, ArmVectorEnv, _checked
 from armgym.envs.trajectories import Paths, evaluate_with_preview, random_plane, reference_now
@@ -50,6 +51,20 @@ class ContactTask(ArmTask):
         super().__init__(num_envs, **kwargs)
         self.planar = self.model.planar
         self.paths = Paths.empty(num_envs)
+        w = self.reward_weights
+        self._weights = np.array(
+            [
+                *(w[name] for name in ("tracking", "force", "control", "approach", "success")),
+                self.desired_force,
+                self.stiffness,
+                self.success_tolerance,
+            ]
+        )
+        #: the reward terms the compiled step reports, named as the numpy methods name them
+        names = ["sparse"] if self.reward_type == "sparse" else ["tracking", "force", "control"]
+        if self.reward_type == "dense":
+            names += [name for name in ("approach", "success") if w[name]]
+        self._term_rows = tuple((name, CONTACT_ROWS[name]) for name in names)
 
     def observation_layout(self) -> list[tuple[str, int]]:
         return [
@@ -185,6 +200,26 @@ class ContactTask(ArmTask):
     def _success(self, measured: Mapping[str, Array]) -> NDArray[np.bool_]:
         force_ok = measured["force_error"] < 0.2 * self.desired_force
         return (measured["tracking_error"] < self.success_tolerance) & force_ok
+
+    def _outcome(
+        self, tool: Array, action: Array
+    ) -> tuple[Array, Array, NDArray[np.bool_], dict[str, Array], dict[str, Array]]:
+        """The numpy methods' results (``_measure``, ``_observe``, ``_success``, ``_reward_terms``)
+        in one compiled pass after the paths' (:func:`armgym.dynamics.kernels.tasks.contact_outcome`,
+        tested equal to them)."""
+        pos, _ = evaluate_with_preview(self.paths, self.t, self.physics.dt, self.preview_steps)
+        normal, point = self.surface()
+        features = self.physics.features
+        N, F = features.shape
+        obs = np.empty((N, F + 14 + 3 * len(self.preview_steps)))
+        tracking, force, success = np.empty(N), np.empty(N), np.empty(N, dtype=np.bool_)
+        terms = np.empty((CONTACT_TERMS, N))
+        wrench = np.ascontiguousarray(self.physics.wrench)
+        sparse = self.reward_type == "sparse"
+        args = (tool, features, pos, wrench, normal, point, action, self._weights, sparse)
+        reward = contact_outcome(*args, obs, tracking, force, success, terms)
+        terms_by_name = {name: terms[row] for name, row in self._term_rows}
+        return obs, reward, success, terms_by_name, {"tracking_error": tracking, "normal_force": force}
 
     def _extra_info(self, measured: Mapping[str, Array]) -> dict[str, Array]:
         return {"tracking_error": measured["tracking_error"], "normal_force": measured["normal_force"]}

@@ -227,3 +227,83 @@ def track_outcome(tools, features, pos, vel, action, weights, tolerance, sparse,
         if w_s != 0.0:
             reward[i] += terms[TRACK_SUCCESS, i]
     return reward
+
+
+#: rows of the reward-term array :func:`contact_outcome` fills: dense terms, or the sparse one (row 0)
+CONTACT_TRACKING, CONTACT_FORCE, CONTACT_CONTROL, CONTACT_APPROACH, CONTACT_SUCCESS = 0, 1, 2, 3, 4
+CONTACT_SPARSE = 0
+CONTACT_TERMS = 5
+#: those rows by the name the numpy methods give each term
+CONTACT_ROWS = {
+    "tracking": CONTACT_TRACKING,
+    "force": CONTACT_FORCE,
+    "control": CONTACT_CONTROL,
+    "approach": CONTACT_APPROACH,
+    "success": CONTACT_SUCCESS,
+    "sparse": CONTACT_SPARSE,
+}
+
+
+@njit(**JIT)
+def contact_outcome(
+    tools, features, pos, wrench, normal, point, action, weights, sparse, obs, tracking, force, success, terms
+):
+    """One Contact step's outcome for N envs from the paths' points now and previewed ``pos``
+    (N, 1 + K, 3) (:func:`path_references`), the wrenches h (N, 6) the tools exert and the
+    surfaces (unit ``normal``, a ``point`` on each, (N, 3)): ``obs`` (N, F + 14 + 3 K) = (joint
+    features, tool position p, r - p, the previewed r_k - p, depth (point - p) . n, h, f_d),
+    ``tracking`` the error along the surface |(r - p) - ((r - p) . n) n| [m], ``force`` the normal
+    force f_n = -h[:3] . n [N], ``success`` (tracking error < tol and |f_n - f_d| < 0.2 f_d) and the
+    reward terms ``terms`` (CONTACT_TERMS, N) (dense: -w_t tracking error, -w_f |f_n - f_d| / f_d,
+    -w_u |a|^2, -w_a max(-depth, 0) k / f_d, w_s success, with ``weights`` = (w_t, w_f, w_u, w_a,
+    w_s, f_d, k, tol); ``sparse``: success - 1 in row CONTACT_SPARSE); returns the reward (N,),
+    the sum of the terms in that order (the zero-weight approach and success terms left out)."""
+    N, F = features.shape
+    K1 = pos.shape[1]
+    n = action.shape[1]
+    w_t, w_f, w_u, w_a, w_s = weights[0], weights[1], weights[2], weights[3], weights[4]
+    f_d, k_s, tolerance = weights[5], weights[6], weights[7]
+    reward = np.empty(N)
+    for i in range(N):
+        for k in range(F):
+            obs[i, k] = features[i, k]
+        n0, n1, n2 = normal[i, 0], normal[i, 1], normal[i, 2]
+        p0, p1, p2 = tools[i, 0, 3], tools[i, 1, 3], tools[i, 2, 3]
+        d0, d1, d2 = pos[i, 0, 0] - p0, pos[i, 0, 1] - p1, pos[i, 0, 2] - p2
+        obs[i, F], obs[i, F + 1], obs[i, F + 2] = p0, p1, p2
+        obs[i, F + 3], obs[i, F + 4], obs[i, F + 5] = d0, d1, d2
+        for k in range(1, K1):
+            b = F + 6 + 3 * (k - 1)
+            obs[i, b], obs[i, b + 1], obs[i, b + 2] = pos[i, k, 0] - p0, pos[i, k, 1] - p1, pos[i, k, 2] - p2
+        b = F + 6 + 3 * (K1 - 1)
+        depth = (point[i, 0] - p0) * n0 + (point[i, 1] - p1) * n1 + (point[i, 2] - p2) * n2
+        obs[i, b] = depth
+        for c in range(6):
+            obs[i, b + 1 + c] = wrench[i, c]
+        obs[i, b + 7] = f_d
+        f_n = -(wrench[i, 0] * n0 + wrench[i, 1] * n1 + wrench[i, 2] * n2)
+        dn = d0 * n0 + d1 * n1 + d2 * n2
+        t0, t1, t2 = d0 - dn * n0, d1 - dn * n1, d2 - dn * n2
+        e = np.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
+        force_error = abs(f_n - f_d)
+        tracking[i], force[i] = e, f_n
+        ok = e < tolerance and force_error < 0.2 * f_d
+        success[i] = ok
+        if sparse:
+            terms[CONTACT_SPARSE, i] = (1.0 if ok else 0.0) - 1.0
+            reward[i] = terms[CONTACT_SPARSE, i]
+            continue
+        u2 = 0.0
+        for j in range(n):
+            u2 += action[i, j] * action[i, j]
+        terms[CONTACT_TRACKING, i] = -w_t * e
+        terms[CONTACT_FORCE, i] = -w_f * force_error / f_d
+        terms[CONTACT_CONTROL, i] = -w_u * u2
+        terms[CONTACT_APPROACH, i] = -w_a * max(-depth, 0.0) * (k_s / f_d) if w_a != 0.0 else 0.0
+        terms[CONTACT_SUCCESS, i] = w_s * (1.0 if ok else 0.0)
+        reward[i] = terms[CONTACT_TRACKING, i] + terms[CONTACT_FORCE, i] + terms[CONTACT_CONTROL, i]
+        if w_a != 0.0:
+            reward[i] += terms[CONTACT_APPROACH, i]
+        if w_s != 0.0:
+            reward[i] += terms[CONTACT_SUCCESS, i]
+    return reward

@@ -44,6 +44,7 @@ def test_warm_up_in_process_leaves_every_driver_compiled():
         tasks.path_references,
         tasks.path_references_parallel,
         tasks.track_outcome,
+        tasks.contact_outcome,
     ):
         assert len(kernel.signatures) == 1, kernel.signatures
 

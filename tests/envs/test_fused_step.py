@@ -1,7 +1,7 @@
-"""The Reach and Track tasks' compiled step outcomes (``armgym.dynamics.kernels.tasks.reach_position``,
-``track_outcome``) equal their numpy methods (``_measure``, ``_observe``, ``_success``,
-``_reward_terms``, run by ``ArmTask._outcome``), and the compiled bookkeeping (saturation,
-clocks) the numpy it replaced."""
+"""The Reach, Track and Contact tasks' compiled step outcomes (``armgym.dynamics.kernels.tasks``:
+``reach_position``, ``track_outcome``, ``contact_outcome``) equal their numpy methods
+(``_measure``, ``_observe``, ``_success``, ``_reward_terms``, run by ``ArmTask._outcome``), and
+the compiled bookkeeping (saturation, clocks) the numpy it replaced."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ import armgym.envs  # noqa: F401
 from armgym.dynamics import library_robots
 from armgym.dynamics.kernels import tasks
 from armgym.envs.base import ArmTask
+from armgym.envs.contact import ContactTask, ContactVectorEnv
 from armgym.envs.physics import ArmPhysics
 from armgym.envs.reach import ReachTask, ReachVectorEnv
 from armgym.envs.track import TrackTask, TrackVectorEnv
@@ -127,6 +128,67 @@ def test_the_compiled_track_outcome_equals_the_numpy_methods(robot, setting):
     assert {"tracking_error", "rms_error"} <= set(out_fused[4])
     if setting.startswith("terminate"):
         assert 0 < successes < 30 * N  # the success path was compared, and the other
+
+
+CONTACT_SETTINGS = {
+    "dense": {},
+    "dense, every term": {
+        "reward_weights": {"success": 2.0, "approach": 0.5, "force": 1.5},
+        "preview_steps": (1, 7, 9),
+        "desired_force": 5.0,
+    },
+    "sparse, position control": {"reward_type": "sparse", "control": "position"},
+    "terminate on success, disturbed, randomised": {
+        "terminate_on_success": True,
+        "success_tolerance": 0.5,
+        "disturbance_std": (2.0, 0.1),
+        "randomize": {"mass": 0.2, "friction": 0.2},
+    },
+}
+
+
+@pytest.mark.parametrize("setting", list(CONTACT_SETTINGS))
+@pytest.mark.parametrize("robot", ["two_link_planar", "puma560", "random"])
+def test_the_compiled_contact_outcome_equals_the_numpy_methods(robot, setting):
+    model = random_arm(np.random.default_rng(5)) if robot == "random" else robot
+    kwargs = {"robot": model, "max_episode_steps": 12, **CONTACT_SETTINGS[setting]}
+    N = 70 if robot in ("puma560", "random") else 3  # 70 >= 64: the threaded physics and paths
+    out_fused, _ = _compare_steps(ContactVectorEnv, N, kwargs)
+    weights = {**ContactTask.reward_weights_default, "success": 0.0, **kwargs.get("reward_weights", {})}
+    names = {f"reward_{k}" for k, w in weights.items() if w}
+    assert ({"reward_sparse"} if setting.startswith("sparse") else names) <= set(out_fused[4])
+    assert {"tracking_error", "normal_force"} <= set(out_fused[4])
+    assert np.any(out_fused[4]["normal_force"] > 0)  # some tools press on their surface
+
+
+@pytest.mark.parametrize("sparse", [False, True])
+def test_the_compiled_contact_outcome_on_states_that_succeed_and_fail(sparse):
+    """Random torques seldom press with the desired force: here the tools are placed on their
+    reference points or off them and the wrenches set, so both outcomes of each test occur."""
+    N = 40
+    weights = {"success": 1.0, "approach": 0.3}
+    task = ContactTask(N, reward_type="sparse" if sparse else "dense", reward_weights=weights)
+    task.reset_envs(range(N))
+    rng = np.random.default_rng(2)
+    pos, _ = task.paths.evaluate(task.physics.dt * task.t[:, None].astype(float))
+    normal, _ = task.surface()
+    tool = np.tile(np.eye(4), (N, 1, 1))
+    off = np.where(np.arange(N) % 2 == 0, 0.0, 0.2 * task.success_tolerance * rng.uniform(1, 20, N))
+    tool[:, :3, 3] = pos[:, 0] + off[:, None] * rng.normal(size=(N, 3)) - 0.001 * normal
+    f_n = task.desired_force * rng.uniform(0.6, 1.4, N)  # within 20 % of f_d, and beyond it
+    task.physics.wrench[:] = 0.0
+    task.physics.wrench[:, :3] = -f_n[:, None] * normal
+    action = rng.uniform(-1, 1, (N, task.n))
+    fused = task._outcome(tool, action)
+    numpy = ArmTask._outcome(task, tool, action)
+    for x, y in zip(fused[:3], numpy[:3], strict=True):  # obs, reward, success
+        np.testing.assert_allclose(x, y, rtol=1e-13, atol=1e-15)
+    assert fused[3].keys() == numpy[3].keys()
+    for name in fused[3]:
+        np.testing.assert_allclose(fused[3][name], numpy[3][name], rtol=1e-13, atol=1e-15, err_msg=name)
+    for name in ("tracking_error", "normal_force"):
+        np.testing.assert_allclose(fused[4][name], numpy[4][name], rtol=1e-13, atol=1e-15, err_msg=name)
+    assert 0 < fused[2].sum() < N  # some succeed, some do not
 
 
 def test_pose_goals_keep_the_numpy_methods():
