@@ -319,6 +319,22 @@ class ArmTask:
         """The step's task-specific ``info`` entries (N,), from its measurements."""
         return {}
 
+    def _compiled_term_rows(
+        self, always: Sequence[str], optional: Sequence[str], rows: Mapping[str, int]
+    ) -> tuple[tuple[str, int], ...]:
+        """(name, row) of each reward term a compiled outcome reports in its term array (rows
+        ``rows``), named and ordered as the numpy methods give them: ``sparse`` alone, or the
+        dense terms ``always`` and those of ``optional`` whose weight is not zero."""
+        if self.reward_type == "sparse":
+            return (("sparse", rows["sparse"]),)
+        names = [*always, *(name for name in optional if self.reward_weights[name])]
+        return tuple((name, rows[name]) for name in names)
+
+    @staticmethod
+    def _terms_by_name(terms: Array, term_rows: tuple[tuple[str, int], ...]) -> dict[str, Array]:
+        """The rows of a compiled outcome's term array (terms, N) by their names."""
+        return {name: terms[row] for name, row in term_rows}
+
 
 def precision(error: Array, weight: float, scale: float) -> Array:
     """The precision reward term of Reach and Track, ``weight * exp(-error / scale)`` (N,), from

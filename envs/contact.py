@@ -61,10 +61,9 @@ class ContactTask(ArmTask):
             ]
         )
         #: the reward terms the compiled step reports, named as the numpy methods name them
-        names = ["sparse"] if self.reward_type == "sparse" else ["tracking", "force", "control"]
-        if self.reward_type == "dense":
-            names += [name for name in ("approach", "success") if w[name]]
-        self._term_rows = tuple((name, CONTACT_ROWS[name]) for name in names)
+        self._term_rows = self._compiled_term_rows(
+            ("tracking", "force", "control"), ("approach", "success"), CONTACT_ROWS
+        )
 
     def observation_layout(self) -> list[tuple[str, int]]:
         return [
@@ -218,7 +217,7 @@ class ContactTask(ArmTask):
         sparse = self.reward_type == "sparse"
         args = (tool, features, pos, wrench, normal, point, action, self._weights, sparse)
         reward = contact_outcome(*args, obs, tracking, force, success, terms)
-        terms_by_name = {name: terms[row] for name, row in self._term_rows}
+        terms_by_name = self._terms_by_name(terms, self._term_rows)
         return obs, reward, success, terms_by_name, {"tracking_error": tracking, "normal_force": force}
 
     def _extra_info(self, measured: Mapping[str, Array]) -> dict[str, Array]:

@@ -52,10 +52,9 @@ class ReachTask(ArmTask):
             [w["distance"], w["control"], w["velocity"], w["success"], w["precision"], self.precision_scale]
         )
         #: the reward terms the compiled step reports, named as the numpy methods name them
-        names = ["sparse"] if self.reward_type == "sparse" else ["distance", "control"]
-        if self.reward_type == "dense":
-            names += [name for name in ("velocity", "precision", "success") if w[name]]
-        self._term_rows = tuple((name, REACH_ROWS[name]) for name in names)
+        self._term_rows = self._compiled_term_rows(
+            ("distance", "control"), ("velocity", "precision", "success"), REACH_ROWS
+        )
 
     def observation_layout(self) -> list[tuple[str, int]]:
         parts = [*self.physics.joint_feature_layout(), ("tool", 3), ("target_delta", 3)]
@@ -209,7 +208,7 @@ class ReachTask(ArmTask):
             terms,
         )
         measured = {"delta": obs[:, F + 3 :], "distance": distance}
-        return obs, reward, success, {name: terms[row] for name, row in self._term_rows}, measured
+        return obs, reward, success, self._terms_by_name(terms, self._term_rows), measured
 
 
 class ReachEnv(ArmEnv):

@@ -51,10 +51,9 @@ class TrackTask(ArmTask):
             [w["tracking"], w["control"], w["precision"], w["success"], self.precision_scale]
         )
         #: the reward terms the compiled step reports, named as the numpy methods name them
-        names = ["sparse"] if self.reward_type == "sparse" else ["tracking", "control"]
-        if self.reward_type == "dense":
-            names += [name for name in ("precision", "success") if w[name]]
-        self._term_rows = tuple((name, TRACK_ROWS[name]) for name in names)
+        self._term_rows = self._compiled_term_rows(
+            ("tracking", "control"), ("precision", "success"), TRACK_ROWS
+        )
 
     def observation_layout(self) -> list[tuple[str, int]]:
         return [
@@ -179,7 +178,7 @@ class TrackTask(ArmTask):
             success,
             terms,
         )
-        terms_by_name = {name: terms[row] for name, row in self._term_rows}
+        terms_by_name = self._terms_by_name(terms, self._term_rows)
         return obs, reward, success, terms_by_name, {"tracking_error": error}
 
     def _after_step(self, measured: Mapping[str, Array]) -> None:
