@@ -50,9 +50,9 @@ OK, NOT_PD, NONFINITE, EXPLODED, OUT_OF_RANGE = (
 #: ``np.isfinite(a).all()`` on the small arrays of a single env step)
 all_finite = kernels.all_finite
 #: the envs' compiled step (:mod:`armgym.dynamics.kernels.tasks`, twins of their numpy methods):
-#: the bookkeeping every task's step does and the Reach, Track and Contact tasks' outcomes, with the rows
-#: of their reward-term arrays (and :func:`path_references` below); the envs reach the kernels
-#: only through this module
+#: the bookkeeping every task's step does and the Reach, Track and Contact tasks' outcomes, with
+#: the rows of their reward-term arrays (and :func:`path_references` below); the envs reach the
+#: kernels only through this module
 saturation, tick, reach_position = tasks.saturation, tasks.tick, tasks.reach_position
 REACH_TERMS, REACH_ROWS = tasks.REACH_TERMS, tasks.REACH_ROWS
 track_outcome, TRACK_TERMS, TRACK_ROWS = tasks.track_outcome, tasks.TRACK_TERMS, tasks.TRACK_ROWS
