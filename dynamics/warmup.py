@@ -124,15 +124,17 @@ def _env_step(
     tasks.saturation(action, np.empty(N, dtype=np.int64))
     tasks.tick(np.zeros(N, dtype=np.int64), 200, np.empty(N, dtype=np.bool_))
     obs = np.empty((N, features.shape[1] + 6))
-    out = (obs, np.empty(N), np.empty(N, dtype=np.bool_), np.empty((tasks.REACH_TERMS, N)))
+    out = (obs, np.empty(N), np.empty(N), np.empty(N, dtype=np.bool_), np.empty((tasks.REACH_TERMS, N)))
     tasks.reach_position(tools, features, np.zeros((N, 3)), action, np.ones(6), 0.05, False, *out)
     F = features.shape[1]
-    track = (np.empty((N, F + 6 + 3 * pos.shape[1])), np.empty(N), np.empty(N, dtype=np.bool_))
+    obs = np.empty((N, F + 6 + 3 * pos.shape[1]))
+    track = (obs, np.empty(N), np.empty(N), np.empty(N, dtype=np.bool_))
     tasks.track_outcome(
         tools, features, pos, vel, action, np.ones(5), 0.05, False, *track, np.empty((tasks.TRACK_TERMS, N))
     )
     contact = (
         np.empty((N, F + 11 + 3 * pos.shape[1])),
+        np.empty(N),
         np.empty(N),
         np.empty(N),
         np.empty(N, dtype=np.bool_),

@@ -211,12 +211,13 @@ class ContactTask(ArmTask):
         features = self.physics.features
         N, F = features.shape
         obs = np.empty((N, F + 14 + 3 * len(self.preview_steps)))
-        tracking, force, success = np.empty(N), np.empty(N), np.empty(N, dtype=np.bool_)
+        reward, tracking, force = np.empty(N), np.empty(N), np.empty(N)
+        success = np.empty(N, dtype=np.bool_)
         terms = np.empty((CONTACT_TERMS, N))
         wrench = np.ascontiguousarray(self.physics.wrench)
         sparse = self.reward_type == "sparse"
         args = (tool, features, pos, wrench, normal, point, action, self._weights, sparse)
-        reward = contact_outcome(*args, obs, tracking, force, success, terms)
+        contact_outcome(*args, obs, reward, tracking, force, success, terms)
         terms_by_name = self._terms_by_name(terms, self._term_rows)
         return obs, reward, success, terms_by_name, {"tracking_error": tracking, "normal_force": force}
 

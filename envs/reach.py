@@ -191,10 +191,10 @@ class ReachTask(ArmTask):
         if self.goal_kind != "position":
             return super()._outcome(tool, action)
         N, F = self.physics.features.shape
-        obs, distance = np.empty((N, F + 6)), np.empty(N)
+        obs, reward, distance = np.empty((N, F + 6)), np.empty(N), np.empty(N)
         success, terms = np.empty(N, dtype=np.bool_), np.empty((REACH_TERMS, N))
         sparse = self.reward_type == "sparse"
-        reward = reach_position(
+        reach_position(
             tool,
             self.physics.features,
             self.goal_pos,
@@ -203,6 +203,7 @@ class ReachTask(ArmTask):
             self.success_tolerance,
             sparse,
             obs,
+            reward,
             distance,
             success,
             terms,

@@ -161,10 +161,11 @@ class TrackTask(ArmTask):
         pos, vel = evaluate_with_preview(self.paths, self.t, self.physics.dt, self.preview_steps)
         features = self.physics.features
         N, F = features.shape
-        obs, error = np.empty((N, F + 9 + 3 * len(self.preview_steps))), np.empty(N)
+        obs = np.empty((N, F + 9 + 3 * len(self.preview_steps)))
+        reward, error = np.empty(N), np.empty(N)
         success, terms = np.empty(N, dtype=np.bool_), np.empty((TRACK_TERMS, N))
         sparse = self.reward_type == "sparse"
-        reward = track_outcome(
+        track_outcome(
             tool,
             features,
             pos,
@@ -174,6 +175,7 @@ class TrackTask(ArmTask):
             self.success_tolerance,
             sparse,
             obs,
+            reward,
             error,
             success,
             terms,

@@ -41,6 +41,7 @@ from armgym.dynamics.kernels.lanes import (
     forward_dynamics_lanes,
     lane_result,
     lane_stands,
+    lane_stick_slip,
     scratch_size,
 )
 from armgym.dynamics.kernels.newton_euler import crba, inverse_dynamics
@@ -176,15 +177,46 @@ def block_chunk(lo, hi, per, nchunk, c):
 
 
 @njit(**JIT)
+def lanes_left(i0, n, P, Q, QD, TAU, H, has_h, V, out, status):
+    """The states i0 .. i0 + LANES - 1 of a block whose lanes (``forward_dynamics_lanes``, just
+    run into ``V``) did not all stand: a lane that stands gives its result; one with a Coulomb
+    joint at rest (or another result the lanes' solve could not give) takes the per-state
+    kernel's stick-slip on the lane's B(q) and right-hand side (``lanes.lane_stick_slip``, what
+    the simulation's lanes do), bit for bit the per-state kernel's result; a state with a
+    non-finite input, or whose stick-slip fails, the per-state kernel, which gives its status.
+    Returns the number that failed; ``has_h`` is False (passed on as a value: numba would compile
+    the statewise driver again for a literal False). Out of line, called only for such a block: inlined into
+    :func:`forward_dynamics_serial`, the stick-slip left LLVM's lanes loops scalar (PUMA 560 at
+    4096 states on 2 threads, 210 -> 340 ns per state); before it, each such state was
+    computed again by the per-state kernel in a call of its own, with a workspace of its own
+    (PUMA 560 at 4096 states at rest: 4.8x the time of moving states, the Panda 6.1x)."""
+    ws = workspace(n)
+    bad = 0
+    for l in range(LANES):
+        i = i0 + l
+        if input_status(Q[i], QD[i], TAU[i], H[0], False) != STATUS_OK:
+            bad += _FD_SERIAL(i, i + 1, n, P, Q, QD, TAU, H, has_h, out, status)
+        elif lane_stands(P, n, V, l):
+            lane_result(n, V, l, out[i])
+            status[i] = STATUS_OK
+        elif lane_stick_slip(P, n, V, l, ws, out[i])[0]:
+            status[i] = STATUS_OK
+        else:
+            bad += _FD_SERIAL(i, i + 1, n, P, Q, QD, TAU, H, has_h, out, status)
+    return bad
+
+
+@njit(**JIT)
 def forward_dynamics_serial(lo, hi, n, P, Q, QD, TAU, H, has_h, out, status):
     """``forward_dynamics_state`` for the states lo..hi-1 on one thread: blocks of
     :data:`~lanes.LANES` states from lo in SIMD lanes (:mod:`~armgym.dynamics.kernels.lanes`),
-    any state of a block that its lanes cannot give (stick-slip, a bad input, a failure) and the
-    last hi - lo mod LANES states one by one. With a wrench, every state one by one. Compiled
-    on its own and called per chunk by :func:`forward_dynamics_parallel` (an early prototype,
-    PUMA 560 at 4096 states: 257 ns per state, against 449 with the lanes inlined into the
-    ``prange`` loop); it calls the statewise driver rather than inlining it."""
-    if has_h:
+    a block where a lane does not stand (a joint at rest, a bad input, a failure) by
+    :func:`lanes_left`, and the last hi - lo mod LANES states one by one. With a wrench, every
+    state one by one. Compiled on its own and called per chunk by
+    :func:`forward_dynamics_parallel` (an early prototype, PUMA 560 at 4096 states: 257 ns per
+    state, against 449 with the lanes inlined into the ``prange`` loop); it calls the statewise
+    driver rather than inlining it."""
+    if has_h or hi - lo < LANES:  # no block: the scratch below would be made for nothing
         return _FD_SERIAL(lo, hi, n, P, Q, QD, TAU, H, has_h, out, status)
     V = np.empty(scratch_size(n))  # zeroing it all took 5 %: only block 0's AW rows are read unwritten
     V[F_AW * LANES : (F_AW + 3) * LANES] = 0.0
@@ -192,12 +224,18 @@ def forward_dynamics_serial(lo, hi, n, P, Q, QD, TAU, H, has_h, out, status):
     i0 = lo
     while i0 + LANES <= hi:
         forward_dynamics_lanes(P, n, Q, QD, TAU, i0, V)
-        for i in range(i0, i0 + LANES):
-            if lane_stands(P, n, V, i - i0) and input_status(Q[i], QD[i], TAU[i], H[0], False) == STATUS_OK:
-                lane_result(n, V, i - i0, out[i])
-                status[i] = STATUS_OK
-            else:
-                bad += _FD_SERIAL(i, i + 1, n, P, Q, QD, TAU, H, has_h, out, status)
+        stand = True
+        for l in range(LANES):
+            i = i0 + l
+            if not (lane_stands(P, n, V, l) and input_status(Q[i], QD[i], TAU[i], H[0], False) == STATUS_OK):
+                stand = False
+                break
+        if stand:
+            for l in range(LANES):
+                lane_result(n, V, l, out[i0 + l])
+                status[i0 + l] = STATUS_OK
+        else:
+            bad += lanes_left(i0, n, P, Q, QD, TAU, H, has_h, V, out, status)
         i0 += LANES
     return bad + _FD_SERIAL(i0, hi, n, P, Q, QD, TAU, H, has_h, out, status)
 
@@ -254,8 +292,9 @@ def simulate_blocks(
     ``simulation.block_in_lanes`` admits is stepped by ``simulation.simulate_block`` (bit for bit
     what ``simulate_state`` gives). ``todo`` (hi - lo,) bool, True on entry: False for each state
     stepped here. Compiled apart from the statewise drivers, which it does not call (so the two
-    compile at once in the warm-up)."""
-    if not _lanes_apply(lo, hi, P2, has_h, method, C2):
+    compile at once in the warm-up). Fewer than LANES states make no block: it returns before
+    making its scratch (about 2 us of a single env's step)."""
+    if hi - lo < LANES or not _lanes_apply(lo, hi, P2, has_h, method, C2):
         return
     P = P2[0]
     V = np.empty(scratch_size(n))

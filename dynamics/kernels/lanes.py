@@ -25,8 +25,9 @@ result, and finite inputs. In the simulation's lanes a lane with a joint at rest
 per-state kernel's stick-slip on its own B(q) and right-hand side from the lanes
 (:func:`lane_stick_slip`: scalar, one lane at a time; under random commands a third of the PUMA
 560's states have such a joint). The forward-dynamics driver
-(:mod:`~armgym.dynamics.kernels.drivers`) computes such a state again with the per-state kernel,
-as it does any state that does not stand, which also gives its status code.
+(:mod:`~armgym.dynamics.kernels.drivers`) does the same for a block where a lane does not stand
+(``drivers.lanes_left``), and computes a state again with the per-state kernel only where its
+input is not finite or the stick-slip fails, which also gives its status code.
 
 ``V`` layout (:func:`scratch_size`): block 0 holds the base frame; block ``j + 1`` the rows of
 joint j (fields ``F_*``, ``FIELDS`` rows of ``LANES`` values each); then the carried sums of the
@@ -486,9 +487,10 @@ def lane_stick_slip(P, n, V, l, ws, qdd):
 
     Inlined into the simulation's lanes (``simulation.simulate_block``), as all their code: called
     out of line, each call passed ``ws`` with numba's reference counts of its 22 arrays (about
-    0.3 us), which cost more than the lanes saved on the PUMA 560's states at rest. Not in the
-    forward-dynamics driver: there LLVM then left the lanes' loops scalar (PUMA 560 at 4096 states
-    on 2 threads, 210 -> 340 ns per state), so it steps such a state by the per-state kernel."""
+    0.3 us), which cost more than the lanes saved on the PUMA 560's states at rest. Out of line
+    in the forward-dynamics driver (``drivers.lanes_left``, once per block that needs it):
+    inlined there, LLVM left the lanes' loops scalar (PUMA 560 at 4096 states on 2 threads,
+    210 -> 340 ns per state)."""
     _, Bo, _, Ro = _offsets(n)
     stuck, B, rhs = ws.stuck, ws.B, ws.rhs
     nstuck = 0

@@ -57,19 +57,21 @@ def tick(t, max_steps, truncated):
 
 
 @njit(**JIT)
-def reach_position(tools, features, goal, action, weights, tolerance, sparse, obs, distance, success, terms):
+def reach_position(
+    tools, features, goal, action, weights, tolerance, sparse, obs, reward, distance, success, terms
+):
     """One Reach step's outcome for N envs with position goals: ``obs`` (N, F + 6) = (joint
     features (N, F), tool position p, goal - p), ``distance`` |goal - p| [m], ``success`` (distance
     < ``tolerance``), the reward terms ``terms`` (REACH_TERMS, N) (dense: -w_d |goal - p|,
     -w_u |a|^2, -w_v |qd / qd_max|^2 from the features' last n entries, w_s success,
     w_p exp(-|goal - p| / s), with ``weights`` = (w_d, w_u, w_v, w_s, w_p, s); ``sparse``: success
-    - 1 in row REACH_SPARSE); returns the reward (N,), the sum of the terms (in that order, the
-    zero-weight velocity, precision and success terms left out)."""
+    - 1 in row REACH_SPARSE); ``reward`` (N,): the sum of the terms (in that order, the
+    zero-weight velocity, precision and success terms left out). Every result is an output (a
+    returned array costs numba's boxing, about half a microsecond of a single env's step)."""
     N, F = features.shape
     n = action.shape[1]
     w_d, w_u, w_v, w_s = weights[0], weights[1], weights[2], weights[3]
     w_p, scale = weights[4], weights[5]
-    reward = np.empty(N)
     for i in range(N):
         for k in range(F):
             obs[i, k] = features[i, k]
@@ -106,7 +108,6 @@ def reach_position(tools, features, goal, action, weights, tolerance, sparse, ob
             reward[i] += terms[REACH_PRECISION, i]
         if w_s != 0.0:
             reward[i] += terms[REACH_SUCCESS, i]
-    return reward
 
 
 #: path kinds of :func:`path_references` (``armgym.envs.trajectories.KINDS`` order)
@@ -180,19 +181,20 @@ TRACK_ROWS = {
 
 
 @njit(**JIT)
-def track_outcome(tools, features, pos, vel, action, weights, tolerance, sparse, obs, error, success, terms):
+def track_outcome(
+    tools, features, pos, vel, action, weights, tolerance, sparse, obs, reward, error, success, terms
+):
     """One Track step's outcome for N envs from the paths' points now and previewed, ``pos`` and
     ``vel`` (N, 1 + K, 3) (:func:`path_references`): ``obs`` (N, F + 9 + 3 K) = (joint features,
     tool position p, r - p, the reference velocity, the previewed r_k - p), ``error`` |r - p| [m],
     ``success`` (error < ``tolerance``) and the reward terms ``terms`` (TRACK_TERMS, N) (dense:
     -w_t |r - p|, -w_u |a|^2, w_p exp(-|r - p| / s), w_s success, with ``weights`` = (w_t, w_u,
-    w_p, w_s, s); ``sparse``: success - 1 in row TRACK_SPARSE); returns the reward (N,), the sum of
-    the terms in that order (the zero-weight precision and success terms left out)."""
+    w_p, w_s, s); ``sparse``: success - 1 in row TRACK_SPARSE); ``reward`` (N,): the sum of the
+    terms in that order (the zero-weight precision and success terms left out)."""
     N, F = features.shape
     K1 = pos.shape[1]
     n = action.shape[1]
     w_t, w_u, w_p, w_s, scale = weights[0], weights[1], weights[2], weights[3], weights[4]
-    reward = np.empty(N)
     for i in range(N):
         for k in range(F):
             obs[i, k] = features[i, k]
@@ -226,7 +228,6 @@ def track_outcome(tools, features, pos, vel, action, weights, tolerance, sparse,
             reward[i] += terms[TRACK_PRECISION, i]
         if w_s != 0.0:
             reward[i] += terms[TRACK_SUCCESS, i]
-    return reward
 
 
 #: rows of the reward-term array :func:`contact_outcome` fills: dense terms, or the sparse one (row 0)
@@ -246,7 +247,21 @@ CONTACT_ROWS = {
 
 @njit(**JIT)
 def contact_outcome(
-    tools, features, pos, wrench, normal, point, action, weights, sparse, obs, tracking, force, success, terms
+    tools,
+    features,
+    pos,
+    wrench,
+    normal,
+    point,
+    action,
+    weights,
+    sparse,
+    obs,
+    reward,
+    tracking,
+    force,
+    success,
+    terms,
 ):
     """One Contact step's outcome for N envs from the paths' points now and previewed ``pos``
     (N, 1 + K, 3) (:func:`path_references`), the wrenches h (N, 6) the tools exert and the
@@ -256,14 +271,13 @@ def contact_outcome(
     force f_n = -h[:3] . n [N], ``success`` (tracking error < tol and |f_n - f_d| < 0.2 f_d) and the
     reward terms ``terms`` (CONTACT_TERMS, N) (dense: -w_t tracking error, -w_f |f_n - f_d| / f_d,
     -w_u |a|^2, -w_a max(-depth, 0) k / f_d, w_s success, with ``weights`` = (w_t, w_f, w_u, w_a,
-    w_s, f_d, k, tol); ``sparse``: success - 1 in row CONTACT_SPARSE); returns the reward (N,),
-    the sum of the terms in that order (the zero-weight approach and success terms left out)."""
+    w_s, f_d, k, tol); ``sparse``: success - 1 in row CONTACT_SPARSE); ``reward`` (N,): the sum
+    of the terms in that order (the zero-weight approach and success terms left out)."""
     N, F = features.shape
     K1 = pos.shape[1]
     n = action.shape[1]
     w_t, w_f, w_u, w_a, w_s = weights[0], weights[1], weights[2], weights[3], weights[4]
     f_d, k_s, tolerance = weights[5], weights[6], weights[7]
-    reward = np.empty(N)
     for i in range(N):
         for k in range(F):
             obs[i, k] = features[i, k]
@@ -306,4 +320,3 @@ def contact_outcome(
             reward[i] += terms[CONTACT_APPROACH, i]
         if w_s != 0.0:
             reward[i] += terms[CONTACT_SUCCESS, i]
-    return reward

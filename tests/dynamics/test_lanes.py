@@ -9,7 +9,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from armgym.dynamics import dynamic_parameters, forward_dynamics, kernels, library_robots, load_robot
+from armgym.dynamics import (
+    dynamic_parameters,
+    forward_dynamics,
+    gravity_torque,
+    kernels,
+    library_robots,
+    load_robot,
+)
 from armgym.dynamics.equations_of_motion import packed
 from armgym.dynamics.kernels import drivers
 from armgym.dynamics.kernels.lanes import LANES
@@ -64,6 +71,64 @@ def test_lanes_equal_the_per_state_kernel(m):
         np.testing.assert_array_equal(status, status_ref)
         np.testing.assert_array_equal(out, ref)
     np.testing.assert_array_equal(results[0][1], results[1][1])
+
+
+@pytest.mark.parametrize("m", _models(), ids=lambda m: f"{m.name}-{m.convention}-{m.n}")
+def test_blocks_at_rest_equal_the_per_state_kernel(m):
+    """Whole blocks with Coulomb joints at rest, as a batch starting from standstill has them:
+    block 0 every joint at rest under g(q) plus torques within the Coulomb levels (every joint
+    with friction held), block 1 at rest under
+    large ones (most break away), block 2 a fifth of the joints at rest, block 3 at rest with a
+    bad input in one lane, then a tail at rest. Their lanes take the per-state stick-slip on the
+    lanes' B(q) (``drivers.lanes_left``); every state equals the per-state kernel bit for bit,
+    with the same statuses, on one thread and on threads. Where the arm has Coulomb friction,
+    both outcomes of the stick-slip are in the batch: joints held (qdd exactly 0) and joints at
+    rest that broke away."""
+    rng = np.random.default_rng(8)
+    N = 4 * LANES + 5
+    q, qd, tau = random_state(m, rng, (N,))
+    W = LANES
+    qd[:W] = qd[W : 2 * W] = qd[3 * W :] = 0.0
+    tau[:W] = gravity_torque(m, q[:W]) + 0.5 * m.coulomb * rng.uniform(-1.0, 1.0, (W, m.n))
+    tau[W : 2 * W] *= 50.0
+    qd[2 * W : 3 * W][rng.random((W, m.n)) < 0.2] = 0.0
+    qd[3 * W + 4, 0] = np.nan
+    P = packed(m)
+    bad_ref, ref, status_ref = _statewise(m, P, q, qd, tau)
+    assert bad_ref == 1 and status_ref[3 * W + 4] == kernels.STATUS_BAD_INPUT + 1
+    for driver in kernels.FORWARD_DYNAMICS:
+        bad, out, status = _run(driver, m, P, q, qd, tau)
+        assert bad == bad_ref
+        np.testing.assert_array_equal(status, status_ref)
+        np.testing.assert_array_equal(out, ref)
+    if np.any(m.coulomb > 0):
+        rest = (qd == 0.0) & (m.coulomb > 0) & (status_ref == kernels.STATUS_OK)[:, None]
+        assert np.any(rest & (ref == 0.0)) and np.any(rest & (ref != 0.0))
+
+
+def test_a_block_at_rest_whose_inertia_matrix_is_not_positive_definite():
+    """The two-link with Coulomb friction and a negative mass on its last link, every state at
+    rest: a state whose B(q) is indefinite fails with STATUS_NOT_PD in the stick-slip on the lanes'
+    B, as in the per-state kernel, and the others of its block give the per-state results."""
+    import dataclasses
+
+    base = load_robot("two_link_planar")
+    links = tuple(dataclasses.replace(lk, coulomb=2.0) for lk in base.links)
+    m = dataclasses.replace(base, links=links)
+    params = dynamic_parameters(m).reshape(m.n, -1)
+    params[-1, :10] *= -1.0
+    P = pack(m, params=params.reshape(-1))
+    rng = np.random.default_rng(0)
+    q, _, tau = random_state(m, rng, (3 * LANES,))
+    qd = np.zeros_like(q)
+    tau *= 20.0
+    bad_ref, ref, status_ref = _statewise(m, P, q, qd, tau)
+    assert 0 < bad_ref < 3 * LANES and set(status_ref[status_ref != 0]) == {kernels.STATUS_NOT_PD}
+    for driver in kernels.FORWARD_DYNAMICS:
+        bad, out, status = _run(driver, m, P, q, qd, tau)
+        assert bad == bad_ref
+        np.testing.assert_array_equal(status, status_ref)
+        np.testing.assert_array_equal(out, ref)
 
 
 def test_the_lanes_agree_with_the_lagrangian_reference():
