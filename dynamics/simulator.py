@@ -143,9 +143,9 @@ class Simulator:
         # read-only, as every packed model is: the kernels then meet one array type and are
         # compiled once (numba compiles a kernel again for each mutability of its arguments)
         self._P.setflags(write=False)
-        # the joint kinds for the observation pass, read-only like _P (and for the same reason)
+        # the joint kinds for the observation pass: writable, as the empty arrays the simulation
+        # driver passes where it observes nothing (one compilation of the lanes' blocks)
         self._revolute = np.array(model.revolute, dtype=np.bool_)
-        self._revolute.setflags(write=False)
         #: length of the joint features :meth:`observe` gives: cos q and sin q (revolute), q
         #: (prismatic), qd
         self.feature_size = n + int(self._revolute.sum()) + n
@@ -161,7 +161,7 @@ class Simulator:
         self.__dict__.update(state)
         self._contact = bool(np.any(self._plane[:, L.PLANE_ACTIVE] > 0.5))  # not in older pickles
         self._P.setflags(write=False)  # an unpickled array comes back writable
-        self._revolute.setflags(write=False)
+        self._revolute = np.array(self._revolute)  # older pickles held it read-only
 
     # ---------------------------------------------------------------- what it owns, by name
 
@@ -221,15 +221,14 @@ class Simulator:
 
     def step_observe(self, u: Array, h: Array | None, qd_scale: Array) -> tuple[bool, Array, Array]:
         """:meth:`step`, then :meth:`observe` at the states it leaves (what an env step needs):
-        (every robot stepped, tool poses, joint features). A small batch takes one compiled call
-        (``kernels.step_observe``), a large one the two threaded drivers."""
+        (every robot stepped, tool poses, joint features), in one compiled call
+        (``kernels.STEP_OBSERVE``, threaded for a large batch), which observes the blocks the
+        simulation's lanes step in the lanes; bit for bit what the two give."""
         N = self.num_envs
-        if kernels.threaded(N):
-            ok = self.step(u, h)
-            return (ok, *self.observe(qd_scale))
         tools, features, scale = self._observation(qd_scale)
         args = self._step_args(u, h)
-        bad = kernels.step_observe(0, N, self.n, *args, self._revolute, scale, tools, features, self.status)
+        driver = kernels.STEP_OBSERVE.pick(N)
+        bad = driver(0, N, self.n, *args, self._revolute, scale, tools, features, self.status)
         return not bad, tools, features
 
     def _step_args(self, u: Array, h: Array | None) -> tuple:

@@ -75,7 +75,9 @@ def _simulation_blocks() -> None:
     N = PARALLEL_MIN_BATCH
     _, _, u = _states(m.n, N)
     sim = Simulator(m, N, sim_dt=1e-3)
-    simulate_blocks(0, N, m.n, *sim._step_args(u, None), sim.status, np.ones(N, dtype=np.bool_))
+    # no observation: the empty arrays the simulation driver passes (kernels.SIMULATE)
+    none = (np.empty(0, np.bool_), np.empty(0), np.empty((0, 4, 4)), np.empty((0, 0)))
+    simulate_blocks(0, N, m.n, *sim._step_args(u, None), sim.status, np.ones(N, dtype=np.bool_), *none)
 
 
 def _observation() -> None:
@@ -99,7 +101,7 @@ def _observation() -> None:
 
 def _simulation() -> None:
     """The simulation's drivers (``kernels.SIMULATE``: the lanes' blocks, then the statewise
-    serial driver for the states they leave), the env step's ``step_observe`` and the public
+    serial driver for the states they leave), the env step's ``STEP_OBSERVE`` and the public
     step, at both sizes; after the tasks that compile what they call."""
     from armgym import dynamics as D
     from armgym.dynamics.simulator import Simulator

@@ -40,13 +40,13 @@ from armgym.dynamics.kernels.drivers import (
     PARALLEL_MIN_BATCH,
     SIMULATE,
     SIMULATE_STATEWISE,
+    STEP_OBSERVE,
     Drivers,
     forward_dynamics_derivatives_one,
     forward_dynamics_one,
     inverse_dynamics_derivatives_one,
     inverse_dynamics_one,
     simulate_drivers,
-    step_observe,
     threaded,
 )
 from armgym.dynamics.kernels.simulation import tool_poses
@@ -67,10 +67,10 @@ __all__ = [
     "STATUS_NOT_PD",
     "STATUS_OK",
     "STATUS_OUT_OF_RANGE",
+    "STEP_OBSERVE",
     "Drivers",
     "all_finite",
     "simulate_drivers",
-    "step_observe",
     "threaded",
     "tool_poses",
 ]

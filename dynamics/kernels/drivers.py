@@ -45,7 +45,13 @@ from armgym.dynamics.kernels.lanes import (
     scratch_size,
 )
 from armgym.dynamics.kernels.newton_euler import crba, inverse_dynamics
-from armgym.dynamics.kernels.simulation import block_in_lanes, observe_state, simulate_block, simulate_state
+from armgym.dynamics.kernels.simulation import (
+    block_in_lanes,
+    observe_block,
+    observe_state,
+    simulate_block,
+    simulate_state,
+)
 from armgym.dynamics.layout import PLANE_ACTIVE
 
 #: batches at least this large run on threads (64 chunks at most); smaller ones on one
@@ -184,12 +190,12 @@ def lanes_left(i0, n, P, Q, QD, TAU, H, has_h, V, out, status):
     kernel's stick-slip on the lane's B(q) and right-hand side (``lanes.lane_stick_slip``, what
     the simulation's lanes do), bit for bit the per-state kernel's result; a state with a
     non-finite input, or whose stick-slip fails, the per-state kernel, which gives its status.
-    Returns the number that failed; ``has_h`` is False (passed on as a value: numba would compile
-    the statewise driver again for a literal False). Out of line, called only for such a block: inlined into
-    :func:`forward_dynamics_serial`, the stick-slip left LLVM's lanes loops scalar (PUMA 560 at
-    4096 states on 2 threads, 210 -> 340 ns per state); before it, each such state was
-    computed again by the per-state kernel in a call of its own, with a workspace of its own
-    (PUMA 560 at 4096 states at rest: 4.8x the time of moving states, the Panda 6.1x)."""
+    Returns the number that failed; ``has_h`` is False (passed on as a value: for a literal
+    False numba would compile the statewise driver again). Out of line, called only for such a
+    block: inlined into :func:`forward_dynamics_serial`, the stick-slip left LLVM's lanes loops
+    scalar (PUMA 560 at 4096 states on 2 threads, 210 -> 340 ns per state). Before it, each such
+    state was computed again by the per-state kernel in a call of its own, with a workspace of
+    its own (PUMA 560 at 4096 states at rest: 4.8x the time of moving states, the Panda 6.1x)."""
     ws = workspace(n)
     bad = 0
     for l in range(LANES):
@@ -284,16 +290,40 @@ def _lanes_apply(lo, hi, P2, has_h, method, C2):
 
 @njit(**JIT)
 def simulate_blocks(
-    lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status, todo
+    lo,
+    hi,
+    n,
+    P2,
+    Q,
+    QD,
+    U,
+    H,
+    has_h,
+    dt,
+    substeps,
+    method,
+    mode,
+    ctrl,
+    C2,
+    Hout,
+    status,
+    todo,
+    revolute,
+    qd_scale,
+    tools,
+    features,
 ):
     """The blocks of :data:`~lanes.LANES` states from lo (up to hi) that the simulation's lanes
     take: where every state shares one model and there is no wrench, no contact plane and the
     integrator is semi-implicit Euler (the envs' Reach and Track), each block that
     ``simulation.block_in_lanes`` admits is stepped by ``simulation.simulate_block`` (bit for bit
-    what ``simulate_state`` gives). ``todo`` (hi - lo,) bool, True on entry: False for each state
-    stepped here. Compiled apart from the statewise drivers, which it does not call (so the two
-    compile at once in the warm-up). Fewer than LANES states make no block: it returns before
-    making its scratch (about 2 us of a single env's step)."""
+    what ``simulate_state`` gives), and, where ``tools`` has a row per state, observed in lanes
+    (``simulation.observe_block``, bit for bit what ``observe_state`` gives; ``revolute``,
+    ``qd_scale``, ``tools``, ``features`` as in ``OBSERVE``, else empty). ``todo`` (hi - lo,)
+    bool, True on entry: False for each state stepped (and observed) here. Compiled apart from
+    the statewise drivers, which it does not call (so the two compile at once in the warm-up).
+    Fewer than LANES states make no block: it returns before making its scratch (about 2 us of a
+    single env's step)."""
     if hi - lo < LANES or not _lanes_apply(lo, hi, P2, has_h, method, C2):
         return
     P = P2[0]
@@ -302,10 +332,22 @@ def simulate_blocks(
     S = np.empty((5 * LANES, n))
     redo = np.empty(LANES, np.bool_)
     ws = workspace(n)
+    observe = tools.shape[0] == Q.shape[0]
     for i0 in range(lo, hi - LANES + 1, LANES):
         if block_in_lanes(i0, Q, QD, U):
             simulate_block(i0, V, S, redo, ws, n, P, Q, QD, U, dt, substeps, mode, ctrl, Hout, status)
+            if observe:
+                observe_block(i0, V, ws, n, P, Q, QD, revolute, qd_scale, tools, features, redo)
             todo[i0 - lo : i0 - lo + LANES] = redo
+
+
+@njit(inline="always", **JIT)
+def run_end(todo, a):
+    """The end b of the run of states still to do that starts at a: todo[a:b] all True."""
+    b = a
+    while b < todo.shape[0] and todo[b]:
+        b += 1
+    return b
 
 
 @njit(**JIT)
@@ -318,15 +360,15 @@ def simulate_lanes_serial(
     by the statewise serial driver, runs of them in one call (each call allocates a workspace,
     about 1.3 us)."""
     todo = np.ones(hi - lo, np.bool_)  # the states still to step state by state
+    # no observation: empty arrays of the types step_observe_serial passes (one compilation)
+    none = (np.empty(0, np.bool_), np.empty(0), np.empty((0, 4, 4)), np.empty((0, 0)))
     simulate_blocks(
-        lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status, todo
+        lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status, todo, *none
     )
     bad = 0
     a = 0
     while a < hi - lo:  # each run of states left in one call
-        b = a
-        while b < hi - lo and todo[b]:
-            b += 1
+        b = run_end(todo, a)
         if b > a:
             bad += _SIM_STATEWISE_SERIAL(
                 lo + a, lo + b, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status
@@ -436,7 +478,7 @@ def forward_dynamics_derivatives_one(n, P, q, qd, tau, H, qdd, dq, dqd, dtau):
 
 
 @njit(**JIT)
-def step_observe(
+def step_observe_serial(
     lo,
     hi,
     n,
@@ -459,13 +501,106 @@ def step_observe(
     features,
     status,
 ):
-    """The serial ``SIMULATE`` and ``OBSERVE`` drivers over the states lo..hi-1 in one call from
-    Python, what an env step of a small batch needs; returns the number of failed steps. It calls
-    the compiled drivers rather than inlining their per-state code again, which would compile the
-    simulation a second time on a fresh machine. No threaded twin: at 4096 states one prange loop
-    over both per-state functions ran 2 to 7 % slower than the two threaded drivers (measured)."""
-    bad = simulate_lanes_serial(
-        lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status
+    """An env step over the states lo..hi-1 on one thread: ``SIMULATE``, then ``OBSERVE`` at the
+    states it leaves (tool poses and joint features, as ``OBSERVE``). The blocks the simulation's
+    lanes take are observed in the lanes right after their step (:func:`simulate_blocks`); every
+    state they leave is stepped by the statewise serial driver and observed by the observation's,
+    runs of them in one call each. Returns the number of failed steps."""
+    todo = np.ones(hi - lo, np.bool_)
+    simulate_blocks(
+        lo,
+        hi,
+        n,
+        P2,
+        Q,
+        QD,
+        U,
+        H,
+        has_h,
+        dt,
+        substeps,
+        method,
+        mode,
+        ctrl,
+        C2,
+        Hout,
+        status,
+        todo,
+        revolute,
+        qd_scale,
+        tools,
+        features,
     )
-    _OBS_SERIAL(lo, hi, n, P2, Q, QD, revolute, qd_scale, tools, features)
+    bad = 0
+    a = 0
+    while a < hi - lo:
+        b = run_end(todo, a)
+        if b > a:
+            bad += _SIM_STATEWISE_SERIAL(
+                lo + a, lo + b, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status
+            )
+            _OBS_SERIAL(lo + a, lo + b, n, P2, Q, QD, revolute, qd_scale, tools, features)
+        a = b + 1
     return bad
+
+
+@njit(**PARALLEL_PIPELINE)
+def step_observe_parallel(
+    lo,
+    hi,
+    n,
+    P2,
+    Q,
+    QD,
+    U,
+    H,
+    has_h,
+    dt,
+    substeps,
+    method,
+    mode,
+    ctrl,
+    C2,
+    Hout,
+    revolute,
+    qd_scale,
+    tools,
+    features,
+    status,
+):
+    """:func:`step_observe_serial` on numba's threads over up to 64 chunks of whole blocks (the
+    last chunk ends at hi), so every state takes the same path as on one thread."""
+    per, nchunk = block_chunks(lo, hi)
+    bad = 0
+    for c in prange(nchunk):
+        a, b = block_chunk(lo, hi, per, nchunk, c)
+        bad += step_observe_serial(
+            a,
+            b,
+            n,
+            P2,
+            Q,
+            QD,
+            U,
+            H,
+            has_h,
+            dt,
+            substeps,
+            method,
+            mode,
+            ctrl,
+            C2,
+            Hout,
+            revolute,
+            qd_scale,
+            tools,
+            features,
+            status,
+        )
+    return bad
+
+
+#: ``(lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, revolute,
+#: qd_scale, tools, features, status)``: an env step, ``SIMULATE`` then ``OBSERVE`` at the states
+#: it leaves, in one call (:func:`step_observe_serial`); bit for bit what the two give
+STEP_OBSERVE = Drivers(step_observe_serial, step_observe_parallel)

@@ -136,6 +136,13 @@ def frames(P, n, q, ws):
             S[j, 0], S[j, 1], S[j, 2], S[j, 3], S[j, 4], S[j, 5] = z0, z1, z2, v0, v1, v2
         else:
             S[j, 0], S[j, 1], S[j, 2], S[j, 3], S[j, 4], S[j, 5] = 0.0, 0.0, 0.0, z0, z1, z2
+    tool_point(P, r00, r01, r02, r10, r11, r12, r20, r21, r22, o0, o1, o2, pe)
+
+
+@njit(inline="always", **JIT)
+def tool_point(P, r00, r01, r02, r10, r11, r12, r20, r21, r22, o0, o1, o2, pe):
+    """The tool point ``pe`` (3,) in the base frame from the last link's frame (rotation r,
+    origin o)."""
     tx, ty, tz = P[G_TOOL + 3], P[G_TOOL + 7], P[G_TOOL + 11]
     pe[0] = r00 * tx + r01 * ty + r02 * tz + o0
     pe[1] = r10 * tx + r11 * ty + r12 * tz + o1

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit
+from numba import uint64 as u64
 
 from armgym.dynamics.kernels.common import (
     JIT,
@@ -25,11 +26,16 @@ from armgym.dynamics.kernels.common import (
     workspace,
 )
 from armgym.dynamics.kernels.forward import cholesky_solve, forward_dynamics_at_frames, ldl_factor, ldl_solve
-from armgym.dynamics.kernels.kinematics import body_inertias, frames
+from armgym.dynamics.kernels.kinematics import body_inertias, frames, tool_point
 from armgym.dynamics.kernels.lanes import (
+    BLOCK,
+    F_COS,
+    F_Q,
+    F_SIN,
     LANES,
     forward_dynamics_lanes,
     lane_factors,
+    lane_frames,
     lane_result,
     lane_stands,
     lane_stick_slip,
@@ -434,6 +440,13 @@ def simulate_block(i0, V, S, redo, ws, n, P, Q, QD, U, dt, substeps, mode, ctrl,
 def tool_pose(P, n, q, ws, out):
     """The tool pose (4, 4) in the base frame at q, into ``out``."""
     frames(P, n, q, ws)
+    pose_from_frames(P, n, ws, out)
+
+
+@njit(inline="always", **JIT)
+def pose_from_frames(P, n, ws, out):
+    """:func:`tool_pose` from ``ws`` holding the last link's frame (``ws.R[n - 1]``) and the tool
+    point (``ws.pe``)."""
     R = ws.R
     for r in range(3):
         for c in range(3):
@@ -458,14 +471,20 @@ def tool_poses(P2, n, Q, out):
 @njit(inline="always", **JIT)
 def observe_state(i, ws, n, P2, Q, QD, revolute, qd_scale, tools, features):
     """What an env observes of robot i (``drivers.OBSERVE``): its tool pose (4, 4) and joint
-    features (2 n_R + n_P + n,): cos q and sin q of the revolute joints, q of the prismatic ones,
-    qd * qd_scale (``revolute`` (n,) bool, ``qd_scale`` (n,)); P2 as in ``SIMULATE``. Returns 0.
-    A joint whose DH angle offset is 0 has its cos and sin from :func:`frames` (``ws.trig``):
-    computed once, they were half of a two-link observation's cost."""
-    q = Q[i]
+    features (2 n_R + n_P + n,) (:func:`joint_features`); P2 as in ``SIMULATE``. Returns 0."""
     P = P2[i] if P2.shape[0] > 1 else P2[0]
-    tool_pose(P, n, q, ws, tools[i])
-    f, trig = features[i], ws.trig
+    tool_pose(P, n, Q[i], ws, tools[i])
+    joint_features(P, n, Q[i], QD[i], revolute, qd_scale, ws.trig, features[i])
+    return 0
+
+
+@njit(inline="always", **JIT)
+def joint_features(P, n, q, qd, revolute, qd_scale, trig, f):
+    """The joint features ``f`` (2 n_R + n_P + n,) of one robot: cos q and sin q of the revolute
+    joints, q of the prismatic ones, qd * qd_scale (``revolute`` (n,) bool, ``qd_scale`` (n,)).
+    A joint whose DH angle offset is 0 has its cos and sin from the frames (``trig`` (n, 2), as
+    :func:`~armgym.dynamics.kernels.kinematics.frames` leaves it): computed once, they were half
+    of a two-link observation's cost."""
     n_rev = f.shape[0] - 2 * n  # the layout's 2 n_R + n_P + n is n_R + 2 n
     k = 0
     for j in range(n):
@@ -481,5 +500,39 @@ def observe_state(i, ws, n, P2, Q, QD, revolute, qd_scale, tools, features):
             f[k] = q[j]
             k += 1
     for j in range(n):
-        f[k + j] = QD[i, j] * qd_scale[j]
-    return 0
+        f[k + j] = qd[j] * qd_scale[j]
+
+
+@njit(inline="always", **JIT)
+def observe_block(i0, V, ws, n, P, Q, QD, revolute, qd_scale, tools, features, redo):
+    """:func:`observe_state` for the states i0 .. i0 + LANES - 1 of a block that
+    :func:`simulate_block` just stepped, but those with ``redo`` set: their link frames in SIMD
+    lanes (``lanes.lane_frames``, bit for bit those of ``frames``), then each lane's tool pose and
+    joint features from its last link frame and its cos and sin, copied into ``ws`` (the tool
+    point by :func:`~armgym.dynamics.kernels.kinematics.tool_point`, as ``frames`` gives it)."""
+    W = LANES
+    for j in range(n):
+        bj = (j + 1) * BLOCK
+        for l in range(W):
+            V[u64(bj + F_Q * W + l)] = Q[i0 + l, j]
+    lane_frames(P, n, V)
+    last = n * BLOCK  # the last link's frame: block n
+    R, trig = ws.R, ws.trig
+    for l in range(W):
+        if redo[l]:
+            continue
+        i = i0 + l
+        for k in range(9):
+            R[n - 1, k // 3, k % 3] = V[u64(last + k * W + l)]
+        o0, o1, o2 = V[u64(last + 9 * W + l)], V[u64(last + 10 * W + l)], V[u64(last + 11 * W + l)]
+        # fmt: off
+        tool_point(
+            P, R[n - 1, 0, 0], R[n - 1, 0, 1], R[n - 1, 0, 2], R[n - 1, 1, 0], R[n - 1, 1, 1],
+            R[n - 1, 1, 2], R[n - 1, 2, 0], R[n - 1, 2, 1], R[n - 1, 2, 2], o0, o1, o2, ws.pe,
+        )
+        # fmt: on
+        pose_from_frames(P, n, ws, tools[i])
+        for j in range(n):
+            bj = (j + 1) * BLOCK
+            trig[j, 0], trig[j, 1] = V[u64(bj + F_COS * W + l)], V[u64(bj + F_SIN * W + l)]
+        joint_features(P, n, Q[i], QD[i], revolute, qd_scale, trig, features[i])

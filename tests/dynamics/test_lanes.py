@@ -266,6 +266,48 @@ def test_the_simulation_in_lanes_equals_it_state_by_state(m, control):
         assert sum(a.sum() for a in at_rest[5:]) > 0
 
 
+@pytest.mark.parametrize("m", _models(), ids=lambda m: f"{m.name}-{m.convention}-{m.n}")
+def test_an_env_step_observes_as_the_statewise_step_then_observe(m):
+    """STEP_OBSERVE, one thread and threads, against the statewise simulation driver and then
+    OBSERVE state by state: every library robot and random arms, 5 blocks and a tail over 6
+    steps, with a bad command in one block, a state at rest in another and a command of 1e300 in
+    a third (beyond the velocity bound: the state fails and keeps its state).
+    The lanes' blocks are observed in the lanes (``simulation.observe_block``); positions,
+    velocities, statuses, failure counts, tool poses and joint features equal bit for bit."""
+    N = 5 * LANES + 7
+    rng = np.random.default_rng(m.n + 3)
+    q0, qd0, _ = random_state(m, rng, (N,))
+    ref, *sims = (_simulator(m, N, "torque", qd_bound=200.0 * np.ones(m.n)) for _ in range(3))
+    for sim in (ref, *sims):
+        sim.q[:], sim.qd[:] = q0, qd0
+    scale = rng.uniform(0.1, 2.0, m.n)
+    failed = 0
+    for t in range(6):
+        u = rng.uniform(-1.5, 1.5, (N, m.n)) * m.torque_limits
+        if t == 1:
+            u[LANES + 3, 0] = np.nan
+        if t == 2:
+            for sim in (ref, *sims):
+                sim.qd[2 * LANES + 1] = 0.0
+        if t == 3:
+            u[3 * LANES + 2] = 1e300
+        status_ref = np.full(N, -1, dtype=np.int64)
+        bad_ref = drivers.SIMULATE_STATEWISE.serial(0, N, m.n, *ref._step_args(u, None), status_ref)
+        tools_ref, features_ref, s = ref._observation(scale)
+        drivers.OBSERVE.serial(0, N, m.n, ref._P, ref.q, ref.qd, ref._revolute, s, tools_ref, features_ref)
+        failed += bad_ref
+        for sim, driver in zip(sims, kernels.STEP_OBSERVE, strict=True):
+            tools, features, s = sim._observation(scale)
+            status = np.full(N, -1, dtype=np.int64)
+            bad = driver(0, N, m.n, *sim._step_args(u, None), sim._revolute, s, tools, features, status)
+            assert bad == bad_ref, f"step {t}"
+            for a, b in ((status, status_ref), (sim.q, ref.q), (sim.qd, ref.qd)):
+                np.testing.assert_array_equal(a, b, err_msg=f"step {t}")
+            np.testing.assert_array_equal(tools, tools_ref, err_msg=f"step {t}")
+            np.testing.assert_array_equal(features, features_ref, err_msg=f"step {t}")
+    assert failed == 2  # the bad command and the one beyond the bound
+
+
 def test_which_blocks_take_the_lanes():
     """A block of finite inputs takes the lanes, Coulomb joints at rest included (their lanes
     take the per-state stick-slip on the lanes' B); a command that is not finite sends its block

@@ -25,6 +25,7 @@ DRIVERS = (
     "FORWARD_DYNAMICS_DERIVATIVES",
     "INVERSE_DYNAMICS_DERIVATIVES",
     "OBSERVE",
+    "STEP_OBSERVE",
 )
 
 
@@ -35,7 +36,6 @@ def test_warm_up_in_process_leaves_every_driver_compiled():
         assert drivers.serial.signatures and drivers.parallel.signatures, name
         assert len(drivers.serial.signatures) == 1, (name, drivers.serial.signatures)  # one array type
     assert kernels.tool_poses.signatures
-    assert len(kernels.step_observe.signatures) == 1, kernels.step_observe.signatures
     # the envs' step and outcomes, and the tracking tasks' paths on one thread and on numba's
     for kernel in (
         tasks.saturation,
