@@ -358,23 +358,12 @@ def simulate_lanes_serial(
     (:func:`simulate_blocks`), then every state they leave (a block they do not take, a state a
     block hands back, the last hi - lo mod LANES states, every state of a batch they do not take)
     by the statewise serial driver, runs of them in one call (each call allocates a workspace,
-    about 1.3 us)."""
-    todo = np.ones(hi - lo, np.bool_)  # the states still to step state by state
-    # no observation: empty arrays of the types step_observe_serial passes (one compilation)
+    about 1.3 us): :func:`step_observe_serial` observing nothing."""
+    # no observation: empty arrays of the types an env step passes (one compilation of each)
     none = (np.empty(0, np.bool_), np.empty(0), np.empty((0, 4, 4)), np.empty((0, 0)))
-    simulate_blocks(
-        lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status, todo, *none
+    return step_observe_serial(
+        lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, *none, status
     )
-    bad = 0
-    a = 0
-    while a < hi - lo:  # each run of states left in one call
-        b = run_end(todo, a)
-        if b > a:
-            bad += _SIM_STATEWISE_SERIAL(
-                lo + a, lo + b, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status
-            )
-        a = b + 1
-    return bad
 
 
 @njit(**PARALLEL_PIPELINE)
@@ -505,8 +494,10 @@ def step_observe_serial(
     states it leaves (tool poses and joint features, as ``OBSERVE``). The blocks the simulation's
     lanes take are observed in the lanes right after their step (:func:`simulate_blocks`); every
     state they leave is stepped by the statewise serial driver and observed by the observation's,
-    runs of them in one call each. Returns the number of failed steps."""
-    todo = np.ones(hi - lo, np.bool_)
+    runs of them in one call each (``tools`` empty: no observation). Returns the number of failed
+    steps."""
+    todo = np.ones(hi - lo, np.bool_)  # the states still to step (and observe) state by state
+    observe = tools.shape[0] == Q.shape[0]
     simulate_blocks(
         lo,
         hi,
@@ -533,13 +524,14 @@ def step_observe_serial(
     )
     bad = 0
     a = 0
-    while a < hi - lo:
+    while a < hi - lo:  # each run of states left in one call
         b = run_end(todo, a)
         if b > a:
             bad += _SIM_STATEWISE_SERIAL(
                 lo + a, lo + b, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status
             )
-            _OBS_SERIAL(lo + a, lo + b, n, P2, Q, QD, revolute, qd_scale, tools, features)
+            if observe:
+                _OBS_SERIAL(lo + a, lo + b, n, P2, Q, QD, revolute, qd_scale, tools, features)
         a = b + 1
     return bad
 

@@ -40,6 +40,18 @@ def _statewise(m, P, q, qd, tau):
     return _run(drivers.FORWARD_DYNAMICS_STATEWISE.serial, m, P, q, qd, tau)
 
 
+def _drivers_equal_statewise(m, P, q, qd, tau):
+    """Both FORWARD_DYNAMICS drivers give the statewise driver's results, failure count and
+    statuses bit for bit; returns the statewise (failures, results, statuses)."""
+    bad_ref, ref, status_ref = _statewise(m, P, q, qd, tau)
+    for driver in kernels.FORWARD_DYNAMICS:
+        bad, out, status = _run(driver, m, P, q, qd, tau)
+        assert bad == bad_ref
+        np.testing.assert_array_equal(status, status_ref)
+        np.testing.assert_array_equal(out, ref)
+    return bad_ref, ref, status_ref
+
+
 def _models():
     rng = np.random.default_rng(11)
     arms = [random_arm(rng, convention) for convention in ("standard", "modified") for _ in range(3)]
@@ -94,13 +106,8 @@ def test_blocks_at_rest_equal_the_per_state_kernel(m):
     qd[2 * W : 3 * W][rng.random((W, m.n)) < 0.2] = 0.0
     qd[3 * W + 4, 0] = np.nan
     P = packed(m)
-    bad_ref, ref, status_ref = _statewise(m, P, q, qd, tau)
+    bad_ref, ref, status_ref = _drivers_equal_statewise(m, P, q, qd, tau)
     assert bad_ref == 1 and status_ref[3 * W + 4] == kernels.STATUS_BAD_INPUT + 1
-    for driver in kernels.FORWARD_DYNAMICS:
-        bad, out, status = _run(driver, m, P, q, qd, tau)
-        assert bad == bad_ref
-        np.testing.assert_array_equal(status, status_ref)
-        np.testing.assert_array_equal(out, ref)
     if np.any(m.coulomb > 0):
         rest = (qd == 0.0) & (m.coulomb > 0) & (status_ref == kernels.STATUS_OK)[:, None]
         assert np.any(rest & (ref == 0.0)) and np.any(rest & (ref != 0.0))
@@ -122,13 +129,8 @@ def test_a_block_at_rest_whose_inertia_matrix_is_not_positive_definite():
     q, _, tau = random_state(m, rng, (3 * LANES,))
     qd = np.zeros_like(q)
     tau *= 20.0
-    bad_ref, ref, status_ref = _statewise(m, P, q, qd, tau)
+    bad_ref, _, status_ref = _drivers_equal_statewise(m, P, q, qd, tau)
     assert 0 < bad_ref < 3 * LANES and set(status_ref[status_ref != 0]) == {kernels.STATUS_NOT_PD}
-    for driver in kernels.FORWARD_DYNAMICS:
-        bad, out, status = _run(driver, m, P, q, qd, tau)
-        assert bad == bad_ref
-        np.testing.assert_array_equal(status, status_ref)
-        np.testing.assert_array_equal(out, ref)
 
 
 def test_the_lanes_agree_with_the_lagrangian_reference():
@@ -174,13 +176,8 @@ def test_a_state_whose_inertia_matrix_is_not_positive_definite_fails_alone():
     P = pack(m, params=params.reshape(-1))
     rng = np.random.default_rng(0)
     q, qd, tau = random_state(m, rng, (3 * LANES,))
-    bad_ref, ref, status_ref = _statewise(m, P, q, qd, tau)
+    bad_ref, _, status_ref = _drivers_equal_statewise(m, P, q, qd, tau)
     assert 0 < bad_ref < 3 * LANES and set(status_ref[status_ref != 0]) == {kernels.STATUS_NOT_PD}
-    for driver in kernels.FORWARD_DYNAMICS:
-        bad, out, status = _run(driver, m, P, q, qd, tau)
-        assert bad == bad_ref
-        np.testing.assert_array_equal(status, status_ref)
-        np.testing.assert_array_equal(out, ref)
 
 
 def test_a_wrench_takes_the_per_state_kernel():
