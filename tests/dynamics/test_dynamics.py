@@ -277,6 +277,51 @@ def test_one_state_takes_the_fast_path_or_the_general_one_with_the_same_result(r
         forward_dynamics(robot, q, None, tau)
 
 
+@pytest.mark.parametrize("batch", [(5,), (2, 3)])
+def test_a_batch_as_it_usually_comes_takes_the_fast_path_with_the_general_paths_result(robot, rng, batch):
+    """Arrays of one batch shape, each C-contiguous, aligned, writable float64, go to the kernels
+    only reshaped (views of the inputs, no copies); every other form (a read-only, strided,
+    float32 or broadcast array, a list) goes the general way. Both give the general path's
+    arrays and the same bits from the public calls, and a bad value is still named on either."""
+    from armgym.dynamics import equations_of_motion as eom
+
+    n = robot.n
+    q, qd, tau = random_state(robot, rng, batch)
+    named = ((q, "q", n), (qd, "qd", n), (tau, "tau", n), (None, "h", 6))
+    usual = eom._usual_batch(named, False, ("h",))
+    assert usual is not None and usual[0] == batch
+    for flat, x in zip(usual[1][:3], (q, qd, tau), strict=True):
+        assert flat.shape == (int(np.prod(batch)), n) and np.shares_memory(flat, x)
+    assert usual[1][3] is eom._NO_WRENCH
+    readonly = tau.copy()
+    readonly.setflags(write=False)
+    strided = np.repeat(tau, 2, axis=-1)[..., ::2]
+    forms = [readonly, strided, tau.astype(np.float32), tau.reshape(-1, n)[0], tau.tolist()]
+    for other in forms:
+        assert eom._usual_batch(((q, "q", n), (qd, "qd", n), (other, "tau", n)), False, ("h",)) is None
+    assert eom._usual_batch(((q, "q", n), (None, "qd", n)), False, ("h",)) is None  # not optional
+    ref_fd, ref_id = forward_dynamics(robot, q, qd, tau), inverse_dynamics(robot, q, qd, tau)
+    saved = eom._usual_batch
+    try:
+        eom._usual_batch = lambda *args: None  # the general path for every call
+        general = eom._batch(robot, *named, check_finite=False)
+        np.testing.assert_array_equal(forward_dynamics(robot, q, qd, tau), ref_fd)
+        np.testing.assert_array_equal(inverse_dynamics(robot, q, qd, tau), ref_id)
+    finally:
+        eom._usual_batch = saved
+    assert general[0] == usual[0]
+    for a, b in zip(general[1], usual[1], strict=True):
+        np.testing.assert_array_equal(a, b)
+    for other in (readonly, strided):  # the same values, the general path
+        np.testing.assert_array_equal(forward_dynamics(robot, q, qd, other), ref_fd)
+    bad = qd.copy()
+    bad.reshape(-1)[-1] = np.nan
+    with pytest.raises(ValueError, match="qd contains NaN"):
+        eom._usual_batch(((q, "q", n), (bad, "qd", n)), True, ("h",))
+    with pytest.raises(ValueError, match="qd contains NaN"):
+        forward_dynamics(robot, q, bad, tau)
+
+
 def test_bad_dynamics_input(robot):
     n = robot.n
     with pytest.raises(ValueError, match="qd must have shape"):
