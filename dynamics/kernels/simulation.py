@@ -160,7 +160,9 @@ def step_state(P, n, q, qd, u, h_ext, has_h, dt, substeps, method, mode, ctrl, c
     method 0: semi-implicit Euler (qd += dt qdd; q += dt qd); method 1: classic RK4. The command
     is held over the step; torques, PD feedback and contact forces are evaluated at every stage.
     A joint with Coulomb friction whose velocity would reverse within a step is stopped at 0
-    instead; the stick-slip test of the next step decides whether it stays.
+    instead; the stick-slip test of the next step decides whether it stays. A velocity beyond its
+    bound after a substep before the last ends the step as STATUS_EXPLODED
+    (:func:`beyond_bound`); the end state's bounds are :func:`bounds_status`'s.
 
     The Euler steps (the envs' default) are inlined into the drivers' loops; RK4 is a separate
     compiled call per state. Measured: a call per state costs about 0.3 us on 2 threads (numba
@@ -178,7 +180,7 @@ def euler_steps(P, n, q, qd, u, h_ext, has_h, dt, substeps, mode, ctrl, contact,
     """``substeps`` semi-implicit Euler steps of one state (:func:`step_state`)."""
     k = ws.steps
     qdd = k[QDD]
-    for _ in range(substeps):
+    for s in range(substeps):
         for j in range(n):
             k[QD_BEFORE, j] = qd[j]  # velocity before the step
         st = acceleration(P, n, q, qd, u, mode, ctrl, h_ext, has_h, contact, ws, k, qdd)
@@ -195,7 +197,21 @@ def euler_steps(P, n, q, qd, u, h_ext, has_h, dt, substeps, mode, ctrl, contact,
         for j in range(n):
             if not (np.isfinite(q[j]) and np.isfinite(qd[j])):
                 return STATUS_NONFINITE
+        if s < substeps - 1 and beyond_bound(n, qd, ctrl):
+            return STATUS_EXPLODED
     return STATUS_OK
+
+
+@njit(inline="always", **JIT)
+def beyond_bound(n, qd, ctrl):
+    """Whether a velocity is beyond its bound (``ctrl`` row CTRL_QD_BOUND) after a substep: the
+    step has exploded even if the velocity comes back under the bound by its end (a torque far
+    beyond the limits once moved a revolute joint 11,000 rad in 6 ms and left it at rest, its
+    velocity reversed by the centrifugal terms and stopped by the Coulomb impulse)."""
+    for j in range(n):
+        if abs(qd[j]) > ctrl[CTRL_QD_BOUND, j]:
+            return True
+    return False
 
 
 @njit(**PARALLEL_PIPELINE)
@@ -203,7 +219,7 @@ def rk4_steps(P, n, q, qd, u, h_ext, has_h, dt, substeps, mode, ctrl, contact, w
     """``substeps`` classic RK4 steps of one state (:func:`step_state`)."""
     k = ws.steps
     qdd = k[QDD]
-    for _ in range(substeps):
+    for s in range(substeps):
         for j in range(n):
             k[QD_BEFORE, j] = qd[j]  # velocity before the step
         q0, qd0 = k[Q0], k[QD0]
@@ -241,6 +257,8 @@ def rk4_steps(P, n, q, qd, u, h_ext, has_h, dt, substeps, mode, ctrl, contact, w
         for j in range(n):
             if not (np.isfinite(q[j]) and np.isfinite(qd[j])):
                 return STATUS_NONFINITE
+        if s < substeps - 1 and beyond_bound(n, qd, ctrl):
+            return STATUS_EXPLODED
     return STATUS_OK
 
 
@@ -387,7 +405,7 @@ def simulate_block(i0, V, S, redo, ws, n, P, Q, QD, U, dt, substeps, mode, ctrl,
         redo[l] = False
         for j in range(n):
             S[3 * W + l, j], S[4 * W + l, j] = Q[i0 + l, j], QD[i0 + l, j]
-    for _ in range(substeps):
+    for s in range(substeps):
         for l in range(W):
             i = i0 + l
             for j in range(n):
@@ -422,6 +440,8 @@ def simulate_block(i0, V, S, redo, ws, n, P, Q, QD, U, dt, substeps, mode, ctrl,
             for j in range(n):
                 if not (np.isfinite(q[j]) and np.isfinite(qd[j])):
                     redo[l] = True
+            if s < substeps - 1 and beyond_bound(n, qd, ctrl):
+                redo[l] = True
     for l in range(W):
         i = i0 + l
         if not redo[l]:

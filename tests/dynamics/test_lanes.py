@@ -305,6 +305,45 @@ def test_an_env_step_observes_as_the_statewise_step_then_observe(m):
     assert failed == 2  # the bad command and the one beyond the bound
 
 
+def test_a_step_whose_velocity_passes_its_bound_within_the_step_fails():
+    """The 2-joint random arm, one state under a command 10^6 times its torque limits (the
+    scenario of an earlier version of the test above): within the step its velocities reversed
+    under the centrifugal terms and the Coulomb impulse stopped them, so the step ended at rest
+    with q 11,000 rad away, and the bound checked at the end alone passed it. Now a velocity is
+    held to its bound after every substep: each state that steps moves a joint by at most
+    substeps * dt * qd_bound, and that state fails (EXPLODED) and keeps its state, on the
+    statewise driver and in the lanes, bit for bit alike."""
+    m = next(x for x in _models() if x.name == "random_arm" and x.n == 2)
+    N, bound, big = 5 * LANES + 7, 200.0, 3 * LANES + 2
+    rng = np.random.default_rng(m.n + 3)
+    q0, qd0, _ = random_state(m, rng, (N,))
+    rng.uniform(0.1, 2.0, m.n)  # a draw of that scenario, kept so that its commands follow
+    sims = [_simulator(m, N, "torque", qd_bound=bound * np.ones(m.n)) for _ in range(3)]
+    for sim in sims:
+        sim.q[:], sim.qd[:] = q0, qd0
+    for t in range(4):
+        u = rng.uniform(-1.5, 1.5, (N, m.n)) * m.torque_limits
+        if t == 1:
+            u[LANES + 3, 0] = np.nan
+        if t == 2:
+            for sim in sims:
+                sim.qd[2 * LANES + 1] = 0.0
+        if t == 3:
+            u[big] *= 1e6
+        runs = []
+        for sim, driver in zip(sims, (drivers.SIMULATE_STATEWISE.serial, *kernels.SIMULATE), strict=True):
+            before = sim.q.copy()
+            bad, q, qd, status, _ = _simulate(driver, sim, u.copy())
+            moved = np.abs(q - before)[status == kernels.STATUS_OK]
+            assert np.all(moved <= 3 * 2e-3 * bound * (1.0 + 1e-12)), f"step {t}"
+            runs.append((bad, q, qd, status))
+        for run in runs[1:]:
+            for a, b in zip(runs[0], run, strict=True):
+                np.testing.assert_array_equal(a, b, err_msg=f"step {t}")
+    assert status[big] == kernels.STATUS_EXPLODED
+    np.testing.assert_array_equal(q[big], before[big])
+
+
 def test_which_blocks_take_the_lanes():
     """A block of finite inputs takes the lanes, Coulomb joints at rest included (their lanes
     take the per-state stick-slip on the lanes' B); a command that is not finite sends its block
