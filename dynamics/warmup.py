@@ -22,7 +22,7 @@ import os
 import sys
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 
 import numpy as np
 
@@ -174,18 +174,22 @@ def _both_drivers(task: Callable[..., None], *args: object) -> None:
         task(*args, N)
 
 
-#: name -> (function, arguments): the tasks that run at once, the longest first (the statewise
-#: simulation compiles the RK4 steps too), so that two processes end them at about one time
+#: name -> (function, arguments), in the order the workers take them up as they come free (the
+#: statewise simulation, the longest, first; it compiles the RK4 steps too)
 TASKS: dict[str, tuple[Callable[..., None], tuple]] = {
     "simulate_statewise": (_simulation_statewise, ()),
     "simulate_blocks": (_simulation_blocks, ()),
+    "observe": (_observation, ()),
+    "simulate": (_simulation, ()),
     "forward_dynamics": (_both_drivers, (_dynamics, "forward_dynamics")),
     "derivatives": (_derivatives, ()),
-    "observe": (_observation, ()),
     **{f: (_both_drivers, (_dynamics, f)) for f in _FUNCTIONS},
 }
-#: the tasks that call what ``TASKS`` compiled, run after them (else they would compile it again)
-AFTER: dict[str, tuple[Callable[..., None], tuple]] = {"simulate": (_simulation, ())}
+#: the tasks that call what others compile, and those others: a task starts only after them (else
+#: it would compile the same kernels again), and before the tasks after it in ``TASKS`` that are
+#: ready (numba links and optimises again what a kernel calls, so ``simulate`` takes about a
+#: minute even with its callees cached: started as soon as it can, it ends beside the others)
+NEEDS: dict[str, tuple[str, ...]] = {"simulate": ("simulate_statewise", "simulate_blocks", "observe")}
 
 
 def _end_with_parent(parent: int) -> None:
@@ -208,9 +212,35 @@ def _end_with_parent(parent: int) -> None:
 
 def _run(name: str) -> tuple[str, float]:
     start = time.perf_counter()
-    function, args = {**TASKS, **AFTER}[name]
+    function, args = TASKS[name]
     function(*args)
     return name, time.perf_counter() - start
+
+
+def _in_pool(processes: int) -> dict[str, float]:
+    """Every task in ``processes`` worker processes: whenever one is free it takes the first task
+    of ``TASKS`` whose ``NEEDS`` are done. Returns name -> seconds."""
+    # spawn: a fresh interpreter per worker, so nothing compiled here is shared by fork
+    context = multiprocessing.get_context("spawn")
+    pending, seconds = list(TASKS), {}
+    with ProcessPoolExecutor(
+        processes, mp_context=context, initializer=_end_with_parent, initargs=(os.getpid(),)
+    ) as pool:
+        running: dict[Future, str] = {}
+        while pending or running:
+            for name in [t for t in pending if seconds.keys() >= set(NEEDS.get(t, ()))]:
+                if len(running) == processes:
+                    break
+                running[pool.submit(_run, name)] = name
+                pending.remove(name)
+            if not running:
+                raise RuntimeError(f"warm-up tasks {pending} need tasks that are not in TASKS")
+            finished, _ = wait(running, return_when=FIRST_COMPLETED)
+            for future in finished:
+                del running[future]
+                name, took = future.result()
+                seconds[name] = took
+    return seconds
 
 
 def warm_up(processes: int | None = None, verbose: bool = False) -> float:
@@ -221,19 +251,13 @@ def warm_up(processes: int | None = None, verbose: bool = False) -> float:
     if isinstance(processes, bool) or not isinstance(processes, int) or processes < 1:
         raise ValueError(f"processes must be >= 1, got {processes}")
     start = time.perf_counter()
-    if processes == 1:
-        results = [_run(name) for name in (*TASKS, *AFTER)]
+    if processes == 1:  # in the order of TASKS, which lists each task after what it needs
+        seconds = dict(_run(name) for name in TASKS)
     else:
-        # spawn: a fresh interpreter per worker, so nothing compiled here is shared by fork
-        context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(
-            processes, mp_context=context, initializer=_end_with_parent, initargs=(os.getpid(),)
-        ) as pool:
-            results = list(pool.map(_run, TASKS))
-            results += pool.map(_run, AFTER)
+        seconds = _in_pool(processes)
     if verbose:
-        for name, seconds in results:
-            print(f"  {name:28s} {seconds:6.1f} s")
+        for name in TASKS:
+            print(f"  {name:28s} {seconds[name]:6.1f} s")
     return time.perf_counter() - start
 
 

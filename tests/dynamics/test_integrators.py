@@ -7,7 +7,7 @@ import pytest
 
 from armgym.dynamics import forward_dynamics, load_robot, step, total_energy
 from armgym.dynamics.kernels import STATUS_NONFINITE
-from tests.conftest import random_q
+from tests.conftest import ROBOTS, random_arm, random_q
 from tests.dynamics.test_dynamics import pendulum
 
 
@@ -121,6 +121,56 @@ def test_stick_slip_in_a_chain(rng):
     moving = ~stuck
     B = inertia_matrix(m, q)
     assert np.isfinite(B).all() and moving[0]
+
+
+def _rest_cases(rng):
+    """(model, q, qd, tau): states of every library robot with Coulomb friction and of random arms,
+    a random set of joints at rest in each (every one in some), under g(q) plus torques of 0.3,
+    1 and 3 times the Coulomb levels (some held joints hold, some break away)."""
+    from armgym.dynamics import gravity_torque
+
+    models = [load_robot(r) for r in ROBOTS] + [random_arm(np.random.default_rng(s)) for s in range(8)]
+    for m in models:
+        if not (m.coulomb > 0).any():
+            continue
+        N = 60
+        q = random_q(m, rng, (N,))
+        qd = rng.normal(size=(N, m.n)) * 0.5
+        qd[rng.random((N, m.n)) < 0.5] = 0.0
+        qd[::10] = 0.0
+        scale = np.repeat([0.3, 1.0, 3.0], N // 3)[:, None]
+        tau = gravity_torque(m, q) + scale * m.coulomb * rng.uniform(-1.0, 1.0, (N, m.n))
+        yield m, q, qd, tau
+
+
+def test_joints_at_rest_hold_within_their_static_friction_or_break_away_against_it(rng):
+    """The stick-slip conditions, checked with the inverse dynamics (Newton-Euler, not the
+    forward solve): the friction torque f = tau - ID(q, qd, qdd) (ID takes F_s sgn(qd) of the
+    sliding joints) is 0 at a sliding joint; a joint at rest with qdd exactly 0 is held, |f| <=
+    F_s; one at rest that accelerates broke away, |f| = F_s, and where it was the only joint at
+    rest, f = F_s sgn(qdd): friction against its motion. (With several joints at rest the
+    breakaways are decided one at a time, each friction set against its joint's tendency then;
+    a joint that broke away early can end up accelerating the other way once others broke away:
+    28 of 1046 breakaways here, every one in a state with two or more joints at rest.)"""
+    from armgym.dynamics import inverse_dynamics
+
+    held = broke = held_together = broke_alone = 0
+    for m, q, qd, tau in _rest_cases(rng):
+        qdd = forward_dynamics(m, q, qd, tau)
+        f = tau - inverse_dynamics(m, q, qd, qdd)
+        tol = 1e-9 * (1.0 + np.abs(tau).max())
+        fs = m.coulomb * np.ones_like(f)
+        rest = (qd == 0.0) & (m.coulomb > 0)
+        np.testing.assert_allclose(f[~rest], 0.0, atol=tol)
+        hold = rest & (qdd == 0.0)
+        assert np.all(np.abs(f[hold]) <= fs[hold] + tol)
+        go = rest & (qdd != 0.0)
+        np.testing.assert_allclose(np.abs(f[go]), fs[go], rtol=1e-9, atol=tol)
+        alone = go & (rest.sum(1) == 1)[:, None]
+        np.testing.assert_allclose(f[alone], (fs * np.sign(qdd))[alone], rtol=1e-9, atol=tol)
+        held, broke, broke_alone = held + hold.sum(), broke + go.sum(), broke_alone + alone.sum()
+        held_together += (hold.sum(1) > 1).sum()
+    assert held > 100 and broke > 100 and held_together > 20 and broke_alone > 20
 
 
 @pytest.mark.parametrize("held", [False, True])

@@ -49,11 +49,21 @@ def test_warm_up_in_process_leaves_every_driver_compiled():
         assert len(kernel.signatures) == 1, kernel.signatures
 
 
+def test_each_task_comes_after_the_tasks_it_needs():
+    """The one-process warm-up runs TASKS in order, and the pool starts a task only once what it
+    needs is done: every need is a task listed before the task that needs it."""
+    order = list(warmup.TASKS)
+    for task, needs in warmup.NEEDS.items():
+        assert task in order and needs
+        for need in needs:
+            assert order.index(need) < order.index(task), (task, need)
+
+
 def test_warm_up_in_worker_processes_and_its_arguments(capsys):
     assert warmup.main(["--processes", "2"]) == 0
     out = capsys.readouterr().out
     *tasks_done, total = out.splitlines()
-    assert [line.split()[0] for line in tasks_done] == [*warmup.TASKS, *warmup.AFTER]  # each one timed
+    assert [line.split()[0] for line in tasks_done] == list(warmup.TASKS)  # each one timed
     assert total.startswith("armgym kernels compiled or loaded in")
     with pytest.raises(ValueError, match="processes"):
         warmup.warm_up(processes=-1)
