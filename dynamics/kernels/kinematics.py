@@ -7,10 +7,10 @@ carried by body j-1, adds its axial inertia Im z_j z_j^T to that body (eq. 7.107
 
 from __future__ import annotations
 
-import numpy as np
 from numba import njit
 
 from armgym.dynamics.kernels.common import JIT, cross, dot3
+from armgym.dynamics.kernels.trig import sincos
 from armgym.dynamics.layout import (
     G_BASE,
     G_SIZE,
@@ -100,18 +100,18 @@ def frames(P, n, q, ws):
     r00, r01, r02, o0 = P[G_BASE], P[G_BASE + 1], P[G_BASE + 2], P[G_BASE + 3]
     r10, r11, r12, o1 = P[G_BASE + 4], P[G_BASE + 5], P[G_BASE + 6], P[G_BASE + 7]
     r20, r21, r22, o2 = P[G_BASE + 8], P[G_BASE + 9], P[G_BASE + 10], P[G_BASE + 11]
+    # first every joint's cos and sin, then the frames read them back, as the lanes do: computed
+    # in the same loop, LLVM fused the frames' multiply-adds otherwise than in the lanes (their
+    # results differed by an ulp in most states of the standard-DH robots)
+    for j in range(n):
+        b = G_SIZE + J_SIZE * j
+        trig[j, 0], trig[j, 1] = sincos(P[b + J_THETA] + q[j] if P[b + J_REV] > 0.5 else P[b + J_THETA])
     for j in range(n):
         b = G_SIZE + J_SIZE * j
         a, ca, sa = P[b + J_A], P[b + J_CA], P[b + J_SA]
         revolute = P[b + J_REV] > 0.5
-        if revolute:
-            th = P[b + J_THETA] + q[j]
-            d = P[b + J_D]
-        else:
-            th = P[b + J_THETA]
-            d = P[b + J_D] + q[j]
-        ct, st = np.cos(th), np.sin(th)
-        trig[j, 0], trig[j, 1] = ct, st
+        d = P[b + J_D] if revolute else P[b + J_D] + q[j]
+        ct, st = trig[j, 0], trig[j, 1]
         g = b + J_ORIGIN
         # fmt: off
         link = (

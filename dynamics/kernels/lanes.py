@@ -51,6 +51,7 @@ from armgym.dynamics.kernels.common import (
 )
 from armgym.dynamics.kernels.forward import stick_slip_solve
 from armgym.dynamics.kernels.kinematics import body_inertia, dh_link, general_link
+from armgym.dynamics.kernels.trig import REDUCED, sincos_reduced
 from armgym.dynamics.layout import (
     G_BASE,
     G_GRAV,
@@ -128,10 +129,13 @@ def lane_frames(P, n, V):
         bj = pj + BLOCK
         revolute = P[b + J_REV] > 0.5
         th0, d0 = P[b + J_THETA], P[b + J_D]
+        for l in range(W):  # trig.sincos in two loops: the first vectorises
+            th = th0 + V[u64(bj + F_Q * W + l)] if revolute else th0
+            V[u64(bj + F_COS * W + l)], V[u64(bj + F_SIN * W + l)] = sincos_reduced(th)
         for l in range(W):
             th = th0 + V[u64(bj + F_Q * W + l)] if revolute else th0
-            V[u64(bj + F_COS * W + l)] = np.cos(th)
-            V[u64(bj + F_SIN * W + l)] = np.sin(th)
+            if not abs(th) <= REDUCED:
+                V[u64(bj + F_COS * W + l)], V[u64(bj + F_SIN * W + l)] = np.cos(th), np.sin(th)
         a, ca, sa = P[b + J_A], P[b + J_CA], P[b + J_SA]
         g = b + J_ORIGIN
         t0, t1, t2 = P[g + 3], P[g + 7], P[g + 11]

@@ -41,6 +41,7 @@ from armgym.dynamics.kernels.lanes import (
     lane_stick_slip,
 )
 from armgym.dynamics.kernels.newton_euler import crba
+from armgym.dynamics.kernels.trig import sincos
 from armgym.dynamics.layout import (
     CONTROL_POSITION,
     CONTROL_TORQUE,
@@ -512,7 +513,7 @@ def joint_features(P, n, q, qd, revolute, qd_scale, trig, f):
             if P[G_SIZE + J_SIZE * j + J_THETA] == 0.0:  # the DH angle is q: its cos and sin are known
                 f[k], f[n_rev + k] = trig[j, 0], trig[j, 1]
             else:
-                f[k], f[n_rev + k] = np.cos(q[j]), np.sin(q[j])
+                f[k], f[n_rev + k] = sincos(q[j])
             k += 1
     k = 2 * n_rev
     for j in range(n):

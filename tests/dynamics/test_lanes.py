@@ -62,7 +62,8 @@ def _models():
 def test_lanes_equal_the_per_state_kernel(m):
     """Every library robot and random arms of both DH conventions with prismatic joints, rotors
     and friction; a batch of 5 blocks and a tail, with joints at rest (stick-slip) in two states
-    and inputs that are not finite in two others: those take the per-state path, inside a block.
+    and inputs that are not finite in two others: those take the per-state path, inside a block;
+    joint angles beyond the range of the lanes' own cos and sin in one state, at its end in another.
     Bit for bit: the same operations in the same order, and the same multiply-adds fused (the
     rotor's kr^2 Im on B's diagonal is a product added in the lane loop, as in the per-state
     code: added as one precomputed product, it made 74 % of the PUMA's states differ by an ulp)."""
@@ -74,6 +75,8 @@ def test_lanes_equal_the_per_state_kernel(m):
     qd[LANES + 2] = 0.0  # every joint at rest
     tau[2 * LANES + 5, 0] = np.nan
     qd[N - 2, 0] = np.inf  # in the tail
+    q[4 * LANES + 3, m.revolute] = 2.5e5  # angles beyond trig.REDUCED: the C library's cos and sin
+    q[4 * LANES + 4, m.revolute] = -1e5  # at it
     P = packed(m)
     bad_ref, ref, status_ref = _statewise(m, P, q, qd, tau)
     assert bad_ref == 2
