@@ -1,8 +1,9 @@
 """Where numba caches armgym's compiled kernels: one directory per machine (node) and per content
 of the kernels' sources.
 
-Imported by :mod:`armgym.dynamics` before numba is. Unless ``NUMBA_CACHE_DIR`` is set, kernels
-are cached under ``$XDG_CACHE_HOME/armgym/numba/<hostname>/<key>`` (``~/.cache`` by default):
+Imported by :mod:`armgym.dynamics` before its kernels are defined (and, where numba was imported
+before armgym, its settings are updated too). Unless ``NUMBA_CACHE_DIR`` is set, kernels are cached
+under ``$XDG_CACHE_HOME/armgym/numba/<hostname>/<key>`` (``~/.cache`` by default):
 
 - ``<hostname>``: the nodes of a cluster that share a home directory never write the same cache
   files, and every process on one node (a sweep's concurrent trials included) shares its
@@ -28,6 +29,7 @@ import hashlib
 import os
 import shutil
 import socket
+import sys
 import tempfile
 from collections.abc import Iterable
 from importlib import metadata
@@ -114,3 +116,6 @@ def prune(current: Path | None = None) -> tuple[int, int]:
 
 
 os.environ["NUMBA_CACHE_DIR"] = str(node_cache_dir())
+if "numba.core.config" in sys.modules:  # numba was imported first and has read its settings:
+    # without this its kernels would be cached beside their sources, checked by stamp only (stale)
+    sys.modules["numba.core.config"].CACHE_DIR = os.environ["NUMBA_CACHE_DIR"]

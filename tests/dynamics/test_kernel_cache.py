@@ -49,6 +49,28 @@ def test_the_key_changes_with_any_kernel_source_and_the_cache_dir_carries_it(tmp
     assert Path(os.environ["NUMBA_CACHE_DIR"]).name == kernel_key()
 
 
+def test_numba_imported_before_armgym_caches_the_kernels_under_the_key_too(tmp_path):
+    """A script that imports numba first: numba has read its settings (no cache folder), and
+    without armgym setting it in numba's config too, the kernels would be cached beside their
+    sources, where numba checks only each file's stamp: after a change in a module they inline
+    from, they were loaded stale (this session's measurements ran old kernels so)."""
+    code = (
+        "import numba\n"
+        "from numba.core import config\n"
+        "assert not config.CACHE_DIR\n"
+        "import armgym.dynamics\n"
+        "from armgym.dynamics import _numba_cache, kernels\n"
+        "print(config.CACHE_DIR)\n"
+        "print(kernels.FORWARD_DYNAMICS.serial._cache._cache_path)\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    env["XDG_CACHE_HOME"] = str(tmp_path)
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    cache_dir, kernel_path = out.stdout.split()
+    assert Path(cache_dir).name == kernel_key() and Path(cache_dir).is_relative_to(tmp_path)
+    assert Path(kernel_path).is_relative_to(cache_dir)
+
+
 KERNEL = """\
 from numba import njit
 
