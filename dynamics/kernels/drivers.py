@@ -40,6 +40,7 @@ from armgym.dynamics.kernels.lanes import (
     LANES,
     forward_dynamics_lanes,
     lane_result,
+    lane_solved,
     lane_stands,
     lane_stick_slip,
     scratch_size,
@@ -186,8 +187,8 @@ def block_chunk(lo, hi, per, nchunk, c):
 def lanes_left(i0, n, P, Q, QD, TAU, H, has_h, V, out, status):
     """The states i0 .. i0 + LANES - 1 of a block whose lanes (``forward_dynamics_lanes``, just
     run into ``V``) did not all stand: a lane that stands gives its result; one with a Coulomb
-    joint at rest (or another result the lanes' solve could not give) takes the per-state
-    kernel's stick-slip on the lane's B(q) and right-hand side (``lanes.lane_stick_slip``, what
+    joint at rest takes the per-state kernel's stick-slip on the lane's factors of B and its
+    solve (``lanes.lane_stick_slip``, what
     the simulation's lanes do), bit for bit the per-state kernel's result; a state with a
     non-finite input, or whose stick-slip fails, the per-state kernel, which gives its status.
     Returns the number that failed; ``has_h`` is False (passed on as a value: for a literal
@@ -205,7 +206,7 @@ def lanes_left(i0, n, P, Q, QD, TAU, H, has_h, V, out, status):
         elif lane_stands(P, n, V, l):
             lane_result(n, V, l, out[i])
             status[i] = STATUS_OK
-        elif lane_stick_slip(P, n, V, l, ws, out[i])[0]:
+        elif lane_solved(n, V, l) and lane_stick_slip(P, n, V, l, ws, out[i]):
             status[i] = STATUS_OK
         else:
             bad += _FD_SERIAL(i, i + 1, n, P, Q, QD, TAU, H, has_h, out, status)

@@ -60,56 +60,70 @@ def cholesky_solve(A, k, b, L, x):
 
 
 @njit(**PARALLEL_PIPELINE)
-def stick_slip(P, n, B, rhs, stuck, nstuck, ws, qdd):
-    """:func:`stick_slip_solve` with the scratch of ``ws``. Out of line (not inlined): it runs
-    only when a joint with Coulomb friction is exactly at rest, and keeps the common path of
-    :func:`forward_dynamics` small."""
-    return stick_slip_solve(P, n, B, rhs, stuck, nstuck, ws.L, ws.x, ws.idx, ws.A, ws.e, qdd)
+def stick_slip(P, n, stuck, ws, qdd):
+    """:func:`stick_slip_solve` with the factors and scratch of ``ws``. Out of line (not inlined):
+    it runs only when a joint with Coulomb friction is exactly at rest, and keeps the common path
+    of :func:`forward_dynamics` small."""
+    return stick_slip_solve(P, n, ws.L, stuck, ws.X, ws.A, ws.e, ws.x, ws.idx, qdd)
 
 
 @njit(inline="always", **JIT)
-def stick_slip_solve(P, n, B, rhs, stuck, nstuck, L, x, idx, A, e, qdd):
+def stick_slip_solve(P, n, L, stuck, X, A, e, y, idx, qdd):
     """qdd with the ``stuck`` joints held (qdd_j = 0) while their holding torque stays within
     F_s; the joint that needs the most beyond its level breaks away (friction F_s opposing its
-    tendency; ``rhs`` updated) and the rest are solved again. False if B is not positive definite.
-    ``B`` (n, n) arrives as its lower triangle; ``L``, ``A`` (n, n), ``x``, ``e`` (n,) and ``idx``
-    (n,) int: scratch. Inlined into the simulation's lanes (the per-state kernel calls it through
-    :func:`stick_slip`)."""
-    for r in range(n):  # B arrives as its lower triangle
-        for c in range(r):
-            B[c, r] = B[r, c]
-    while nstuck > 0:
-        k = 0  # the sliding joints' block of B and rhs
+    tendency) and the rest are held again. False if the held joints' block of B^-1 is not
+    positive definite (it is where B is).
+
+    ``qdd`` arrives as B^-1 rhs with no friction at the held joints, ``L`` as the factors of B
+    (:func:`ldl_factor`): the holding torques lambda solve (E^T B^-1 E) lambda = -E^T qdd, with
+    E the held joints' columns of the identity, and qdd + B^-1 E lambda holds them (the
+    Schur complement of the held block; their qdd is then set to exactly 0). A breakaway adds
+    -F_s sgn(tendency) B^-1 e_j to qdd. So the one factorisation of B serves, and the
+    simulation's impulse that stops a reversing joint reuses it. ``X``, ``A`` (n, n), ``e``,
+    ``y`` (n,), ``idx`` (n,) int: scratch (X ends with the columns of B^-1 of the joints still
+    held). Inlined into the lanes (the per-state kernel calls it through :func:`stick_slip`)."""
+    k = 0
+    for j in range(n):
+        if stuck[j]:
+            idx[k] = j
+            k += 1
+    for c in range(k):  # the held joints' columns of B^-1
         for j in range(n):
-            if not stuck[j]:
-                idx[k] = j
-                k += 1
+            e[j] = 0.0
+        e[idx[c]] = 1.0
+        ldl_solve(L, n, e, y)
+        for j in range(n):
+            X[j, c] = y[j]
+    while k > 0:
         for r in range(k):
             for c in range(k):
-                A[r, c] = B[idx[r], idx[c]]
-            e[r] = rhs[idx[r]]
-        if not cholesky_solve(A, k, e, L, x):
+                A[r, c] = X[idx[r], c]
+            e[r] = -qdd[idx[r]]
+        if not cholesky_solve(A, k, e, A, y):  # y = lambda (factorised in place)
             return False
-        for j in range(n):
-            qdd[j] = 0.0
-        for r in range(k):
-            qdd[idx[r]] = x[r]
-        # the stuck joint whose holding torque exceeds its Coulomb level the most breaks away
+        # the held joint whose holding torque exceeds its Coulomb level the most breaks away
         worst, worst_ratio, worst_sign = -1, 1.0, 0.0
-        for j in range(n):
-            if stuck[j]:
-                need = rhs[j]
-                for c in range(n):
-                    need -= B[j, c] * qdd[c]
-                ratio = abs(need) / P[G_SIZE + J_SIZE * j + J_FS]
-                if ratio > worst_ratio:
-                    worst, worst_ratio, worst_sign = j, ratio, 1.0 if need > 0 else -1.0
+        for r in range(k):
+            ratio = abs(y[r]) / P[G_SIZE + J_SIZE * idx[r] + J_FS]
+            if ratio > worst_ratio:  # its tendency is -lambda: friction opposes it
+                worst, worst_ratio, worst_sign = r, ratio, -1.0 if y[r] > 0 else 1.0
         if worst < 0:
+            for j in range(n):
+                for c in range(k):
+                    qdd[j] += X[j, c] * y[c]
+            for r in range(k):
+                qdd[idx[r]] = 0.0
             return True
-        stuck[worst] = False
-        nstuck -= 1
-        rhs[worst] -= worst_sign * P[G_SIZE + J_SIZE * worst + J_FS]
-    return cholesky_solve(B, n, rhs, L, qdd)  # every joint broke away
+        f = worst_sign * P[G_SIZE + J_SIZE * idx[worst] + J_FS]
+        for j in range(n):
+            qdd[j] -= f * X[j, worst]
+        stuck[idx[worst]] = False
+        k -= 1
+        for c in range(worst, k):
+            idx[c] = idx[c + 1]
+            for j in range(n):
+                X[j, c] = X[j, c + 1]
+    return True
 
 
 @njit(inline="always", **JIT)
@@ -118,7 +132,7 @@ def forward_dynamics(P, n, q, qd, tau, h, has_h, ws, qdd):
 
     Joints at rest (qd == 0) with Coulomb friction start stuck (:func:`stick_slip`). Returns a
     status code. On success ``ws.B`` holds B(q) (its lower triangle at least), ``ws.stuck`` the
-    joints held, and, with none held, ``ws.L`` the factors of B (what
+    joints held, and ``ws.L`` the factors of B (what
     :func:`~armgym.dynamics.kernels.simulation.stop_reversals` reuses).
     """
     frames(P, n, q, ws)
@@ -144,7 +158,7 @@ def forward_dynamics_at_frames(P, n, q, qd, tau, h, has_h, ws, qdd):
     crba(P, n, ws, B, False)  # the lower triangle is all the solve reads
     # Coulomb: sliding joints get -F_s sgn(qd); resting joints start stuck
     stuck = ws.stuck
-    nstuck = n - n  # 0, typed int64: from the literal 0 numba compiled stick_slip for Literal[int](0) too
+    held = False
     for j in range(n):
         fs = P[G_SIZE + J_SIZE * j + J_FS]
         stuck[j] = False
@@ -154,11 +168,10 @@ def forward_dynamics_at_frames(P, n, q, qd, tau, h, has_h, ws, qdd):
             rhs[j] += fs
         elif fs > 0.0:
             stuck[j] = True
-            nstuck += 1
-    if nstuck == 0:  # the common case: one solve straight into qdd
-        if not cholesky_solve(B, n, rhs, L, qdd):
-            return STATUS_NOT_PD
-    elif not stick_slip(P, n, B, rhs, stuck, nstuck, ws, qdd):
+            held = True
+    if not cholesky_solve(B, n, rhs, L, qdd):
+        return STATUS_NOT_PD
+    if held and not stick_slip(P, n, stuck, ws, qdd):
         return STATUS_NOT_PD
     for j in range(n):
         if not np.isfinite(qdd[j]):

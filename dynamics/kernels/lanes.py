@@ -22,7 +22,7 @@ random arms), so the simulation's Euler substeps can take them too
 A lane's result stands (:func:`lane_stands`) where the per-state kernel would take its common
 path: no joint with Coulomb friction at rest, every pivot of B positive and finite, a finite
 result, and finite inputs. In the simulation's lanes a lane with a joint at rest takes the
-per-state kernel's stick-slip on its own B(q) and right-hand side from the lanes
+per-state kernel's stick-slip on its own factors of B and solve from the lanes
 (:func:`lane_stick_slip`: scalar, one lane at a time; under random commands a third of the PUMA
 560's states have such a joint). The forward-dynamics driver
 (:mod:`~armgym.dynamics.kernels.drivers`) does the same for a block where a lane does not stand
@@ -31,8 +31,7 @@ input is not finite or the stick-slip fails, which also gives its status code.
 
 ``V`` layout (:func:`scratch_size`): block 0 holds the base frame; block ``j + 1`` the rows of
 joint j (fields ``F_*``, ``FIELDS`` rows of ``LANES`` values each); then the carried sums of the
-recursions (``SUMS`` rows), B(q) and its factors (n x n rows each, lower triangles used), and a
-copy of the right-hand side (n rows) for the stick-slip.
+recursions (``SUMS`` rows), and B(q) and its factors (n x n rows each, lower triangles used).
 """
 
 from __future__ import annotations
@@ -93,15 +92,15 @@ SUMS = 12
 @njit(**JIT)
 def scratch_size(n):
     """The length of the scratch array ``V`` of an n-joint block (module docstring)."""
-    return (n + 1) * BLOCK + SUMS * W + 2 * n * n * W + n * W
+    return (n + 1) * BLOCK + SUMS * W + 2 * n * n * W
 
 
 @njit(inline="always", **JIT)
 def _offsets(n):
-    """Where the carried sums, B, its factors and the copy of the right-hand side start in ``V``."""
+    """Where the carried sums, B and its factors start in ``V``."""
     sums = (n + 1) * BLOCK
     Bo = sums + SUMS * W
-    return sums, Bo, Bo + n * n * W, Bo + 2 * n * n * W
+    return sums, Bo, Bo + n * n * W
 
 
 @njit(inline="always", **JIT)
@@ -327,7 +326,7 @@ def lane_rhs(P, n, V):
 def lane_crba(P, n, V):
     """The lower triangle of B(q) by composite rigid bodies (rotors included), in lanes: as
     :func:`~armgym.dynamics.kernels.newton_euler.crba`."""
-    sums, Bo, _, _ = _offsets(n)
+    sums, Bo, _ = _offsets(n)
     for l in range(10 * W):
         V[u64(sums + l)] = 0.0
     for j in range(n - 1, -1, -1):
@@ -390,7 +389,7 @@ def lane_solve(n, V):
     """B x = rhs in the x rows, by the square-root-free Cholesky factorisation of
     :func:`~armgym.dynamics.kernels.forward.ldl_factor` (1 / D on the diagonal of the factors;
     a pivot that is not positive is left for :func:`lane_stands` to find)."""
-    _, Bo, Lo, _ = _offsets(n)
+    _, Bo, Lo = _offsets(n)
     for r in range(n):
         for c in range(r):
             o = Lo + (c * n + r) * W  # (L D)[r, c]
@@ -432,21 +431,16 @@ def lane_solve(n, V):
 @njit(inline="always", **JIT)
 def forward_dynamics_lanes(P, n, Q, QD, TAU, i0, V):
     """qdd of the states i0 .. i0 + LANES - 1 (no wrench) into the x rows of ``V``, by the
-    per-state kernel's common path in lanes, B(q) and the right-hand side kept for the lanes with
-    a joint held by stick-slip; :func:`lane_result` or :func:`lane_stick_slip` gives one lane's
-    result. ``V``: :func:`scratch_size` values, reused block after block; only the base block's
-    ``F_AW`` rows must be zeros (read as the angular acceleration before the first joint), every
-    other row is written before read."""
+    per-state kernel's common path in lanes, the factors of B(q) kept for the lanes with a joint
+    held by stick-slip; :func:`lane_result` or :func:`lane_stick_slip` gives one lane's result.
+    ``V``: :func:`scratch_size` values, reused block after block; only the base block's ``F_AW``
+    rows must be zeros (read as the angular acceleration before the first joint), every other row
+    is written before read."""
     load_block(n, Q, QD, TAU, i0, V)
     lane_frames(P, n, V)
     lane_body_inertias(P, n, V)
     lane_rhs(P, n, V)
     lane_crba(P, n, V)
-    _, _, _, Ro = _offsets(n)
-    for j in range(n):
-        x = (j + 1) * BLOCK + F_X * W
-        for l in range(W):
-            V[u64(Ro + j * W + l)] = V[u64(x + l)]
     lane_solve(n, V)
 
 
@@ -459,35 +453,44 @@ def lane_result(n, V, l, qdd):
 
 
 @njit(inline="always", **JIT)
-def lane_stands(P, n, V, l):
-    """Whether lane l of the block just computed is what the per-state kernel gives: no joint with
-    Coulomb friction exactly at rest, every pivot of B positive and finite, a finite result. (The
-    driver checks the inputs.)"""
-    _, _, Lo, _ = _offsets(n)
+def lane_at_rest(P, n, V, l):
+    """Whether lane l has a joint with Coulomb friction exactly at rest (the per-state kernel
+    then holds it: :func:`lane_stick_slip`)."""
     for j in range(n):
-        bj = (j + 1) * BLOCK
-        if V[u64(bj + F_QD * W + l)] == 0.0 and P[G_SIZE + J_SIZE * j + J_FS] > 0.0:
-            return False
+        if V[u64((j + 1) * BLOCK + F_QD * W + l)] == 0.0 and P[G_SIZE + J_SIZE * j + J_FS] > 0.0:
+            return True
+    return False
+
+
+@njit(inline="always", **JIT)
+def lane_solved(n, V, l):
+    """Whether lane l's solve of B is the per-state kernel's: every pivot of B positive and
+    finite, a finite result. (The driver checks the inputs.)"""
+    _, _, Lo = _offsets(n)
+    for j in range(n):
         inv = V[u64(Lo + (j * n + j) * W + l)]  # 1 / pivot
         if not (inv > 0.0 and inv < np.inf):
             return False
-        if not np.isfinite(V[u64(bj + F_X * W + l)]):
+        if not np.isfinite(V[u64((j + 1) * BLOCK + F_X * W + l)]):
             return False
     return True
 
 
 @njit(inline="always", **JIT)
+def lane_stands(P, n, V, l):
+    """Whether lane l of the block just computed is what the per-state kernel gives without
+    stick-slip: no joint with Coulomb friction at rest (:func:`lane_at_rest`) and
+    :func:`lane_solved`."""
+    return not lane_at_rest(P, n, V, l) and lane_solved(n, V, l)
+
+
+@njit(inline="always", **JIT)
 def lane_stick_slip(P, n, V, l, ws, qdd):
-    """Lane l's qdd where it does not stand (:func:`lane_stands`), as the per-state kernel gives it:
-    :func:`~armgym.dynamics.kernels.forward.stick_slip_solve` on the lane's B(q) and right-hand side
-    copied into ``ws`` (with no joint held, that is its plain solve), then its finiteness test.
-    Returns (whether it stands now, the number of joints held at the start); ``ws`` is then as
-    the per-state kernel leaves it: ``ws.stuck``, ``ws.B`` with B(q), and with no joint held the
-    factors of B in ``ws.L``. (When every held joint breaks away in the solve, ``ws.L`` holds B's
-    factors too but the count says otherwise, so a reversal impulse factorises B again, to the
-    same numbers. Counting the joints still held after the solve instead, with one predicate
-    for "at rest" shared with :func:`lane_stands`, made the PUMA 560's simulation in lanes 10 %
-    slower: 7 interleaved rounds in one process, 1.107 [1.055, 1.156].)
+    """Lane l's qdd where it has a Coulomb joint at rest and :func:`lane_solved`, as the per-state
+    kernel gives it: :func:`~armgym.dynamics.kernels.forward.stick_slip_solve` on the lane's
+    factors of B and its solve, copied into ``ws.L`` and ``qdd``, then the finiteness test;
+    whether it stands. ``ws`` is then as the per-state kernel leaves it: ``ws.stuck`` and the
+    factors of B in ``ws.L``.
 
     Inlined into the simulation's lanes (``simulation.simulate_block``), as all their code: called
     out of line, each call passed ``ws`` with numba's reference counts of its 22 arrays (about
@@ -495,26 +498,20 @@ def lane_stick_slip(P, n, V, l, ws, qdd):
     in the forward-dynamics driver (``drivers.lanes_left``, once per block that needs it):
     inlined there, LLVM left the lanes' loops scalar (PUMA 560 at 4096 states on 2 threads,
     210 -> 340 ns per state)."""
-    _, Bo, _, Ro = _offsets(n)
-    stuck, B, rhs = ws.stuck, ws.B, ws.rhs
-    nstuck = 0
+    stuck = ws.stuck
     for j in range(n):
         stuck[j] = V[u64((j + 1) * BLOCK + F_QD * W + l)] == 0.0 and P[G_SIZE + J_SIZE * j + J_FS] > 0.0
-        if stuck[j]:
-            nstuck += 1
-    for r in range(n):
-        rhs[r] = V[u64(Ro + r * W + l)]
-        for c in range(r + 1):
-            B[r, c] = V[u64(Bo + (r * n + c) * W + l)]
-    ok = stick_slip_solve(P, n, B, rhs, stuck, nstuck, ws.L, ws.x, ws.idx, ws.A, ws.e, qdd)
-    return ok and all_finite(qdd), nstuck
+    lane_factors(n, V, l, ws.L)
+    lane_result(n, V, l, qdd)
+    ok = stick_slip_solve(P, n, ws.L, stuck, ws.X, ws.A, ws.e, ws.x, ws.idx, qdd)
+    return ok and all_finite(qdd)
 
 
 @njit(inline="always", **JIT)
 def lane_factors(n, V, l, L):
     """Lane l's factors of B (:func:`lane_solve`) into ``L`` (n, n): the lower triangle and the
     diagonal, all :func:`~armgym.dynamics.kernels.forward.ldl_solve` reads."""
-    _, _, Lo, _ = _offsets(n)
+    _, _, Lo = _offsets(n)
     for r in range(n):
         for c in range(r + 1):
             L[r, c] = V[u64(Lo + (r * n + c) * W + l)]

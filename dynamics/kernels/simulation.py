@@ -34,10 +34,11 @@ from armgym.dynamics.kernels.lanes import (
     F_SIN,
     LANES,
     forward_dynamics_lanes,
+    lane_at_rest,
     lane_factors,
     lane_frames,
     lane_result,
-    lane_stands,
+    lane_solved,
     lane_stick_slip,
 )
 from armgym.dynamics.kernels.newton_euler import crba
@@ -270,18 +271,13 @@ def stop_reversals(P, n, q, qd, k, ws, have_B):
     a joint reversed.
 
     ``have_B``: the workspace holds what :func:`~armgym.dynamics.kernels.forward.forward_dynamics`
-    left at this q, as a semi-implicit Euler step has it: B(q) in ``ws.B`` (at least its lower
-    triangle, all the factorisation reads) and, when it held no joint stuck, the factors of B in
-    ``ws.L`` (its last solve was then with the whole of B); else B(q) is computed here."""
-    factored = have_B
-    if have_B:
-        for j in range(n):
-            factored &= not ws.stuck[j]
-    else:
+    left at this q, as a semi-implicit Euler step has it: the factors of B(q) in ``ws.L``; else
+    B(q) is computed here."""
+    if not have_B:
         frames(P, n, q, ws)
         body_inertias(P, n, ws)
         crba(P, n, ws, ws.B, False)
-    return stop_impulse(n, qd, k, ws.idx2, ws.B, ws.L, factored, ws.X, ws.A, ws.e, ws.x)
+    return stop_impulse(n, qd, k, ws.idx2, ws.B, ws.L, have_B, ws.X, ws.A, ws.e, ws.x)
 
 
 @njit(inline="always", **JIT)
@@ -389,10 +385,10 @@ def simulate_block(i0, V, S, redo, ws, n, P, Q, QD, U, dt, substeps, mode, ctrl,
     block starts as :func:`block_in_lanes` says.
 
     Each lane takes :func:`euler_steps`' operations in the same order: the lanes' forward
-    dynamics, or the per-state stick-slip on the lane's B(q) where a Coulomb joint is at rest
-    (:func:`~armgym.dynamics.kernels.lanes.lane_stick_slip`); the velocity update; the impulse
-    that stops a Coulomb joint whose velocity reverses (:func:`stop_impulse`, one lane at a
-    time, on the factors of B the per-state step would have); the position update; then the
+    dynamics, then the per-state stick-slip on the lane's factors of B where a Coulomb joint is
+    at rest (:func:`~armgym.dynamics.kernels.lanes.lane_stick_slip`); the velocity update; the
+    impulse that stops a Coulomb joint whose velocity reverses (:func:`stop_impulse`, one lane at
+    a time, on the same factors, as the per-state step); the position update; then the
     bounds at the end. The lanes' forward dynamics is the per-state kernel's bit for bit, so the
     result is too. All of it is inlined: a call out of line that takes the workspace costs about
     0.3 us (numba's reference counts of its arrays), more than the lanes save on a state. A lane where
@@ -418,22 +414,22 @@ def simulate_block(i0, V, S, redo, ws, n, P, Q, QD, U, dt, substeps, mode, ctrl,
                 continue
             q, qd = Q[i0 + l], QD[i0 + l]
             qdd = S[2 * W + l]  # the torques are spent: the lane's qdd goes there
-            standing = lane_stands(P, n, V, l)
-            nstuck = 0
-            if standing:
+            if not lane_solved(n, V, l):
+                redo[l] = True
+                continue
+            held = lane_at_rest(P, n, V, l)
+            if not held:
                 lane_result(n, V, l, qdd)
-            else:
-                solved, nstuck = lane_stick_slip(P, n, V, l, ws, qdd)
-                if not solved:
-                    redo[l] = True
-                    continue
+            elif not lane_stick_slip(P, n, V, l, ws, qdd):
+                redo[l] = True
+                continue
             for j in range(n):
                 qd[j] += dt * qdd[j]
             k = reversed_joints(P, n, qd, S[W + l], ws.idx2)
-            if k > 0:  # on B's factors, as the per-state step: the lanes', the solve's, or B's anew
-                if standing:
+            if k > 0:  # on the lanes' factors of B, as the per-state step reuses its own
+                if not held:
                     lane_factors(n, V, l, ws.L)
-                if not stop_impulse(n, qd, k, ws.idx2, ws.B, ws.L, nstuck == 0, ws.X, ws.A, ws.e, ws.x):
+                if not stop_impulse(n, qd, k, ws.idx2, ws.B, ws.L, True, ws.X, ws.A, ws.e, ws.x):
                     redo[l] = True
                     continue
             for j in range(n):
