@@ -330,13 +330,12 @@ def simulate_blocks(
     P = P2[0]
     V = np.empty(scratch_size(n))
     V[F_AW * LANES : (F_AW + 3) * LANES] = 0.0  # as in forward_dynamics_serial
-    S = np.empty((5 * LANES, n))
     redo = np.empty(LANES, np.bool_)
     ws = workspace(n)
     observe = tools.shape[0] == Q.shape[0]
     for i0 in range(lo, hi - LANES + 1, LANES):
         if block_in_lanes(i0, Q, QD, U):
-            simulate_block(i0, V, S, redo, ws, n, P, Q, QD, U, dt, substeps, mode, ctrl, Hout, status)
+            simulate_block(i0, V, redo, ws, n, P, Q, QD, U, dt, substeps, mode, ctrl, Hout, status)
             if observe:
                 observe_block(i0, V, ws, n, P, Q, QD, revolute, qd_scale, tools, features, redo)
             todo[i0 - lo : i0 - lo + LANES] = redo

@@ -31,7 +31,8 @@ input is not finite or the stick-slip fails, which also gives its status code.
 
 ``V`` layout (:func:`scratch_size`): block 0 holds the base frame; block ``j + 1`` the rows of
 joint j (fields ``F_*``, ``FIELDS`` rows of ``LANES`` values each); then the carried sums of the
-recursions (``SUMS`` rows), and B(q) and its factors (n x n rows each, lower triangles used).
+recursions (``SUMS`` rows), B(q) and its factors (n x n rows each, lower triangles used), and
+the simulation's per-lane flags (:data:`FLAGS` rows).
 """
 
 from __future__ import annotations
@@ -79,20 +80,25 @@ LANES = 16
 W = LANES
 # the rows of one joint's block: rows 0-11 the link frame (rotation row-major 9, origin 3), then
 # cos and sin of the DH angle, joint axis z (3), motion subspace (6), body inertia (10: m, h, IO
-# xx yy zz xy xz yz), angular acceleration (3), body force (6), q, qd, and the right-hand side /
-# solution x
+# xx yy zz xy xz yz), angular acceleration (3), body force (6), q, qd, the right-hand side /
+# solution x, and for the simulation's lanes the command u and the velocity before a substep
 F_COS, F_SIN, F_Z, F_S = 12, 13, 14, 17
-F_IB, F_AW, F_FRC, F_Q, F_QD, F_X = 23, 33, 36, 42, 43, 44
-FIELDS = 45
+F_IB, F_AW, F_FRC, F_Q, F_QD, F_X, F_U, F_QB = 23, 33, 36, 42, 43, 44, 45, 46
+FIELDS = 47
 BLOCK = FIELDS * W
 #: rows of the recursions' carried sums: velocity and acceleration (12), composite inertia (10)
 SUMS = 12
 
 
+#: rows of per-lane flags after B's factors (the simulation's lanes: a lane failed, a lane's
+#: joint reversed)
+FLAGS = 2
+
+
 @njit(**JIT)
 def scratch_size(n):
     """The length of the scratch array ``V`` of an n-joint block (module docstring)."""
-    return (n + 1) * BLOCK + SUMS * W + 2 * n * n * W
+    return (n + 1) * BLOCK + SUMS * W + 2 * n * n * W + FLAGS * W
 
 
 @njit(inline="always", **JIT)
@@ -101,6 +107,13 @@ def _offsets(n):
     sums = (n + 1) * BLOCK
     Bo = sums + SUMS * W
     return sums, Bo, Bo + n * n * W
+
+
+@njit(inline="always", **JIT)
+def flag_rows(n):
+    """Where the :data:`FLAGS` rows start in ``V``: (failed, reversed)."""
+    f = (n + 1) * BLOCK + SUMS * W + 2 * n * n * W
+    return f, f + W
 
 
 @njit(inline="always", **JIT)
@@ -437,6 +450,12 @@ def forward_dynamics_lanes(P, n, Q, QD, TAU, i0, V):
     rows must be zeros (read as the angular acceleration before the first joint), every other row
     is written before read."""
     load_block(n, Q, QD, TAU, i0, V)
+    forward_dynamics_loaded(P, n, V)
+
+
+@njit(inline="always", **JIT)
+def forward_dynamics_loaded(P, n, V):
+    """:func:`forward_dynamics_lanes` of the block whose q, qd and tau are in their rows."""
     lane_frames(P, n, V)
     lane_body_inertias(P, n, V)
     lane_rhs(P, n, V)

@@ -31,13 +31,17 @@ from armgym.dynamics.kernels.lanes import (
     BLOCK,
     F_COS,
     F_Q,
+    F_QB,
+    F_QD,
     F_SIN,
+    F_U,
+    F_X,
     LANES,
-    forward_dynamics_lanes,
+    flag_rows,
+    forward_dynamics_loaded,
     lane_at_rest,
     lane_factors,
     lane_frames,
-    lane_result,
     lane_solved,
     lane_stick_slip,
 )
@@ -81,16 +85,21 @@ Q_SAVED, QD_SAVED = 12, 13  # the state before the step, restored if the step fa
 def actuate(n, q, qd, u, mode, ctrl, tau):
     """Joint torques from the command u: the torque itself, or a PD law at the simulation rate
     towards a position (mode 1) or velocity (mode 2) target, saturated at the torque limit
-    (``ctrl`` rows CTRL_KP, CTRL_KD, CTRL_TAU_MAX)."""
+    (``ctrl`` rows CTRL_KP, CTRL_KD, CTRL_TAU_MAX; :func:`actuation`)."""
     for j in range(n):
-        if mode == CONTROL_TORQUE:
-            tau[j] = u[j]
-        else:
-            if mode == CONTROL_POSITION:
-                t = ctrl[CTRL_KP, j] * (u[j] - q[j]) - ctrl[CTRL_KD, j] * qd[j]
-            else:
-                t = ctrl[CTRL_KD, j] * (u[j] - qd[j])
-            tau[j] = min(max(t, -ctrl[CTRL_TAU_MAX, j]), ctrl[CTRL_TAU_MAX, j])
+        tau[j] = actuation(j, q[j], qd[j], u[j], mode, ctrl)
+
+
+@njit(inline="always", **JIT)
+def actuation(j, q, qd, u, mode, ctrl):
+    """Joint j's torque of :func:`actuate` from its position, velocity and command."""
+    if mode == CONTROL_TORQUE:
+        return u
+    if mode == CONTROL_POSITION:
+        t = ctrl[CTRL_KP, j] * (u - q) - ctrl[CTRL_KD, j] * qd
+    else:
+        t = ctrl[CTRL_KD, j] * (u - qd)
+    return min(max(t, -ctrl[CTRL_TAU_MAX, j]), ctrl[CTRL_TAU_MAX, j])
 
 
 @njit(inline="always", **JIT)
@@ -378,79 +387,115 @@ def block_in_lanes(i0, Q, QD, U):
 
 
 @njit(inline="always", **JIT)
-def simulate_block(i0, V, S, redo, ws, n, P, Q, QD, U, dt, substeps, mode, ctrl, Hout, status):
+def simulate_block(i0, V, redo, ws, n, P, Q, QD, U, dt, substeps, mode, ctrl, Hout, status):
     """The semi-implicit Euler substeps of the states i0 .. i0 + LANES - 1 of a batch with one
-    model, no wrench and no contact plane (``drivers.SIMULATE``'s common case), their forward
-    dynamics in SIMD lanes (:func:`~armgym.dynamics.kernels.lanes.forward_dynamics_lanes`); the
-    block starts as :func:`block_in_lanes` says.
+    model, no wrench and no contact plane (``drivers.SIMULATE``'s common case), in SIMD lanes;
+    the block starts as :func:`block_in_lanes` says.
 
-    Each lane takes :func:`euler_steps`' operations in the same order: the lanes' forward
-    dynamics, then the per-state stick-slip on the lane's factors of B where a Coulomb joint is
-    at rest (:func:`~armgym.dynamics.kernels.lanes.lane_stick_slip`); the velocity update; the
-    impulse that stops a Coulomb joint whose velocity reverses (:func:`stop_impulse`, one lane at
-    a time, on the same factors, as the per-state step); the position update; then the
-    bounds at the end. The lanes' forward dynamics is the per-state kernel's bit for bit, so the
-    result is too. All of it is inlined: a call out of line that takes the workspace costs about
-    0.3 us (numba's reference counts of its arrays), more than the lanes save on a state. A lane where
-    any of these would fail comes back restored to its state before the step with ``redo[l]``
-    True, for the caller to step again by :func:`simulate_state`, which gives its status.
-    ``V``: the lanes' scratch; ``S`` (5 LANES, n): the block's q, qd and torques of a substep,
-    then its q and qd before the step; ``redo`` (LANES,) bool; ``ws``: a workspace for the
-    scalar parts."""
+    Each lane takes :func:`euler_steps`' operations in the same order, so the result is the
+    per-state step's bit for bit. The block's q, qd and command stay in the lanes' rows of ``V``
+    over the substeps, and these run over all lanes at once: the actuation, the forward dynamics
+    (:func:`~armgym.dynamics.kernels.lanes.forward_dynamics_loaded`), the velocity and position
+    updates, the test for reversed Coulomb joints and the tests for a failure. One lane at a time
+    take only the stick-slip where a Coulomb joint is at rest
+    (:func:`~armgym.dynamics.kernels.lanes.lane_stick_slip`) and the impulse that stops a joint
+    whose velocity reversed (:func:`stop_impulse`, on the lane's factors of B, as the per-state
+    step reuses its own). All of it is inlined: a call out of line that takes the workspace costs
+    about 0.3 us (numba's reference counts of its arrays), more than the lanes save on a state.
+
+    A lane where any of these would fail is marked (its flag row) and the rest of its arithmetic
+    ignored; the lanes that did not fail are written back to Q and QD, and those that did come
+    back untouched with ``redo[l]`` True, for the caller to step again by :func:`simulate_state`,
+    which gives their status. ``V``: the lanes' scratch; ``redo`` (LANES,) bool; ``ws``: a
+    workspace for the scalar parts."""
     W = LANES
+    fail, rev = flag_rows(n)
+    for j in range(n):
+        bj = (j + 1) * BLOCK
+        for l in range(W):
+            V[u64(bj + F_Q * W + l)] = Q[i0 + l, j]
+            V[u64(bj + F_QD * W + l)] = QD[i0 + l, j]
+            V[u64(bj + F_U * W + l)] = U[i0 + l, j]
     for l in range(W):
-        redo[l] = False
-        for j in range(n):
-            S[3 * W + l, j], S[4 * W + l, j] = Q[i0 + l, j], QD[i0 + l, j]
+        V[u64(fail + l)] = 0.0
+    steps = ws.steps
+    qdd, qd, qd_before = steps[QDD], steps[QDS], steps[QD_BEFORE]
     for s in range(substeps):
+        for j in range(n):
+            q_, qd_, u_, qb_, x_ = _rows(j)
+            for l in range(W):
+                V[u64(qb_ + l)] = V[u64(qd_ + l)]
+                V[u64(x_ + l)] = actuation(j, V[u64(q_ + l)], V[u64(qd_ + l)], V[u64(u_ + l)], mode, ctrl)
+        forward_dynamics_loaded(P, n, V)
         for l in range(W):
-            i = i0 + l
-            for j in range(n):
-                S[l, j], S[W + l, j] = Q[i, j], QD[i, j]
-            actuate(n, Q[i], QD[i], U[i], mode, ctrl, S[2 * W + l])
-        forward_dynamics_lanes(P, n, S[:W], S[W : 2 * W], S[2 * W : 3 * W], 0, V)
-        for l in range(W):
-            if redo[l]:
+            if V[u64(fail + l)] != 0.0:
                 continue
-            q, qd = Q[i0 + l], QD[i0 + l]
-            qdd = S[2 * W + l]  # the torques are spent: the lane's qdd goes there
             if not lane_solved(n, V, l):
-                redo[l] = True
+                V[u64(fail + l)] = 1.0
+            elif lane_at_rest(P, n, V, l):
+                if lane_stick_slip(P, n, V, l, ws, qdd):
+                    for j in range(n):
+                        V[u64(_rows(j)[4] + l)] = qdd[j]
+                else:
+                    V[u64(fail + l)] = 1.0
+        for l in range(W):
+            V[u64(rev + l)] = 0.0
+        for j in range(n):
+            _, qd_, _, qb_, x_ = _rows(j)
+            coulomb = P[G_SIZE + J_SIZE * j + J_FS] > 0.0
+            for l in range(W):
+                v = V[u64(qd_ + l)] + dt * V[u64(x_ + l)]
+                V[u64(qd_ + l)] = v
+                V[u64(rev + l)] = 1.0 if (v * V[u64(qb_ + l)] < 0.0) & coulomb else V[u64(rev + l)]
+        for l in range(W):
+            if V[u64(rev + l)] == 0.0 or V[u64(fail + l)] != 0.0:
                 continue
-            held = lane_at_rest(P, n, V, l)
-            if not held:
-                lane_result(n, V, l, qdd)
-            elif not lane_stick_slip(P, n, V, l, ws, qdd):
-                redo[l] = True
-                continue
             for j in range(n):
-                qd[j] += dt * qdd[j]
-            k = reversed_joints(P, n, qd, S[W + l], ws.idx2)
-            if k > 0:  # on the lanes' factors of B, as the per-state step reuses its own
-                if not held:
-                    lane_factors(n, V, l, ws.L)
-                if not stop_impulse(n, qd, k, ws.idx2, ws.B, ws.L, True, ws.X, ws.A, ws.e, ws.x):
-                    redo[l] = True
-                    continue
-            for j in range(n):
-                q[j] += dt * qd[j]
-            for j in range(n):
-                if not (np.isfinite(q[j]) and np.isfinite(qd[j])):
-                    redo[l] = True
-            if s < substeps - 1 and beyond_bound(n, qd, ctrl):
-                redo[l] = True
+                _, qd_, _, qb_, _ = _rows(j)
+                qd[j], qd_before[j] = V[u64(qd_ + l)], V[u64(qb_ + l)]
+            k = reversed_joints(P, n, qd, qd_before, ws.idx2)
+            lane_factors(n, V, l, ws.L)
+            if stop_impulse(n, qd, k, ws.idx2, ws.B, ws.L, True, ws.X, ws.A, ws.e, ws.x):
+                for j in range(n):
+                    V[u64(_rows(j)[1] + l)] = qd[j]
+            else:
+                V[u64(fail + l)] = 1.0
+        last = s == substeps - 1
+        for j in range(n):
+            q_, qd_, _, _, _ = _rows(j)
+            bound = np.inf if last else ctrl[CTRL_QD_BOUND, j]
+            for l in range(W):
+                v = V[u64(q_ + l)] + dt * V[u64(qd_ + l)]
+                V[u64(q_ + l)] = v
+                w = V[u64(qd_ + l)]
+                ok = np.isfinite(v) & np.isfinite(w) & (abs(w) <= bound)
+                V[u64(fail + l)] = V[u64(fail + l)] if ok else 1.0
+    for j in range(n):  # the bounds at the end (bounds_status)
+        q_, qd_, _, _, _ = _rows(j)
+        bound, low, high = ctrl[CTRL_QD_BOUND, j], ctrl[CTRL_Q_LOW, j], ctrl[CTRL_Q_HIGH, j]
+        for l in range(W):
+            v, w = V[u64(q_ + l)], V[u64(qd_ + l)]
+            out = (abs(w) > bound) | (v < low) | (v > high)
+            V[u64(fail + l)] = 1.0 if out else V[u64(fail + l)]
     for l in range(W):
         i = i0 + l
+        redo[l] = V[u64(fail + l)] != 0.0
         if not redo[l]:
-            redo[l] = bounds_status(n, Q[i], QD[i], ctrl) != STATUS_OK
-        if redo[l]:
             for j in range(n):
-                Q[i, j], QD[i, j] = S[3 * W + l, j], S[4 * W + l, j]
-        else:
+                q_, qd_, _, _, _ = _rows(j)
+                Q[i, j], QD[i, j] = V[u64(q_ + l)], V[u64(qd_ + l)]
             if Hout.shape[0] == Q.shape[0]:  # no contact plane: no contact wrench
                 for c in range(6):
                     Hout[i, c] = 0.0
             status[i] = STATUS_OK
+
+
+@njit(inline="always", **JIT)
+def _rows(j):
+    """Where joint j's rows of q, qd, the command, the velocity before the substep and x start
+    in the lanes' scratch."""
+    bj = (j + 1) * BLOCK
+    return bj + F_Q * LANES, bj + F_QD * LANES, bj + F_U * LANES, bj + F_QB * LANES, bj + F_X * LANES
 
 
 @njit(inline="always", **JIT)
