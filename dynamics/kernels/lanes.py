@@ -117,14 +117,15 @@ def flag_rows(n):
 
 
 @njit(inline="always", **JIT)
-def load_block(n, Q, QD, TAU, i0, V):
-    """q, qd and tau of states i0 .. i0 + LANES - 1 into their rows."""
+def load_block(n, Q, QD, X, field, i0, V):
+    """q, qd and a third (N, n) array (tau into the x rows, or the simulation's command) of the
+    states i0 .. i0 + LANES - 1 into their rows (``field``: the third one's)."""
     for j in range(n):
         bj = (j + 1) * BLOCK
         for l in range(W):
             V[u64(bj + F_Q * W + l)] = Q[i0 + l, j]
             V[u64(bj + F_QD * W + l)] = QD[i0 + l, j]
-            V[u64(bj + F_X * W + l)] = TAU[i0 + l, j]
+            V[u64(bj + field * W + l)] = X[i0 + l, j]
 
 
 @njit(inline="always", **JIT)
@@ -449,7 +450,7 @@ def forward_dynamics_lanes(P, n, Q, QD, TAU, i0, V):
     ``V``: :func:`scratch_size` values, reused block after block; only the base block's ``F_AW``
     rows must be zeros (read as the angular acceleration before the first joint), every other row
     is written before read."""
-    load_block(n, Q, QD, TAU, i0, V)
+    load_block(n, Q, QD, TAU, F_X, i0, V)
     forward_dynamics_loaded(P, n, V)
 
 

@@ -44,6 +44,7 @@ from armgym.dynamics.kernels.lanes import (
     lane_frames,
     lane_solved,
     lane_stick_slip,
+    load_block,
 )
 from armgym.dynamics.kernels.newton_euler import crba
 from armgym.dynamics.kernels.trig import sincos
@@ -410,12 +411,7 @@ def simulate_block(i0, V, redo, ws, n, P, Q, QD, U, dt, substeps, mode, ctrl, Ho
     workspace for the scalar parts."""
     W = LANES
     fail, rev = flag_rows(n)
-    for j in range(n):
-        bj = (j + 1) * BLOCK
-        for l in range(W):
-            V[u64(bj + F_Q * W + l)] = Q[i0 + l, j]
-            V[u64(bj + F_QD * W + l)] = QD[i0 + l, j]
-            V[u64(bj + F_U * W + l)] = U[i0 + l, j]
+    load_block(n, Q, QD, U, F_U, i0, V)
     for l in range(W):
         V[u64(fail + l)] = 0.0
     steps = ws.steps
