@@ -12,8 +12,13 @@ What lets LLVM vectorize: every lane row lives in the one array ``V`` at an offs
 affine in the lane index, so it can prove that a loop's stores and loads do not overlap; and each
 index is cast to ``uint64`` (``V[u64(...)]``), which drops numba's negative-index wraparound, a
 select per access that hides the affine address from LLVM (without it, the loops stayed scalar
-and the block ran no faster than the per-state kernel). ``sin``/``cos`` stay scalar calls, in
-loops of their own.
+and the block ran no faster than the per-state kernel). The joints' cos and sin are
+:func:`~armgym.dynamics.kernels.trig.sincos_reduced`, branch-free, in a loop of their own. What
+does not vectorise: a loop with a small body (the triangular solve's multiply-adds, a copy of
+rows) is unrolled in full over its constant 16 lanes before the loop vectorizer sees it, and the
+SLP vectorizer cannot prove rows at runtime offsets apart, so it runs as 16 scalar operations
+(checked in the assembly; a runtime trip count lets the loop vectorizer take it, with overlap
+checks, and made forward dynamics 1 % to 5 % faster, not steadily enough to keep).
 
 The lanes give the per-state kernel's results bit for bit (tested on every library robot and
 random arms), so the simulation's Euler substeps can take them too
