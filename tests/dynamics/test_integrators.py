@@ -173,6 +173,50 @@ def test_joints_at_rest_hold_within_their_static_friction_or_break_away_against_
     assert held > 100 and broke > 100 and held_together > 20 and broke_alone > 20
 
 
+def _greedy_reduced_stick_slip(m, q, qd, tau):
+    """The stick-slip of Siciliano et al. (sec. 7.6) as the kernels once solved it, in numpy:
+    the joints at rest held, each round a solve of the sliding joints' block of the public B(q),
+    and the held joint whose holding torque exceeds F_s the most (the first of equals) breaking
+    away with its friction against that torque. Returns qdd (n,) and the joints still held."""
+    from armgym.dynamics import inertia_matrix, inverse_dynamics
+
+    B = inertia_matrix(m, q)
+    rhs = tau - inverse_dynamics(m, q, qd, np.zeros(m.n))  # ID takes F_s sgn(qd): 0 at rest
+    held = (qd == 0.0) & (m.coulomb > 0)
+    while True:
+        free = ~held
+        qdd = np.zeros(m.n)
+        qdd[free] = np.linalg.solve(B[np.ix_(free, free)], rhs[free])
+        need = rhs - B @ qdd
+        ratio = np.where(held, np.abs(need) / np.where(held, m.coulomb, 1.0), 0.0)
+        j = int(np.argmax(ratio))
+        if not ratio[j] > 1.0:
+            return qdd, held
+        rhs[j] -= np.sign(need[j]) * m.coulomb[j]
+        held[j] = False
+
+
+def test_the_stick_slip_holds_and_frees_the_joints_the_greedy_reduced_solve_does(rng):
+    """The kernels hold a joint at rest by its torque from the held block of B^-1 on the factors
+    of B (``forward.stick_slip_solve``); the textbook's greedy rounds on the sliding joints'
+    block of B, in numpy (:func:`_greedy_reduced_stick_slip`), must end with the same joints held
+    and the same accelerations: every library robot with Coulomb friction and random arms, states
+    with up to every joint at rest under g(q) plus torques of 0.3, 1 and 3 times the Coulomb
+    levels. Both outcomes and several breakaways in one state are in the cases."""
+    held_after = broke = multi = 0
+    for m, q, qd, tau in _rest_cases(rng):
+        qdd = forward_dynamics(m, q, qd, tau)
+        for i in range(len(q)):
+            ref, held = _greedy_reduced_stick_slip(m, q[i], qd[i], tau[i])
+            rest = (qd[i] == 0.0) & (m.coulomb > 0)
+            np.testing.assert_array_equal(qdd[i] == 0.0, held | ((ref == 0.0) & ~rest))
+            np.testing.assert_allclose(qdd[i], ref, rtol=1e-9, atol=1e-9 * (1.0 + np.abs(ref).max()))
+            held_after += held.sum()
+            broke += (rest & ~held).sum()
+            multi += (rest & ~held).sum() > 1
+    assert held_after > 100 and broke > 100 and multi > 20
+
+
 @pytest.mark.parametrize("held", [False, True])
 def test_a_reversing_coulomb_joint_is_stopped_by_the_impulse_of_the_inertia_at_its_state(held, rng):
     """A Euler step in which the PUMA's elbow would reverse ends with the impulse
