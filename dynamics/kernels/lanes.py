@@ -482,9 +482,15 @@ def lane_at_rest(P, n, V, l):
     """Whether lane l has a joint with Coulomb friction exactly at rest (the per-state kernel
     then holds it: :func:`lane_stick_slip`)."""
     for j in range(n):
-        if V[u64((j + 1) * BLOCK + F_QD * W + l)] == 0.0 and P[G_SIZE + J_SIZE * j + J_FS] > 0.0:
+        if _held(P, V, j, l):
             return True
     return False
+
+
+@njit(inline="always", **JIT)
+def _held(P, V, j, l):
+    """Whether joint j of lane l starts held: it has Coulomb friction and is exactly at rest."""
+    return V[u64((j + 1) * BLOCK + F_QD * W + l)] == 0.0 and P[G_SIZE + J_SIZE * j + J_FS] > 0.0
 
 
 @njit(inline="always", **JIT)
@@ -525,7 +531,7 @@ def lane_stick_slip(P, n, V, l, ws, qdd):
     210 -> 340 ns per state)."""
     stuck = ws.stuck
     for j in range(n):
-        stuck[j] = V[u64((j + 1) * BLOCK + F_QD * W + l)] == 0.0 and P[G_SIZE + J_SIZE * j + J_FS] > 0.0
+        stuck[j] = _held(P, V, j, l)
     lane_factors(n, V, l, ws.L)
     lane_result(n, V, l, qdd)
     ok = stick_slip_solve(P, n, ws.L, stuck, ws.X, ws.A, ws.e, ws.x, ws.idx, qdd)

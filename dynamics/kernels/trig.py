@@ -9,9 +9,9 @@ exact for |k| < 2^20), then the minimax polynomials of fdlibm's ``__kernel_sin``
 ``__kernel_cos`` on [-pi/4, pi/4] (Sun Microsystems, 1993, as in FreeBSD's msun: "Permission to
 use, copy, modify, and distribute this software is freely granted, provided that this notice is
 preserved"), and the quadrant of k. Beyond :data:`REDUCED`, and for inf and NaN, it is the C
-library's. Measured against 200-bit references on random angles in +-10, +-1000 and +-1e5 and on
-the doubles nearest the multiples of pi/2: at most 1.6 ulp (the C library 0.56), an absolute
-error of at most 1.2e-16, cos 0 = 1 and sin 0 = 0 exactly.
+library's. Measured against 120-bit references (``tests/dynamics/test_trig.py``) on random
+angles in +-4, +-1000 and +-1e5 and on the doubles nearest the multiples of pi/2: at most 1.6 ulp
+(the C library 0.56), an absolute error of at most 1.2e-16, cos 0 = 1 and sin 0 = 0 exactly.
 
 Every kernel takes its joints' cos and sin from here, the per-state code and the lanes alike, and
 both store them before the link frames read them (``kinematics.frames``, ``lanes.lane_frames``), so
