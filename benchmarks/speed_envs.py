@@ -7,12 +7,15 @@ All envs are created with ``gym.make`` / ``gym.make_vec`` as a user would; actio
 beforehand so that sampling is not timed; episodes are reset when they end. Every env is timed
 once per round, the rounds interleaved (:mod:`armgym.benchmarks.rounds`): rates are the median with
 their spread, ratios are taken within a round, and a target is met only when every round meets it.
+The two envs of a ratio target take turns within the round (:func:`_time_side_by_side`), so that
+a change of the machine's speed between them does not enter their ratio.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import gymnasium as gym
@@ -31,48 +34,68 @@ class EnvTiming:
     round: int = 0
 
 
-def _time_single(make: Callable[[], gym.Env], seconds: float) -> float:
-    env = make()
-    env.reset(seed=0)
-    actions = np.stack([env.action_space.sample() for _ in range(1000)])
-    env.step(actions[0])  # warm up (compiled kernels load on first use)
-    steps, t0 = 0, time.perf_counter()
-    while True:
-        for a in actions:
-            _, _, te, tr, _ = env.step(a)
-            if te or tr:
-                env.reset()
-        steps += len(actions)
-        if time.perf_counter() - t0 > seconds:
-            break
-    rate = steps / (time.perf_counter() - t0)
-    env.close()
-    return rate
+class _Stepped:
+    """One env under the clock: :meth:`run` steps it through actions drawn beforehand (1000 for a
+    single env, 50 vector steps for a vector env), resetting a single env when its episode ends,
+    and adds up the env steps and the seconds, so that it can be timed in several slices."""
+
+    def __init__(self, make: Callable[[], gym.Env | gym.vector.VectorEnv]) -> None:
+        self.env = make()
+        self.vector = isinstance(self.env, gym.vector.VectorEnv)
+        self.env.reset(seed=0)
+        space = self.env.action_space
+        self.actions = np.stack([space.sample() for _ in range(50 if self.vector else 1000)])
+        self.env.step(self.actions[0])  # warm up (compiled kernels load on first use)
+        self.per_action = self.env.num_envs if self.vector else 1
+        self.steps, self.seconds = 0, 0.0
+
+    def run(self, seconds: float) -> None:
+        env, t0 = self.env, time.perf_counter()
+        while True:
+            if self.vector:
+                for a in self.actions:
+                    env.step(a)
+            else:
+                for a in self.actions:
+                    _, _, te, tr, _ = env.step(a)
+                    if te or tr:
+                        env.reset()
+            self.steps += len(self.actions) * self.per_action
+            elapsed = time.perf_counter() - t0
+            if elapsed > seconds:
+                self.seconds += elapsed
+                return
+
+    @property
+    def rate(self) -> float:
+        """Env steps per second over every slice so far."""
+        return self.steps / self.seconds
 
 
-def _time_vector(make: Callable[[], gym.vector.VectorEnv], seconds: float) -> float:
-    venv = make()
-    venv.reset(seed=0)
-    actions = np.stack([venv.action_space.sample() for _ in range(50)])
-    venv.step(actions[0])  # warm up
-    steps, t0 = 0, time.perf_counter()
-    while True:
-        for a in actions:
-            venv.step(a)
-        steps += len(actions) * venv.num_envs
-        if time.perf_counter() - t0 > seconds:
-            break
-    rate = steps / (time.perf_counter() - t0)
-    venv.close()
-    return rate
+def _time_side_by_side(makes: Sequence[Callable[[], gym.Env]], seconds: float) -> list[float]:
+    """Env steps/s of each env of ``makes``, ``seconds`` each, in :data:`SLICES` slices that take
+    turns (A B A B ...), so that envs compared by a ratio meet the same spells of the machine; one
+    env alone is timed in one go."""
+    envs = [_Stepped(make) for make in makes]
+    slices = SLICES if len(envs) > 1 else 1
+    try:
+        for _ in range(slices):
+            for e in envs:
+                e.run(seconds / slices)
+        return [e.rate for e in envs]
+    finally:
+        for e in envs:
+            e.env.close()
+
+
+#: the slices in which the envs of a ratio target take turns within a round
+SLICES = 4
 
 
 def run(
     seconds: float = 2.0, vector_sizes: tuple[int, ...] = (16, 256, 4096), rounds: int = 3
 ) -> list[EnvTiming]:
     """Every env setting timed once per round, ``rounds`` interleaved rounds."""
-    import dataclasses
-
     from tqdm import tqdm
 
     out: list[EnvTiming] = []
@@ -81,77 +104,79 @@ def run(
     return out
 
 
+#: Reacher-v5's integration settings (MuJoCo timestep 0.01 s, frame_skip 2) for the two-link
+TWO_LINK = (
+    "two_link_planar, 2 x 0.01 s (Reacher-v5's)",
+    {"robot": "two_link_planar", "sim_dt": 0.01, "frame_skip": 2},
+)
+PUMA = ("puma560, defaults", {"robot": "puma560"})
+
+
 def _one_round(seconds: float, vector_sizes: tuple[int, ...]) -> list[EnvTiming]:
+    """One round, the rows in table order. Each ratio target's two envs (the two-link's single env
+    and Reacher-v5's; the two-link at the largest size and Reacher-v5's ``SyncVectorEnv(64)``)
+    are timed side by side (:func:`_time_side_by_side`); the rest one after the other."""
     import armgym.envs  # noqa: F401
 
-    out: list[EnvTiming] = []
-    settings = {
-        # Reacher-v5's integration settings: MuJoCo timestep 0.01 s, frame_skip 2
-        "two_link_planar, 2 x 0.01 s (Reacher-v5's)": {
-            "robot": "two_link_planar",
-            "sim_dt": 0.01,
-            "frame_skip": 2,
-        },
-        "puma560, defaults": {"robot": "puma560"},
-    }
-    for label, kw in settings.items():
-        out.append(
-            EnvTiming(
-                "armgym/Reach-v0",
-                label,
-                1,
-                _time_single(lambda kw=kw: gym.make("armgym/Reach-v0", **kw), seconds),
-            )
-        )
-        for N in vector_sizes:
-
-            def make(kw=kw, N=N):
-                return gym.make_vec(
-                    "armgym/Reach-v0", num_envs=N, vectorization_mode="vector_entry_point", **kw
-                )
-
-            out.append(EnvTiming("armgym/Reach-v0", label, N, _time_vector(make, seconds)))
-    # the tracking tasks with their defaults (the two-link), single and at the largest size: their
-    # steps evaluate each env's path beside the physics
-    N = max(vector_sizes)
-    for env_id in ("armgym/Track-v0", "armgym/Contact-v0"):
-        out.append(
-            EnvTiming(
-                env_id, "two_link_planar, defaults", 1, _time_single(lambda e=env_id: gym.make(e), seconds)
-            )
-        )
-
-        def make_vec(env_id=env_id):
-            return gym.make_vec(env_id, num_envs=N, vectorization_mode="vector_entry_point")
-
-        out.append(EnvTiming(env_id, "two_link_planar, defaults", N, _time_vector(make_vec, seconds)))
     try:
         import mujoco
     except ImportError:
         mujoco = None
-    if mujoco is not None:
-        out.append(
-            EnvTiming(
-                "Reacher-v5", "MuJoCo, single", 1, _time_single(lambda: gym.make("Reacher-v5"), seconds)
+    N = max(vector_sizes)
+
+    def reach(kw: dict, n: int) -> Callable[[], gym.Env]:
+        if n == 1:
+            return lambda: gym.make("armgym/Reach-v0", **kw)
+        return lambda: gym.make_vec(
+            "armgym/Reach-v0", num_envs=n, vectorization_mode="vector_entry_point", **kw
+        )
+
+    def reacher(n: int) -> Callable[[], gym.Env]:
+        if n == 1:
+            return lambda: gym.make("Reacher-v5")
+        return lambda: gym.make_vec("Reacher-v5", num_envs=n, vectorization_mode="sync")
+
+    # (row, make) of every env, in table order; a row's peer is timed beside it where it has one
+    timed: list[tuple[EnvTiming, Callable[[], gym.Env]]] = []
+    peers: dict[int, int] = {}  # index in timed of an env -> index of the peer it is timed beside
+    for label, kw in (TWO_LINK, PUMA):
+        for n in (1, *vector_sizes):
+            timed.append((EnvTiming("armgym/Reach-v0", label, n, 0.0), reach(kw, n)))
+    # the tracking tasks with their defaults (the two-link), single and at the largest size: their
+    # steps evaluate each env's path beside the physics
+    for env_id in ("armgym/Track-v0", "armgym/Contact-v0"):
+        timed.append((EnvTiming(env_id, "two_link_planar, defaults", 1, 0.0), lambda e=env_id: gym.make(e)))
+        timed.append(
+            (
+                EnvTiming(env_id, "two_link_planar, defaults", N, 0.0),
+                lambda e=env_id: gym.make_vec(e, num_envs=N, vectorization_mode="vector_entry_point"),
             )
         )
-        for N in (16, 64):
-            make = lambda N=N: gym.make_vec("Reacher-v5", num_envs=N, vectorization_mode="sync")  # noqa: E731
-            out.append(EnvTiming("Reacher-v5", "MuJoCo, SyncVectorEnv", N, _time_vector(make, seconds)))
+    if mujoco is not None:
+        for n, setting in (
+            (1, "MuJoCo, single"),
+            (16, "MuJoCo, SyncVectorEnv"),
+            (64, "MuJoCo, SyncVectorEnv"),
+        ):
+            timed.append((EnvTiming("Reacher-v5", setting, n, 0.0), reacher(n)))
+        for ours, theirs in (((TWO_LINK[0], 1), 1), ((TWO_LINK[0], N), 64)):
+            a = next(i for i, (t, _) in enumerate(timed) if (t.setting, t.num_envs) == ours)
+            b = next(i for i, (t, _) in enumerate(timed) if t.env == "Reacher-v5" and t.num_envs == theirs)
+            peers[a] = b
     try:
         import panda_gym  # noqa: F401
 
-        out.append(
-            EnvTiming(
-                "PandaReach-v3",
-                "pybullet, single",
-                1,
-                _time_single(lambda: gym.make("PandaReach-v3"), seconds),
-            )
+        timed.append(
+            (EnvTiming("PandaReach-v3", "pybullet, single", 1, 0.0), lambda: gym.make("PandaReach-v3"))
         )
     except ImportError:
         pass
-    return out
+    rates: dict[int, float] = {}
+    for i in range(len(timed)):  # a peer comes after its env in timed: it is timed beside it
+        if i not in rates:
+            group = [i, peers[i]] if i in peers else [i]
+            rates.update(zip(group, _time_side_by_side([timed[k][1] for k in group], seconds), strict=True))
+    return [dataclasses.replace(t, steps_per_s=rates[i]) for i, (t, _) in enumerate(timed)]
 
 
 def _rounds(rows: list[EnvTiming], env: str, N: int, setting_start: str = "") -> dict[int, float]:

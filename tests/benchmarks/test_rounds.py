@@ -62,3 +62,33 @@ def test_growth_chain_and_medians():
     ]
     xs, ns = speed_growth.medians(rows, "batch")["armgym"]
     assert xs == [1, 64] and np.allclose(ns, [1e9 / 2e5, 1e9 / 1e6])  # the median round, per state
+
+
+def test_envs_of_a_ratio_are_timed_in_turns():
+    """The two envs of a ratio target take turns (A B A B ...), each for its share of the time."""
+    import gymnasium as gym
+    import numpy as np
+
+    log: list[str] = []
+
+    class Logged(gym.Env):
+        observation_space = gym.spaces.Box(-1.0, 1.0, (1,))
+        action_space = gym.spaces.Box(-1.0, 1.0, (1,))
+
+        def __init__(self, name: str) -> None:
+            self.name = name
+
+        def reset(self, *, seed=None, options=None):
+            return np.zeros(1, np.float32), {}
+
+        def step(self, action):
+            log.append(self.name)
+            return np.zeros(1, np.float32), 0.0, False, False, {}
+
+    rates = speed_envs._time_side_by_side([lambda: Logged("A"), lambda: Logged("B")], 0.02)
+    turns = [name for k, name in enumerate(log) if k == 0 or log[k - 1] != name]
+    assert turns == ["A", "B"] + ["A", "B"] * speed_envs.SLICES  # the warm-up steps, then the slices
+    assert len(rates) == 2 and all(r > 0 for r in rates)
+    log.clear()
+    speed_envs._time_side_by_side([lambda: Logged("A")], 0.01)
+    assert set(log) == {"A"}
