@@ -7,7 +7,10 @@ naming the argument.
 
 Friction sign convention: sgn(0) = 0 in :func:`friction_torque` and :func:`inverse_dynamics`. In
 :func:`forward_dynamics` a joint with Coulomb friction and qd exactly 0 sticks while the static
-friction needed to hold it is within F_s (stick-slip, see ``kernels.forward.forward_dynamics``).
+friction needed to hold it is within F_s, and breaks away with friction F_s against its
+acceleration otherwise; with several joints at rest, which hold and which break away is the one
+way that meets those conditions for all of them (stick-slip, see
+``kernels.forward.stick_slip_solve``).
 """
 
 from __future__ import annotations

@@ -534,7 +534,7 @@ def lane_stick_slip(P, n, V, l, ws, qdd):
         stuck[j] = _held(P, V, j, l)
     lane_factors(n, V, l, ws.L)
     lane_result(n, V, l, qdd)
-    ok = stick_slip_solve(P, n, ws.L, stuck, ws.X, ws.A, ws.e, ws.x, ws.idx, qdd)
+    ok = stick_slip_solve(P, n, ws.L, stuck, ws.X, ws.A, ws.e, ws.x, ws.idx, ws.idx2, ws.rhs, qdd)
     return ok and all_finite(qdd)
 
 

@@ -147,14 +147,13 @@ def test_joints_at_rest_hold_within_their_static_friction_or_break_away_against_
     """The stick-slip conditions, checked with the inverse dynamics (Newton-Euler, not the
     forward solve): the friction torque f = tau - ID(q, qd, qdd) (ID takes F_s sgn(qd) of the
     sliding joints) is 0 at a sliding joint; a joint at rest with qdd exactly 0 is held, |f| <=
-    F_s; one at rest that accelerates broke away, |f| = F_s, and where it was the only joint at
-    rest, f = F_s sgn(qdd): friction against its motion. (With several joints at rest the
-    breakaways are decided one at a time, each friction set against its joint's tendency then;
-    a joint that broke away early can end up accelerating the other way once others broke away:
-    28 of 1046 breakaways here, every one in a state with two or more joints at rest.)"""
+    F_s; one at rest that accelerates broke away, f = F_s sgn(qdd): friction against its motion,
+    in states with one joint at rest and with several (where the kernels' breakaways one at a
+    time can end with a joint accelerating the way its friction pushes, and the exact solve
+    takes over)."""
     from armgym.dynamics import inverse_dynamics
 
-    held = broke = held_together = broke_alone = 0
+    held = broke = held_together = broke_together = 0
     for m, q, qd, tau in _rest_cases(rng):
         qdd = forward_dynamics(m, q, qd, tau)
         f = tau - inverse_dynamics(m, q, qd, qdd)
@@ -165,12 +164,11 @@ def test_joints_at_rest_hold_within_their_static_friction_or_break_away_against_
         hold = rest & (qdd == 0.0)
         assert np.all(np.abs(f[hold]) <= fs[hold] + tol)
         go = rest & (qdd != 0.0)
-        np.testing.assert_allclose(np.abs(f[go]), fs[go], rtol=1e-9, atol=tol)
-        alone = go & (rest.sum(1) == 1)[:, None]
-        np.testing.assert_allclose(f[alone], (fs * np.sign(qdd))[alone], rtol=1e-9, atol=tol)
-        held, broke, broke_alone = held + hold.sum(), broke + go.sum(), broke_alone + alone.sum()
+        np.testing.assert_allclose(f[go], (fs * np.sign(qdd))[go], rtol=1e-9, atol=tol)
+        held, broke = held + hold.sum(), broke + go.sum()
         held_together += (hold.sum(1) > 1).sum()
-    assert held > 100 and broke > 100 and held_together > 20 and broke_alone > 20
+        broke_together += (go.sum(1) > 1).sum()
+    assert held > 100 and broke > 100 and held_together > 20 and broke_together > 20
 
 
 def _greedy_reduced_stick_slip(m, q, qd, tau):
@@ -196,25 +194,64 @@ def _greedy_reduced_stick_slip(m, q, qd, tau):
         held[j] = False
 
 
-def test_the_stick_slip_holds_and_frees_the_joints_the_greedy_reduced_solve_does(rng):
-    """The kernels hold a joint at rest by its torque from the held block of B^-1 on the factors
-    of B (``forward.stick_slip_solve``); the textbook's greedy rounds on the sliding joints'
-    block of B, in numpy (:func:`_greedy_reduced_stick_slip`), must end with the same joints held
-    and the same accelerations: every library robot with Coulomb friction and random arms, states
-    with up to every joint at rest under g(q) plus torques of 0.3, 1 and 3 times the Coulomb
-    levels. Both outcomes and several breakaways in one state are in the cases."""
-    held_after = broke = multi = 0
+def _every_stick_slip(m, q, qd, tau):
+    """Every (qdd (n,), held (n,) bool) that meets the stick-slip conditions, found by trying each
+    of the 3^k ways the k joints at rest can go (held, or broken away with friction -F_s or +F_s)
+    on the public B(q) and ID: held joints' qdd 0 with |friction| <= F_s, broken ones accelerating
+    against their friction. B positive definite makes the answer unique (up to ties at a bound,
+    which give the same qdd)."""
+    import itertools
+
+    from armgym.dynamics import inertia_matrix, inverse_dynamics
+
+    B = inertia_matrix(m, q)
+    rhs = tau - inverse_dynamics(m, q, qd, np.zeros(m.n))
+    rest = np.flatnonzero((qd == 0.0) & (m.coulomb > 0))
+    tol = 1e-10 * (1.0 + np.abs(rhs).max())
+    found = []
+    for ways in itertools.product((0, -1, 1), repeat=len(rest)):
+        ways = np.array(ways, dtype=int)
+        held = np.zeros(m.n, dtype=bool)
+        held[rest[ways == 0]] = True
+        f = np.zeros(m.n)
+        f[rest] = ways * m.coulomb[rest]  # the friction of the broken-away joints
+        free = ~held
+        qdd = np.zeros(m.n)
+        qdd[free] = np.linalg.solve(B[np.ix_(free, free)], (rhs + f)[free])
+        hold = B @ qdd - rhs  # the holding torque at the held joints
+        if np.all(np.abs(hold[held]) <= m.coulomb[held] + tol) and np.all(
+            qdd[rest] * ways <= tol  # -F_s: qdd >= 0; +F_s: qdd <= 0
+        ):
+            found.append((qdd, held))
+    return found
+
+
+def test_the_stick_slip_meets_the_conditions_the_one_way_every_joint_at_rest_can_go(rng):
+    """The kernels' stick-slip (``forward.stick_slip_solve``, and ``forward.stick_slip_exact``
+    where its rounds end inconsistent) gives the one solution of the stick-slip conditions that
+    trying every way of the joints at rest finds (:func:`_every_stick_slip`, numpy on the public
+    B and ID): the same joints held, the same accelerations to 1e-9, on every library robot with
+    Coulomb friction and random arms with up to every joint at rest. The textbook's greedy rounds
+    (:func:`_greedy_reduced_stick_slip`) give it too, except in states where a joint they freed
+    early accelerates the way its friction pushes: those states are in the cases."""
+    held_after = broke = multi = greedy_wrong = 0
     for m, q, qd, tau in _rest_cases(rng):
         qdd = forward_dynamics(m, q, qd, tau)
         for i in range(len(q)):
-            ref, held = _greedy_reduced_stick_slip(m, q[i], qd[i], tau[i])
+            found = _every_stick_slip(m, q[i], qd[i], tau[i])
+            assert found, "no way of the joints at rest meets the conditions"
+            ref, held = found[0]
+            for other, _ in found[1:]:  # ties at a bound: the same accelerations
+                np.testing.assert_allclose(other, ref, rtol=1e-9, atol=1e-9 * (1.0 + np.abs(ref).max()))
             rest = (qd[i] == 0.0) & (m.coulomb > 0)
-            np.testing.assert_array_equal(qdd[i] == 0.0, held | ((ref == 0.0) & ~rest))
+            np.testing.assert_array_equal(qdd[i][rest] == 0.0, held[rest])
             np.testing.assert_allclose(qdd[i], ref, rtol=1e-9, atol=1e-9 * (1.0 + np.abs(ref).max()))
+            greedy, _ = _greedy_reduced_stick_slip(m, q[i], qd[i], tau[i])
+            greedy_wrong += not np.allclose(greedy, ref, rtol=1e-9, atol=1e-9 * (1.0 + np.abs(ref).max()))
             held_after += held.sum()
             broke += (rest & ~held).sum()
             multi += (rest & ~held).sum() > 1
-    assert held_after > 100 and broke > 100 and multi > 20
+    assert held_after > 100 and broke > 100 and multi > 20 and greedy_wrong >= 5
 
 
 @pytest.mark.parametrize("held", [False, True])
