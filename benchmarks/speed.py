@@ -8,7 +8,8 @@ arrays crash it). armgym is timed on the full model (rotor terms and friction in
 peers get the same robot without rotor spin inertia, which they cannot express.
 
 Every measurement is repeated in ``rounds`` interleaved rounds (:mod:`armgym.benchmarks.rounds`):
-each round times armgym and the peers on every robot and batch, one after the other; a ratio is
+each round times armgym and the peers on every robot and batch, the implementations of one
+operation and batch in turns (so that a change of the machine's speed hits them alike); a ratio is
 taken within each round and reported as the median with its spread, and a target is met only when
 every round meets it.
 """
@@ -16,12 +17,13 @@ every round meets it.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import dataclasses
 import os
 import tempfile
 import timeit
-from collections.abc import Callable
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -55,20 +57,38 @@ class Timing:
         return 1e6 * self.batch / self.states_per_s
 
 
+#: the timed repeats of each implementation after its sizing run, taken in turns with the others
+REPEATS = 2
+
+
+def _rates_in_turns(jobs: Sequence[tuple[Callable[[], object], int]], seconds: float) -> list[float]:
+    """States per second of each ``(fn, batch)`` of ``jobs`` (``fn`` handles ``batch`` states):
+    :mod:`timeit` (garbage collection off while timing, for every implementation alike), each
+    sized to about ``seconds / 3`` a repeat, then :data:`REPEATS` repeats of every job taken in
+    turns (A B A B ...), the best of each job's sizing run and repeats. So the implementations a
+    ratio compares meet the same spells of the machine."""
+    timers, calls, best = [], [], []
+    for fn, _ in jobs:
+        fn()  # warm up (compilation, caches)
+        timer = timeit.Timer(fn)
+        n = 1
+        while True:  # find a repeat length of about seconds / 3 (timeit's autorange, with our target)
+            elapsed = timer.timeit(n)
+            if elapsed > seconds / 3 or n > 1e6:
+                break
+            n *= 2
+        timers.append(timer)
+        calls.append(n)
+        best.append(elapsed)
+    for _ in range(REPEATS):
+        for k, timer in enumerate(timers):
+            best[k] = min(best[k], timer.timeit(calls[k]))
+    return [calls[k] * batch / best[k] for k, (_, batch) in enumerate(jobs)]
+
+
 def _rate(fn: Callable[[], object], batch: int, seconds: float) -> float:
-    """States per second of ``fn`` (which handles ``batch`` states): :mod:`timeit` (garbage
-    collection off while timing, for every implementation alike), rounds of about
-    ``seconds / 3`` each, the best of 3."""
-    fn()  # warm up (compilation, caches)
-    timer = timeit.Timer(fn)
-    calls, elapsed = 1, 0.0
-    while True:  # find a round length of about seconds / 3 (timeit's autorange, with our target)
-        elapsed = timer.timeit(calls)
-        if elapsed > seconds / 3 or calls > 1e6:
-            break
-        calls *= 2
-    best = min([elapsed, *timer.repeat(repeat=2, number=calls)])
-    return calls * batch / best
+    """States per second of ``fn`` alone (:func:`_rates_in_turns`)."""
+    return _rates_in_turns([(fn, batch)], seconds)[0]
 
 
 def _states(model: RobotModel, N: int, seed: int = 0):
@@ -82,7 +102,11 @@ def _states(model: RobotModel, N: int, seed: int = 0):
     return q, qd, qdd, tau
 
 
-def time_armgym(model: RobotModel, batches: list[int], seconds: float) -> list[Timing]:
+#: what :func:`run` times: a row to fill with its rate, and the call that handles its batch
+Job = tuple[Timing, Callable[[], object]]
+
+
+def armgym_jobs(model: RobotModel, batches: list[int]) -> list[Job]:
     out = []
     for N in batches:
         q, qd, qdd, tau = _states(model, N)
@@ -96,12 +120,11 @@ def time_armgym(model: RobotModel, batches: list[int], seconds: float) -> list[T
             "integrator step (rk4)": lambda q=q, qd=qd, tau=tau: step(model, q, qd, tau, 1e-3, method="rk4"),
             "integrator step (euler)": lambda q=q, qd=qd, tau=tau: step(model, q, qd, tau, 1e-3),
         }
-        for name, fn in ops.items():
-            out.append(Timing(model.name, name, N, "armgym", _rate(fn, N, seconds)))
+        out += [(Timing(model.name, name, N, "armgym", 0.0), fn) for name, fn in ops.items()]
     return out
 
 
-def time_pinocchio(model: RobotModel, urdf: str, batches: list[int], seconds: float) -> list[Timing]:
+def pinocchio_jobs(model: RobotModel, urdf: str, batches: list[int]) -> list[Job]:
     try:
         import pinocchio as pin
     except ImportError:
@@ -121,55 +144,36 @@ def time_pinocchio(model: RobotModel, urdf: str, batches: list[int], seconds: fl
 
             return run
 
-        out.append(
-            Timing(
-                model.name,
-                "forward_dynamics",
-                N,
-                "pinocchio aba (loop)",
-                _rate(loop(pin.aba, Qc, Vc, Tc), N, seconds),
-            )
-        )
-        out.append(
-            Timing(
-                model.name,
-                "inverse_dynamics",
-                N,
-                "pinocchio rnea (loop)",
-                _rate(loop(pin.rnea, Qc, Vc, Ac), N, seconds),
-            )
-        )
-        out.append(
-            Timing(
-                model.name,
-                "inertia_matrix",
-                N,
-                "pinocchio crba (loop)",
-                _rate(loop(pin.crba, Qc), N, seconds),
-            )
-        )
+        for op, name, fn, arrays in (
+            ("forward_dynamics", "pinocchio aba (loop)", pin.aba, (Qc, Vc, Tc)),
+            ("inverse_dynamics", "pinocchio rnea (loop)", pin.rnea, (Qc, Vc, Ac)),
+            ("inertia_matrix", "pinocchio crba (loop)", pin.crba, (Qc,)),
+        ):
+            out.append((Timing(model.name, op, N, name, 0.0), loop(fn, *arrays)))
         if N > 1:
             threads = os.cpu_count() or 1
             pool = pin.ModelPool(pm, threads)
             QT, VT, TT = (np.asfortranarray(x.T) for x in (q, qd, tau))
             res = np.zeros((pm.nv, N), order="F")
             out.append(
-                Timing(
-                    model.name,
-                    "forward_dynamics",
-                    N,
-                    f"pinocchio abaInParallel ({threads} thr)",
-                    _rate(lambda a=(threads, pool, QT, VT, TT, res): pin.abaInParallel(*a), N, seconds),
+                (
+                    Timing(
+                        model.name, "forward_dynamics", N, f"pinocchio abaInParallel ({threads} thr)", 0.0
+                    ),
+                    lambda a=(threads, pool, QT, VT, TT, res): pin.abaInParallel(*a),
                 )
             )
     return out
 
 
-def time_pybullet(model: RobotModel, urdf: str, batches: list[int], seconds: float) -> list[Timing]:
+@contextlib.contextmanager
+def pybullet_jobs(model: RobotModel, urdf: str, batches: list[int]) -> Iterator[list[Job]]:
+    """The pybullet jobs, valid while the context is open (it holds the pybullet connection)."""
     try:
         import pybullet as p
     except ImportError:
-        return []
+        yield []
+        return
     cid = p.connect(p.DIRECT)
     fd, path = tempfile.mkstemp(suffix=".urdf")
     with os.fdopen(fd, "w") as fh:
@@ -190,9 +194,9 @@ def time_pybullet(model: RobotModel, urdf: str, batches: list[int], seconds: flo
                 for i in range(len(ql)):
                     p.calculateMassMatrix(body, ql[i], physicsClientId=cid)
 
-            out.append(Timing(model.name, "inverse_dynamics", N, "pybullet (loop)", _rate(inv, N, seconds)))
-            out.append(Timing(model.name, "inertia_matrix", N, "pybullet (loop)", _rate(mass, N, seconds)))
-        return out
+            out.append((Timing(model.name, "inverse_dynamics", N, "pybullet (loop)", 0.0), inv))
+            out.append((Timing(model.name, "inertia_matrix", N, "pybullet (loop)", 0.0), mass))
+        yield out
     finally:
         p.disconnect(cid)
         os.unlink(path)
@@ -254,7 +258,8 @@ def format_rows(rows: list[dict[str, object]]) -> str:
 def run(
     robots: list[str], batches: list[int], seconds: float, rounds: int = 5
 ) -> tuple[list[Timing], list[dict[str, object]]]:
-    """Time every robot, batch and implementation in each of ``rounds`` interleaved rounds."""
+    """Time every robot, batch and implementation in each of ``rounds`` interleaved rounds; the
+    implementations of one operation and batch in turns (:func:`_rates_in_turns`)."""
     from tqdm import tqdm
 
     models = {name: load_robot(name) for name in robots}
@@ -263,10 +268,17 @@ def run(
     for r in tqdm(range(rounds), desc="speed", unit="round"):
         for name, model in models.items():
             peer_model = model.without_rotor_inertia()
-            got = time_armgym(model, batches, seconds)
-            got += time_pinocchio(peer_model, urdfs[name], batches, seconds)
-            got += time_pybullet(peer_model, urdfs[name], batches, seconds)
-            timings += [dataclasses.replace(t, round=r) for t in got]
+            with pybullet_jobs(peer_model, urdfs[name], batches) as bullet:
+                jobs = armgym_jobs(model, batches) + pinocchio_jobs(peer_model, urdfs[name], batches) + bullet
+                groups: dict[tuple[str, int], list[Job]] = {}
+                for job in jobs:
+                    groups.setdefault((job[0].operation, job[0].batch), []).append(job)
+                for group in groups.values():
+                    rates = _rates_in_turns([(fn, t.batch) for t, fn in group], seconds)
+                    timings += [
+                        dataclasses.replace(t, states_per_s=rate, round=r)
+                        for (t, _), rate in zip(group, rates, strict=True)
+                    ]
     return timings, compare(timings)
 
 

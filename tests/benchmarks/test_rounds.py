@@ -92,3 +92,12 @@ def test_envs_of_a_ratio_are_timed_in_turns():
     log.clear()
     speed_envs._time_side_by_side([lambda: Logged("A")], 0.01)
     assert set(log) == {"A"}
+
+
+def test_implementations_of_a_ratio_are_timed_in_turns():
+    """The dynamics benchmark sizes each implementation, then takes their repeats in turns."""
+    log: list[str] = []
+    rates = speed._rates_in_turns([(lambda: log.append("A"), 1), (lambda: log.append("B"), 4)], 0.003)
+    turns = [name for k, name in enumerate(log) if k == 0 or log[k - 1] != name]
+    assert turns == ["A", "B"] + ["A", "B"] * speed.REPEATS  # warm-up and sizing, then the repeats
+    assert len(rates) == 2 and all(r > 0 for r in rates)
