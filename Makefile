@@ -11,12 +11,10 @@ $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
 
-# torch first, pinned to the CPU build that lies on this machine's disk, then armgym with all extras;
-# --no-compile: Python compiles the modules a process imports when it first imports them, instead of
-# pip compiling every module of every package (on this machine 74 s in all instead of 177 s)
+# torch first, pinned to the CPU build that lies on this machine's disk, then armgym with all extras
 $(STAMP): pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install -q --no-compile torch==2.13.0
-	$(BIN)/python -m pip install -q --no-compile -e '.[all,dev]'
+	$(BIN)/python -m pip install -q torch==2.13.0
+	$(BIN)/python -m pip install -q -e '.[all,dev]'
 	touch $(STAMP)
 
 setup: $(STAMP)
