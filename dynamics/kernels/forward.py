@@ -59,6 +59,19 @@ def cholesky_solve(A, k, b, L, x):
     return True
 
 
+@njit(inline="always", **JIT)
+def inverse_columns(L, n, cols, k, e, y, X):
+    """X[:, c] = B^-1 e_cols[c] for c < k, from the factors ``L`` of B (:func:`ldl_factor`);
+    ``e``, ``y`` (n,): scratch."""
+    for c in range(k):
+        for j in range(n):
+            e[j] = 0.0
+        e[cols[c]] = 1.0
+        ldl_solve(L, n, e, y)
+        for j in range(n):
+            X[j, c] = y[j]
+
+
 @njit(**PARALLEL_PIPELINE)
 def stick_slip(P, n, stuck, ws, qdd):
     """:func:`stick_slip_solve` with the factors and scratch of ``ws``. Out of line (not inlined):
@@ -95,13 +108,7 @@ def stick_slip_solve(P, n, L, stuck, X, A, e, y, idx, gone, q0, qdd):
         if stuck[j]:
             idx[k] = j
             k += 1
-    for c in range(k):  # the held joints' columns of B^-1
-        for j in range(n):
-            e[j] = 0.0
-        e[idx[c]] = 1.0
-        ldl_solve(L, n, e, y)
-        for j in range(n):
-            X[j, c] = y[j]
+    inverse_columns(L, n, idx, k, e, y, X)  # the held joints' columns of B^-1
     broke = 0  # gone[:broke]: the joints broken away, +-(j + 1) by the sign they must accelerate in
     while k > 0:
         for r in range(k):
@@ -175,14 +182,7 @@ def stick_slip_exact(P, n, L, stuck, q0, qdd):
             S[m] = j
             m += 1
     X = np.empty((n, m))  # the columns of B^-1 of S
-    e, y = np.empty(n), np.empty(n)
-    for c in range(m):
-        for j in range(n):
-            e[j] = 0.0
-        e[S[c]] = 1.0
-        ldl_solve(L, n, e, y)
-        for j in range(n):
-            X[j, c] = y[j]
+    inverse_columns(L, n, S, m, np.empty(n), np.empty(n), X)
     fs = np.empty(m)
     for r in range(m):
         fs[r] = P[G_SIZE + J_SIZE * S[r] + J_FS]

@@ -25,7 +25,12 @@ from armgym.dynamics.kernels.common import (
     input_status,
     workspace,
 )
-from armgym.dynamics.kernels.forward import cholesky_solve, forward_dynamics_at_frames, ldl_factor, ldl_solve
+from armgym.dynamics.kernels.forward import (
+    cholesky_solve,
+    forward_dynamics_at_frames,
+    inverse_columns,
+    ldl_factor,
+)
 from armgym.dynamics.kernels.kinematics import body_inertias, frames, tool_point
 from armgym.dynamics.kernels.lanes import (
     BLOCK,
@@ -311,13 +316,7 @@ def stop_impulse(n, qd, k, idx2, B, L, factored, X, A, e, y):
     definite. ``X``, ``A`` (n, n), ``e``, ``y`` (n,): scratch."""
     if not factored and not ldl_factor(B, n, L):
         return False
-    for c in range(k):
-        for j in range(n):
-            e[j] = 0.0
-        e[idx2[c]] = 1.0
-        ldl_solve(L, n, e, y)
-        for j in range(n):
-            X[j, c] = y[j]
+    inverse_columns(L, n, idx2, k, e, y, X)
     for r in range(k):
         for c in range(k):
             A[r, c] = X[idx2[r], c]
