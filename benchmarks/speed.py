@@ -22,14 +22,13 @@ import csv
 import dataclasses
 import os
 import tempfile
-import timeit
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from armgym.benchmarks.rounds import format_spread, spread, verdict
+from armgym.benchmarks.rounds import format_spread, in_turns, spread, verdict
 from armgym.benchmarks.tables import markdown_table
 from armgym.dynamics import (
     RobotModel,
@@ -61,34 +60,12 @@ class Timing:
 REPEATS = 2
 
 
-def _rates_in_turns(jobs: Sequence[tuple[Callable[[], object], int]], seconds: float) -> list[float]:
+def rates_in_turns(jobs: Sequence[tuple[Callable[[], object], int]], seconds: float) -> list[float]:
     """States per second of each ``(fn, batch)`` of ``jobs`` (``fn`` handles ``batch`` states):
-    :mod:`timeit` (garbage collection off while timing, for every implementation alike), each
-    sized to about ``seconds / 3`` a repeat, then :data:`REPEATS` repeats of every job taken in
-    turns (A B A B ...), the best of each job's sizing run and repeats. So the implementations a
-    ratio compares meet the same spells of the machine."""
-    timers, calls, best = [], [], []
-    for fn, _ in jobs:
-        fn()  # warm up (compilation, caches)
-        timer = timeit.Timer(fn)
-        n = 1
-        while True:  # find a repeat length of about seconds / 3 (timeit's autorange, with our target)
-            elapsed = timer.timeit(n)
-            if elapsed > seconds / 3 or n > 1e6:
-                break
-            n *= 2
-        timers.append(timer)
-        calls.append(n)
-        best.append(elapsed)
-    for _ in range(REPEATS):
-        for k, timer in enumerate(timers):
-            best[k] = min(best[k], timer.timeit(calls[k]))
-    return [calls[k] * batch / best[k] for k, (_, batch) in enumerate(jobs)]
-
-
-def _rate(fn: Callable[[], object], batch: int, seconds: float) -> float:
-    """States per second of ``fn`` alone (:func:`_rates_in_turns`)."""
-    return _rates_in_turns([(fn, batch)], seconds)[0]
+    :func:`~armgym.benchmarks.rounds.in_turns` with blocks of about ``seconds / 3``, the sizing
+    block and :data:`REPEATS` more of each."""
+    per_call = in_turns([fn for fn, _ in jobs], seconds / 3, REPEATS)
+    return [batch / t for (_, batch), t in zip(jobs, per_call, strict=True)]
 
 
 def _states(model: RobotModel, N: int, seed: int = 0):
@@ -259,7 +236,7 @@ def run(
     robots: list[str], batches: list[int], seconds: float, rounds: int = 5
 ) -> tuple[list[Timing], list[dict[str, object]]]:
     """Time every robot, batch and implementation in each of ``rounds`` interleaved rounds; the
-    implementations of one operation and batch in turns (:func:`_rates_in_turns`)."""
+    implementations of one operation and batch in turns (:func:`rates_in_turns`)."""
     from tqdm import tqdm
 
     models = {name: load_robot(name) for name in robots}
@@ -274,7 +251,7 @@ def run(
                 for job in jobs:
                     groups.setdefault((job[0].operation, job[0].batch), []).append(job)
                 for group in groups.values():
-                    rates = _rates_in_turns([(fn, t.batch) for t, fn in group], seconds)
+                    rates = rates_in_turns([(fn, t.batch) for t, fn in group], seconds)
                     timings += [
                         dataclasses.replace(t, states_per_s=rate, round=r)
                         for (t, _), rate in zip(group, rates, strict=True)

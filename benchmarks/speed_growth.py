@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from armgym.benchmarks.rounds import spread
-from armgym.benchmarks.speed import _rate, _states
+from armgym.benchmarks.speed import _states, rates_in_turns
 from armgym.dynamics import Link, RobotModel, forward_dynamics, load_robot, to_urdf
 
 #: the library robots of the n sweep, and the batch sizes of the batch sweep
@@ -55,33 +55,33 @@ def _pinocchio(model: RobotModel):
 
 def time_point(model: RobotModel, N: int, seconds: float) -> dict[str, float]:
     """States per second of forward dynamics at batch ``N``: armgym, Pinocchio's loop, and (N > 1)
-    Pinocchio's ``abaInParallel``."""
+    Pinocchio's ``abaInParallel``, timed in turns (:func:`~armgym.benchmarks.speed.rates_in_turns`)."""
     q, qd, _, tau = _states(model, N)
     args = (q[0], qd[0], tau[0]) if N == 1 else (q, qd, tau)
-    out = {"armgym": _rate(lambda: forward_dynamics(model, *args), N, seconds)}
+    jobs = {"armgym": lambda: forward_dynamics(model, *args)}
     try:
         pin, pm = _pinocchio(model)
     except ImportError:
-        return out
-    data = pm.createData()
-    peer = model.without_rotor_inertia()
-    q, qd, _, tau = _states(peer, N)
-    Qc, Vc, Tc = (np.ascontiguousarray(x) for x in (q, qd, tau))
+        pin = None
+    if pin is not None:
+        data = pm.createData()
+        peer = model.without_rotor_inertia()
+        q, qd, _, tau = _states(peer, N)
+        Qc, Vc, Tc = (np.ascontiguousarray(x) for x in (q, qd, tau))
 
-    def loop():
-        for i in range(N):
-            pin.aba(pm, data, Qc[i], Vc[i], Tc[i])
+        def loop():
+            for i in range(N):
+                pin.aba(pm, data, Qc[i], Vc[i], Tc[i])
 
-    out["pinocchio aba (loop)"] = _rate(loop, N, seconds)
-    if N > 1:
-        threads = os.cpu_count() or 1
-        pool = pin.ModelPool(pm, threads)
-        QT, VT, TT = (np.asfortranarray(x.T) for x in (q, qd, tau))
-        res = np.zeros((pm.nv, N), order="F")
-        out["pinocchio abaInParallel"] = _rate(
-            lambda: pin.abaInParallel(threads, pool, QT, VT, TT, res), N, seconds
-        )
-    return out
+        jobs["pinocchio aba (loop)"] = loop
+        if N > 1:
+            threads = os.cpu_count() or 1
+            pool = pin.ModelPool(pm, threads)
+            QT, VT, TT = (np.asfortranarray(x.T) for x in (q, qd, tau))
+            res = np.zeros((pm.nv, N), order="F")
+            jobs["pinocchio abaInParallel"] = lambda: pin.abaInParallel(threads, pool, QT, VT, TT, res)
+    rates = rates_in_turns([(fn, N) for fn in jobs.values()], seconds)
+    return dict(zip(jobs, rates, strict=True))
 
 
 def run(seconds: float = 0.2, rounds: int = 3, batches: tuple[int, ...] = BATCHES) -> list[dict[str, object]]:

@@ -9,12 +9,11 @@ from __future__ import annotations
 
 import functools
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
 
-from armgym.benchmarks.rounds import format_spread, spread, verdict
+from armgym.benchmarks.rounds import format_spread, in_turns, spread, verdict
 from armgym.benchmarks.tables import markdown_table
 from armgym.dynamics import RobotModel, forward_dynamics, load_robot, to_urdf
 
@@ -32,24 +31,12 @@ def imported(model: RobotModel) -> RobotModel:
         return load_robot(path).replace(gravity=model.gravity)
 
 
-def _block_seconds(fn, calls: int) -> float:
-    t0 = time.perf_counter()
-    for _ in range(calls):
-        fn()
-    return (time.perf_counter() - t0) / calls
-
-
 def _paired(fn_a, fn_b, seconds: float, blocks: int = 10) -> tuple[float, float]:
     """Seconds per call of ``fn_a`` and ``fn_b``, timed in alternating blocks (a b a b ...) of about
-    ``seconds / (2 blocks)`` each; the fastest block of each, which a busy spell of the machine
-    cannot make look faster."""
-    fn_a(), fn_b()
-    calls = max(1, int(seconds / (2 * blocks) / max(_block_seconds(fn_a, 1), 1e-7)))
-    a, b = [], []
-    for _ in range(blocks):
-        a.append(_block_seconds(fn_a, calls))
-        b.append(_block_seconds(fn_b, calls))
-    return min(a), min(b)
+    ``seconds / (2 blocks)`` each (:func:`~armgym.benchmarks.rounds.in_turns`); the fastest block
+    of each, which a busy spell of the machine cannot make look faster."""
+    a, b = in_turns([fn_a, fn_b], seconds / (2 * blocks), blocks)
+    return a, b
 
 
 def run(

@@ -95,9 +95,13 @@ def test_envs_of_a_ratio_are_timed_in_turns():
 
 
 def test_implementations_of_a_ratio_are_timed_in_turns():
-    """The dynamics benchmark sizes each implementation, then takes their repeats in turns."""
+    """The dynamics benchmarks size each implementation, then take their blocks in turns."""
+    from armgym.benchmarks.rounds import in_turns
+
     log: list[str] = []
-    rates = speed._rates_in_turns([(lambda: log.append("A"), 1), (lambda: log.append("B"), 4)], 0.003)
+    per_call = in_turns([lambda: log.append("A"), lambda: log.append("B")], 0.001, 3)
     turns = [name for k, name in enumerate(log) if k == 0 or log[k - 1] != name]
-    assert turns == ["A", "B"] + ["A", "B"] * speed.REPEATS  # warm-up and sizing, then the repeats
-    assert len(rates) == 2 and all(r > 0 for r in rates)
+    assert turns == ["A", "B"] + ["A", "B"] * 3  # warm-up and sizing, then the blocks
+    assert len(per_call) == 2 and all(t > 0 for t in per_call)
+    rates = speed.rates_in_turns([(lambda: log.append("A"), 1), (lambda: log.append("B"), 4)], 0.003)
+    assert len(rates) == 2 and rates[1] > rates[0]  # the same cost per call, four states a call
