@@ -143,6 +143,8 @@ class Simulator:
         # read-only, as every packed model is: the kernels then meet one array type and are
         # compiled once (numba compiles a kernel again for each mutability of its arguments)
         self._P.setflags(write=False)
+        self._P_made = base[None]  # the model it was made with (tool_poses at given q)
+        self._P_made.setflags(write=False)
         # the joint kinds for the observation pass: writable, as the empty arrays the simulation
         # driver passes where it observes nothing (one compilation of the lanes' blocks)
         self._revolute = np.array(model.revolute, dtype=np.bool_)
@@ -161,6 +163,8 @@ class Simulator:
         self.__dict__.update(state)
         self._contact = bool(np.any(self._plane[:, L.PLANE_ACTIVE] > 0.5))  # not in older pickles
         self._P.setflags(write=False)  # an unpickled array comes back writable
+        self._P_made = state.get("_P_made", pack(self.model)[None])  # not in older pickles
+        self._P_made.setflags(write=False)
         self._revolute = np.array(self._revolute)  # older pickles held it read-only
 
     # ---------------------------------------------------------------- what it owns, by name
@@ -257,10 +261,18 @@ class Simulator:
         features = np.empty((N, self.feature_size))
         return np.empty((N, 4, 4)), features, np.array(qd_scale, dtype=np.float64)
 
-    def tool_poses(self) -> Array:
-        """Tool poses (N, 4, 4) at the current state (a fresh array)."""
-        out = np.empty((self.num_envs, 4, 4))
-        kernels.tool_poses(self._P, self.n, self.q, out)
+    def tool_poses(self, q: ArrayLike | None = None) -> Array:
+        """Tool poses (N, 4, 4) at the current state, or (M, 4, 4) at the joint positions ``q``
+        (M, n) of the model the simulator was made with (fresh arrays; compiled, what
+        ``forward_kinematics`` gives to round-off, about 30x as fast for 4096 states)."""
+        if q is None:
+            P, Q = self._P, self.q
+        else:
+            P, Q = self._P_made, np.array(q, dtype=np.float64, order="C")  # writable, as self.q
+            if Q.ndim != 2 or Q.shape[1] != self.n:
+                raise ValueError(f"tool_poses: q must have shape (M, {self.n}), got {Q.shape}")
+        out = np.empty((Q.shape[0], 4, 4))
+        kernels.tool_poses(P, self.n, Q, out)
         return out
 
     def observe(self, qd_scale: Array) -> tuple[Array, Array]:

@@ -20,7 +20,6 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from numpy.typing import NDArray
 
-from armgym.dynamics.kinematics import forward_kinematics
 from armgym.dynamics.robot import RobotModel
 from armgym.dynamics.simulator import all_finite, saturation, tick
 from armgym.envs import checks
@@ -113,7 +112,7 @@ class ArmTask:
     def _reset_one(self, i: int, rng: np.random.Generator, options: Mapping[str, Any], start: Array) -> None:
         """Draw env i's task (goal, path, surface) from its generator ``rng`` and its checked
         ``options``; ``start`` (4, 4) is its tool pose at the start state, which
-        :meth:`_set_start` has drawn (the poses of all resetting envs are computed at once)."""
+        :meth:`_set_starts` has drawn (the poses of all resetting envs are computed at once)."""
         raise NotImplementedError
 
     def _finish_resets(self, idx: Sequence[int]) -> None:
@@ -224,42 +223,68 @@ class ArmTask:
 
     def reset_envs(self, idx: Sequence[int], options: Mapping[str, Any] | None = None) -> Array:
         """Reset the envs in ``idx`` (their generators in ``self.rngs``); returns all observations.
-        Every option is checked first: a bad one raises with no env changed."""
+        Every option is checked first: a bad one raises with no env changed.
+
+        Each env draws from its own generator: its model's spreads (``randomize``), its start q
+        (unless ``q0``), then its task (goal, path, surface). Without options (every automatic
+        reset) the start q and the task's first :attr:`reset_units` numbers come from one call,
+        the same numbers as two calls give, and the task takes them for all envs at once
+        (:meth:`_reset_drawn`): at 4096 envs a reset took about as long as 40 env steps."""
         idx = list(idx)
         rows = self.option_rows(idx, options)
         self.physics.randomize_models(idx, [self.rngs[i] for i in idx])
-        self._set_starts(idx, rows)
-        # the start poses of every resetting env in one call (one call per env cost more than the
-        # rest of a reset: about 30 us each, at 4096 envs about a millisecond per env step)
-        starts = forward_kinematics(self.model, self.physics.q[idx])
-        for k, i in enumerate(idx):
-            self._reset_one(i, self.rngs[i], rows[k], starts[k])
-            self.t[i] = 0
+        if any(rows):
+            self._set_starts(idx, rows)
+            self._reset_each(idx, rows)
+        else:
+            self._reset_drawn(idx, self._set_starts(idx, rows, self.reset_units))
+        self.t[idx] = 0
         self._finish_resets(idx)
         tool = self.physics.observe()
         obs = self._observe(tool, self._measure(tool))
-        self.last_obs[list(idx)] = obs[list(idx)]
+        self.last_obs[idx] = obs[idx]
         return obs
+
+    #: how many numbers ``rng.random`` gives a task's reset without options first (0: the task
+    #: draws from the generators itself, in :meth:`_reset_one`)
+    reset_units: int = 0
+
+    def _reset_drawn(self, idx: list[int], units: Array) -> None:
+        """The task's resets of the envs ``idx`` without options, ``units`` (len(idx),
+        :attr:`reset_units`) their first numbers from their generators: by default
+        :meth:`_reset_each`."""
+        self._reset_each(idx, [{} for _ in idx])
+
+    def _reset_each(self, idx: list[int], rows: list[dict[str, Array]]) -> None:
+        """:meth:`_reset_one` of every env of ``idx`` with its checked options, at its start pose
+        (all computed at once)."""
+        starts = self.physics.tool_poses(self.physics.q[idx])
+        for k, i in enumerate(idx):
+            self._reset_one(i, self.rngs[i], rows[k], starts[k])
 
     def option_shapes(self) -> dict[str, tuple[int, ...]]:
         """The reset options and the shape of one env's value (a vector env takes that shape,
         shared, or one row per env)."""
         return {"q0": (self.n,), "qd0": (self.n,)}
 
-    def _set_starts(self, idx: list[int], rows: list[dict[str, Array]]) -> None:
+    def _set_starts(self, idx: list[int], rows: list[dict[str, Array]], units: int = 0) -> Array:
         """Start states of the envs ``idx``: the checked ``q0``/``qd0`` options, else q drawn
         inside the limits (:meth:`ArmPhysics.sample_q`'s numbers from each env's generator,
-        transformed in one pass) and qd = 0."""
-        ph = self.physics
+        transformed in one pass) and qd = 0. An env that draws its q draws ``units`` numbers more
+        in the same call; returns them, (envs drawn, ``units``)."""
+        ph, n = self.physics, self.n
         drawn = [k for k, row in enumerate(rows) if "q0" not in row]
+        unit = np.array([self.rngs[idx[k]].random(n + units) for k in drawn]).reshape(len(drawn), n + units)
         if drawn:
-            unit = np.array([self.rngs[idx[k]].random(self.n) for k in drawn])
-            ph.q[[idx[k] for k in drawn]] = ph.q_from_unit(unit)
-        for k, i in enumerate(idx):
-            if "q0" in rows[k]:
-                ph.q[i] = rows[k]["q0"]
-            ph.qd[i] = rows[k].get("qd0", 0.0)
+            ph.q[[idx[k] for k in drawn]] = ph.q_from_unit(unit[:, :n])
+        ph.qd[idx] = 0.0
+        for k, row in enumerate(rows):
+            if "q0" in row:
+                ph.q[idx[k]] = row["q0"]
+            if "qd0" in row:
+                ph.qd[idx[k]] = row["qd0"]
         ph.reset_targets(idx)
+        return unit[:, n:]
 
     def step(
         self, action: Array

@@ -345,9 +345,10 @@ class ArmPhysics:
         k = features.shape[1] - self.n
         return np.concatenate((features[:, :k], self._target_offset(), features[:, k:]), axis=1)
 
-    def tool_poses(self) -> Array:
-        """Tool poses (N, 4, 4) at the current state (a fresh array)."""
-        return self.sim.tool_poses()
+    def tool_poses(self, q: Array | None = None) -> Array:
+        """Tool poses (N, 4, 4) at the current state, or (M, 4, 4) of the nominal model at joint
+        positions ``q`` (M, n) (fresh arrays, compiled: :meth:`Simulator.tool_poses`)."""
+        return self.sim.tool_poses(q)
 
     def observe(self) -> Array:
         """Tool poses (N, 4, 4) at the current state, and :attr:`features` (the

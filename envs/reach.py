@@ -47,6 +47,7 @@ class ReachTask(ArmTask):
         # the joint positions each random goal is drawn at (the unit draws until _finish_resets)
         self._goal_q = np.zeros((num_envs, self.n))
         self._drawn: list[int] = []  # envs whose goal is drawn but not yet computed
+        self.reset_units = self.n  # a reset without options draws the goal's q with the start's
         w = self.reward_weights
         self._weights = np.array(
             [w["distance"], w["control"], w["velocity"], w["success"], w["precision"], self.precision_scale]
@@ -95,10 +96,14 @@ class ReachTask(ArmTask):
         else:
             self.goal_pos[i], self.goal_rot[i] = goal[:3, 3], goal[:3, :3]
 
+    def _reset_drawn(self, idx: list[int], units: Array) -> None:
+        self._goal_q[idx] = units
+        self._drawn = list(idx)
+
     def _finish_resets(self, idx: Sequence[int]) -> None:
         if self._drawn:
             self._goal_q[self._drawn] = self.physics.q_from_unit(self._goal_q[self._drawn])
-            T = forward_kinematics(self.model, self._goal_q[self._drawn])
+            T = self.physics.tool_poses(self._goal_q[self._drawn])
             self.goal_pos[self._drawn], self.goal_rot[self._drawn] = T[:, :3, 3], T[:, :3, :3]
             self._drawn = []
 

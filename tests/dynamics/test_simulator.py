@@ -190,3 +190,21 @@ def test_step_observe_equals_step_then_observe_bit_for_bit(robot, N):
     ):
         np.testing.assert_array_equal(a, b)
     assert sims[1].status[1] == kernels.STATUS_BAD_INPUT and np.count_nonzero(sims[1].status) == 1
+
+
+@pytest.mark.parametrize("robot", [*library_robots(), "random"])
+def test_tool_poses_at_given_joint_positions_are_the_forward_kinematics(robot):
+    """Simulator.tool_poses(q): the compiled tool poses of the model it was made with, at any
+    (M, n) batch, against the numpy forward kinematics; a robot given its own model keeps it for
+    its state but not for poses at given q; a q of the wrong shape is refused."""
+    from tests.conftest import random_arm
+
+    m = random_arm(np.random.default_rng(5)) if robot == "random" else load_robot(robot)
+    sim = Simulator(m, 3, 1e-3, per_env_models=True)
+    sim.set_model(0, m.scaled(mass=np.full(m.n, 2.0)))
+    q = random_q(m, np.random.default_rng(2), (70,))
+    np.testing.assert_allclose(sim.tool_poses(q), forward_kinematics(m, q), rtol=0, atol=1e-12)
+    sim.q[:] = q[:3]
+    np.testing.assert_array_equal(sim.tool_poses(), sim.tool_poses(q[:3]))
+    with pytest.raises(ValueError, match=rf"q must have shape \(M, {m.n}\), got \(3,\)"):
+        sim.tool_poses(np.zeros(3))

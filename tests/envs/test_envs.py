@@ -97,6 +97,54 @@ def test_reset_options_give_exact_starts():
         env.reset(options={"q0": q0[:3]})
 
 
+@pytest.mark.parametrize("robot", ["two_link_planar", "stanford", "panda"])
+def test_a_reset_draws_the_start_then_the_goal_from_the_envs_generator(robot):
+    """Reach's reset, by hand: from the env's seeded generator, n numbers give the start q and the
+    next n the goal's joint positions (both uniform inside the capped limits), and the goal is
+    their tool position; the reset without options draws them in one call."""
+    from gymnasium.utils import seeding
+
+    from armgym.dynamics import forward_kinematics, load_robot
+
+    env = gym.make("armgym/Reach-v0", robot=robot).unwrapped
+    ph, m = env.task.physics, load_robot(robot)
+    for seed in (0, 7):
+        env.reset(seed=seed)
+        unit = seeding.np_random(seed)[0].random(2 * m.n)
+        span = ph.q_high - ph.q_low
+        np.testing.assert_array_equal(env.task.physics.q[0], ph.q_low + span * unit[: m.n])
+        np.testing.assert_array_equal(env.task.physics.qd[0], 0.0)
+        goal = forward_kinematics(m, ph.q_low + span * unit[m.n :])[:3, 3]
+        np.testing.assert_allclose(env.task.goal_pos[0], goal, rtol=0, atol=1e-13)
+
+
+@pytest.mark.parametrize("env_id", IDS)
+@pytest.mark.parametrize("num_envs", [1, 70])
+def test_resets_with_and_without_options_draw_the_same_numbers(env_id, num_envs):
+    """A reset whose options name the defaults (qd0 = 0) takes the per-env path, one without
+    options draws each env's start and first task numbers in one call: the same starts, tasks
+    and observations, at a reset and at every automatic reset after it."""
+    runs = []
+    for options in (None, {"qd0": np.zeros(6)}):
+        venv = gym.make_vec(
+            env_id,
+            num_envs=num_envs,
+            vectorization_mode="vector_entry_point",
+            robot="stanford",
+            randomize={"mass": 0.2},
+            max_episode_steps=5,
+        )
+        obs, _ = venv.reset(seed=3, options=options)
+        out = [obs, venv.task.physics.q.copy()]
+        rng = np.random.default_rng(0)
+        for _ in range(11):  # two automatic resets, without options
+            obs = venv.step(rng.uniform(-1, 1, (num_envs, 6)))[0]
+            out += [obs, venv.task.reference()[0]]
+        runs.append(out)
+    for a, b in zip(*runs, strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
 def test_bad_actions_raise_and_out_of_bounds_saturate():
     env = gym.make("armgym/Reach-v0").unwrapped
     env.reset(seed=0)
