@@ -17,7 +17,8 @@ from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit, prange
+from numba import njit, prange, types
+from numba.extending import intrinsic
 
 from armgym.dynamics.kernels.common import (
     JIT,
@@ -76,6 +77,29 @@ class Drivers(NamedTuple):
         return self.parallel if threaded(N) else self.serial
 
 
+@intrinsic
+def take_chunk(typingctx, taken):
+    """The next chunk of a threaded driver's queue: ``taken[0]``, incremented atomically (an int64
+    array (1,) of the chunks handed out so far). The threaded drivers run ``prange`` over one
+    slot per chunk; numba gives each thread a run of slots, and a slot takes chunks until none is
+    left, so a thread whose CPU runs faster takes more of them and the others' slots find the
+    queue empty. Each chunk is still computed whole by one thread, so results do not change.
+    Numba does not see this write: read ``taken`` only through this function (a ``taken[0]``
+    after the loop reads as the value before it; tested on the caller's array instead).
+    Numba's own schedule hands each thread half of the chunks: on this 2-core VM one core at times
+    ran 1.8x slower than the other for seconds, and the batch then waited on the slow half (PUMA
+    560 env step at 4096 states, 900 pairs over 30 s: static against this queue, median 1.00x,
+    90th percentile 1.37x, slowest 9.8 against 7.1 ms)."""
+    if not (isinstance(taken, types.Array) and taken.dtype == types.int64 and taken.ndim == 1):
+        return None
+
+    def codegen(context, builder, signature, args):
+        data = context.make_array(signature.args[0])(context, builder, args[0]).data
+        return builder.atomic_rmw("add", data, context.get_constant(types.int64, 1), "seq_cst")
+
+    return types.int64(taken), codegen
+
+
 # The two loops, written once and specialised per operation by `batched`, with the per-state
 # function's own parameters spelled out: numba inlines a function only when it is called with
 # explicit arguments (not *args). The per-state code is inlined into the serial loop only; the
@@ -99,10 +123,13 @@ def {name}_serial(lo, hi, n, {args}):
 def {name}_parallel(lo, hi, n, {args}):
     nchunk = min(hi - lo, 64)
     size = (hi - lo + nchunk - 1) // nchunk
-    bad = 0
-    for c in prange(nchunk):
-        bad += serial(lo + c * size, min(hi, lo + (c + 1) * size), n, {args})
-    return bad
+    taken, bad = np.zeros(1, np.int64), np.zeros(nchunk, np.int64)
+    for s in prange(nchunk):  # slots that take chunks off the queue (take_chunk)
+        c = take_chunk(taken)
+        while c < nchunk:
+            bad[s] += serial(lo + c * size, min(hi, lo + (c + 1) * size), n, {args})
+            c = take_chunk(taken)
+    return bad.sum()
 """
 
 
@@ -114,11 +141,19 @@ def batched(state) -> Drivers:
     if params[:3] != ["i", "ws", "n"]:
         raise TypeError(f"a per-state function takes (i, ws, n, ...), got {params}")
     name = state.py_func.__name__.removesuffix("_state")
-    namespace = {"__name__": __name__, "prange": prange, "state": state, "workspace": workspace}
+    namespace = {
+        "__name__": __name__,
+        "np": np,
+        "prange": prange,
+        "state": state,
+        "take_chunk": take_chunk,
+        "workspace": workspace,
+    }
     source = _LOOPS.format(name=name, args=", ".join(params[3:]))
     exec(compile(source, __file__, "exec"), namespace)
     loops = namespace[f"{name}_serial"], namespace[f"{name}_parallel"]
-    for f, where in zip(loops, ("one thread", "numba's threads (up to 64 chunks)"), strict=True):
+    wheres = ("one thread", "numba's threads (up to 64 chunks, take_chunk's queue)")
+    for f, where in zip(loops, wheres, strict=True):
         f.__doc__ = f"``{state.py_func.__name__}`` for the states lo..hi-1, on {where}."
     serial, parallel = (njit(**PARALLEL_PIPELINE)(f) for f in loops)
     namespace["serial"] = serial  # what the threaded loop calls per chunk
@@ -170,7 +205,8 @@ _FD_SERIAL, _FD_PARALLEL = FORWARD_DYNAMICS_STATEWISE
 @njit(inline="always", **JIT)
 def block_chunks(lo, hi):
     """(blocks of :data:`~lanes.LANES` states per chunk, chunks) for the threaded lanes drivers:
-    up to 64 chunks of whole blocks over the states lo..hi-1."""
+    up to 64 chunks of whole blocks over the states lo..hi-1 (the threads take them off a queue,
+    :func:`take_chunk`)."""
     blocks = (hi - lo) // LANES
     per = max(1, (blocks + 63) // 64)
     return per, max(1, (blocks + per - 1) // per)
@@ -255,11 +291,14 @@ def forward_dynamics_parallel(lo, hi, n, P, Q, QD, TAU, H, has_h, out, status):
     if has_h:
         return _FD_PARALLEL(lo, hi, n, P, Q, QD, TAU, H, has_h, out, status)
     per, nchunk = block_chunks(lo, hi)
-    bad = 0
-    for c in prange(nchunk):
-        a, b = block_chunk(lo, hi, per, nchunk, c)
-        bad += forward_dynamics_serial(a, b, n, P, Q, QD, TAU, H, has_h, out, status)
-    return bad
+    taken, bad = np.zeros(1, np.int64), np.zeros(nchunk, np.int64)
+    for s in prange(nchunk):  # slots that take chunks off the queue (take_chunk)
+        c = take_chunk(taken)
+        while c < nchunk:
+            a, b = block_chunk(lo, hi, per, nchunk, c)
+            bad[s] += forward_dynamics_serial(a, b, n, P, Q, QD, TAU, H, has_h, out, status)
+            c = take_chunk(taken)
+    return bad.sum()
 
 
 #: ``(lo, hi, n, P, Q, QD, TAU, H, has_h, out, status)``: out[i] = qdd of state i
@@ -375,13 +414,16 @@ def simulate_lanes_parallel(
     batch; :func:`simulate_drivers` picks the statewise threaded driver for a batch the lanes do
     not take."""
     per, nchunk = block_chunks(lo, hi)
-    bad = 0
-    for c in prange(nchunk):
-        a, b = block_chunk(lo, hi, per, nchunk, c)
-        bad += simulate_lanes_serial(
-            a, b, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status
-        )
-    return bad
+    taken, bad = np.zeros(1, np.int64), np.zeros(nchunk, np.int64)
+    for s in prange(nchunk):  # slots that take chunks off the queue (take_chunk)
+        c = take_chunk(taken)
+        while c < nchunk:
+            a, b = block_chunk(lo, hi, per, nchunk, c)
+            bad[s] += simulate_lanes_serial(
+                a, b, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, status
+            )
+            c = take_chunk(taken)
+    return bad.sum()
 
 
 def simulate_drivers(has_h: bool, method: int, per_state_models: bool, contact: bool) -> Drivers:
@@ -563,33 +605,36 @@ def step_observe_parallel(
     """:func:`step_observe_serial` on numba's threads over up to 64 chunks of whole blocks (the
     last chunk ends at hi), so every state takes the same path as on one thread."""
     per, nchunk = block_chunks(lo, hi)
-    bad = 0
-    for c in prange(nchunk):
-        a, b = block_chunk(lo, hi, per, nchunk, c)
-        bad += step_observe_serial(
-            a,
-            b,
-            n,
-            P2,
-            Q,
-            QD,
-            U,
-            H,
-            has_h,
-            dt,
-            substeps,
-            method,
-            mode,
-            ctrl,
-            C2,
-            Hout,
-            revolute,
-            qd_scale,
-            tools,
-            features,
-            status,
-        )
-    return bad
+    taken, bad = np.zeros(1, np.int64), np.zeros(nchunk, np.int64)
+    for s in prange(nchunk):  # slots that take chunks off the queue (take_chunk)
+        c = take_chunk(taken)
+        while c < nchunk:
+            a, b = block_chunk(lo, hi, per, nchunk, c)
+            bad[s] += step_observe_serial(
+                a,
+                b,
+                n,
+                P2,
+                Q,
+                QD,
+                U,
+                H,
+                has_h,
+                dt,
+                substeps,
+                method,
+                mode,
+                ctrl,
+                C2,
+                Hout,
+                revolute,
+                qd_scale,
+                tools,
+                features,
+                status,
+            )
+            c = take_chunk(taken)
+    return bad.sum()
 
 
 #: ``(lo, hi, n, P2, Q, QD, U, H, has_h, dt, substeps, method, mode, ctrl, C2, Hout, revolute,

@@ -71,3 +71,35 @@ def test_a_driver_touches_only_its_range():
         assert driver(20, 110, m.n, *args[:-1], out, status) == 0  # row 17 (bad) is outside
         assert np.all(out[:20] == 7.0) and np.all(out[110:] == 7.0) and np.all(status[:20] == -1)
         assert np.all(status[20:110] == kernels.STATUS_OK) and np.all(np.isfinite(out[20:110]))
+
+
+def test_the_threaded_drivers_queue_hands_out_every_chunk_once():
+    """``take_chunk``, as the threaded drivers use it: slots on numba's threads take chunks until
+    none is left; every chunk goes to exactly one slot, and each slot's last take is the one past
+    the end (one thread taking the chunk of another would compute it twice, which the bit-for-bit
+    tests could miss in a run where the threads happen not to meet). Numba does not see the
+    intrinsic's write: a driver's own ``taken`` read after its loop reads as its value before
+    (checked: ``taken[0]`` gave 0, ``taken.sum()`` the count), so the queue is read here from the
+    caller's array, and the drivers read it only through ``take_chunk``."""
+    from numba import njit, prange
+
+    from armgym.dynamics.kernels.drivers import take_chunk
+
+    @njit(parallel=True)
+    def take_all(nchunk, taken, count, slot_of):
+        for s in prange(nchunk):
+            c = take_chunk(taken)
+            while c < nchunk:
+                count[c] += 1
+                slot_of[c] = s
+                for _ in range(1000 * (c % 3)):  # chunks of unequal cost
+                    count[c] += 0
+                c = take_chunk(taken)
+
+    for nchunk in (1, 2, 64):
+        for _ in range(20):
+            taken, count, slot_of = np.zeros(1, np.int64), np.zeros(nchunk, np.int64), np.full(nchunk, -1)
+            take_all(nchunk, taken, count, slot_of)
+            assert taken[0] == 2 * nchunk
+            np.testing.assert_array_equal(count, 1)
+            assert np.all((slot_of >= 0) & (slot_of < nchunk))
