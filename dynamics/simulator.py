@@ -264,7 +264,8 @@ class Simulator:
     def tool_poses(self, q: ArrayLike | None = None) -> Array:
         """Tool poses (N, 4, 4) at the current state, or (M, 4, 4) at the joint positions ``q``
         (M, n) of the model the simulator was made with (fresh arrays; compiled, what
-        ``forward_kinematics`` gives to round-off, about 30x as fast for 4096 states)."""
+        ``forward_kinematics`` gives to round-off: 4096 states in 0.17 ms against 1.5 ms for the
+        two-link, 0.38 against 7.2 ms for the PUMA 560)."""
         if q is None:
             P, Q = self._P, self.q
         else:

@@ -229,7 +229,8 @@ class ArmTask:
         (unless ``q0``), then its task (goal, path, surface). Without options (every automatic
         reset) the start q and the task's first :attr:`reset_units` numbers come from one call,
         the same numbers as two calls give, and the task takes them for all envs at once
-        (:meth:`_reset_drawn`): at 4096 envs a reset took about as long as 40 env steps."""
+        (:meth:`_reset_drawn`). 4096 two-link resets: 9.3 ms, against 24 to 38 ms with a call
+        per env (about 30 env steps' time; the README's "Environments")."""
         idx = list(idx)
         rows = self.option_rows(idx, options)
         self.physics.randomize_models(idx, [self.rngs[i] for i in idx])
