@@ -153,7 +153,7 @@ class ContactTask(ArmTask):
         on_surface = start - ((start - point) @ normal) * normal
         size = self.path_size * self.physics.reach(within_limits=True) * rng.uniform(0.5, 1.0)
         sign = 1.0 if rng.uniform() < 0.5 else -1.0
-        self.paths.set(i, "line", on_surface, sign * u, np.cross(normal, u), size, self.path_period)
+        self.paths.set(i, "line", on_surface, sign * u, _cross(normal, u), size, self.path_period)
 
     def _measure(self, tool: Array) -> dict[str, Array]:
         p = tool[:, :3, 3]
@@ -296,3 +296,9 @@ class ContactVectorEnv(ArmVectorEnv):
     """Native vector version of :class:`ContactEnv` (same arguments plus ``num_envs``)."""
 
     task_class = ContactTask
+
+
+def _cross(a: Array, b: Array) -> Array:
+    """a x b of two 3-vectors: ``np.cross``'s products and differences, bit for bit, without its
+    axis handling (which took most of a reset: 4096 Contact resets spent 0.36 s in it)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])

@@ -279,7 +279,14 @@ class ArmPhysics:
         every state the simulation allows (prismatic joints up to their out-of-range bounds, the
         bound observations are declared with), or, ``within_limits``, with the prismatic joints
         inside their position limits (the workspace tasks draw paths in). The two agree for
-        revolute arms."""
+        revolute arms. Computed once per argument (the tasks' resets ask for it per env)."""
+        cache = self.__dict__.setdefault("_reaches", {})
+        if within_limits not in cache:
+            cache[within_limits] = self._reach_bound(within_limits)
+        return cache[within_limits]
+
+    def _reach_bound(self, within_limits: bool) -> float:
+        """:meth:`reach`, computed from the model's link offsets."""
         m = self.model
         r = float(np.linalg.norm(m.base[:3, 3]) + np.linalg.norm(m.tool[:3, 3]))
         low, high = (self.q_low, self.q_high) if within_limits else (self.q_bound_low, self.q_bound_high)

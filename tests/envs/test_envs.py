@@ -598,3 +598,17 @@ def test_the_library_stanford_wrist_follows_its_first_order_response_at_the_defa
     v_inf = (0.1 - m.coulomb[5]) / m.viscous[5]
     expected = v_inf * (1 - np.exp(-t * m.viscous[5] / B66))
     assert env.unwrapped.task.physics.qd[0, 5] == pytest.approx(expected, rel=0.05)
+
+
+def test_contacts_cross_product_is_numpys_bit_for_bit():
+    """The Contact reset's 3-vector cross product (written out for speed) against ``np.cross``,
+    over magnitudes from 1e-6 to 1e6 and the surfaces' unit vectors."""
+    from armgym.envs.contact import _cross
+
+    rng = np.random.default_rng(0)
+    a = rng.normal(size=(2000, 3)) * 10.0 ** rng.uniform(-6, 6, (2000, 1))
+    b = rng.normal(size=(2000, 3))
+    b /= np.linalg.norm(b, axis=1, keepdims=True)
+    for x, y in zip(a, b, strict=True):
+        np.testing.assert_array_equal(_cross(x, y), np.cross(x, y))
+        np.testing.assert_array_equal(_cross(y, x), np.cross(y, x))
