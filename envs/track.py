@@ -11,7 +11,14 @@ from numpy.typing import NDArray
 from armgym.dynamics.simulator import TRACK_ROWS, TRACK_TERMS, track_outcome
 from armgym.envs import checks
 from armgym.envs.base import ArmEnv, ArmTask, ArmVectorEnv, _checked, precision
-from armgym.envs.trajectories import KINDS, Paths, evaluate_with_preview, random_plane, reference_now
+from armgym.envs.trajectories import (
+    KINDS,
+    Paths,
+    evaluate_with_preview,
+    plane_of,
+    random_plane,
+    reference_now,
+)
 
 Array = NDArray[np.float64]
 
@@ -36,6 +43,7 @@ class TrackTask(ArmTask):
         if isinstance(paths, str) or not isinstance(paths, tuple | list) or not paths:
             raise ValueError(f"paths must be a non-empty sequence of {KINDS}, got {paths!r}")
         self.path_kinds = tuple(checks.choice(f"paths[{i}]", k, KINDS) for i, k in enumerate(paths))
+        self._kind_index = np.array([KINDS.index(k) for k in self.path_kinds])  # into KINDS
         # path_size: a fraction of the robot's reach with its joints inside their limits
         self.path_size = checks.number("path_size", path_size, 0.0, 1.0, low_open=True, high_open=True)
         self.path_period = checks.positive("path_period", path_period, high=1e4)
@@ -82,13 +90,34 @@ class TrackTask(ArmTask):
         high = np.concatenate([jh, np.full(3, r), np.full(3, 4 * r), np.full(3, vmax), np.full(k, 4 * r)])
         return low, high
 
+    def _path_draws(self, rng: np.random.Generator) -> tuple[int, float, float, float]:
+        """An env's path after its plane, from its generator, as every reset draws it: the index
+        of its kind in ``paths``, its size [m], period [s] and phase [rad]."""
+        k = rng.integers(len(self.path_kinds))
+        size = self.path_size * self.physics.reach(within_limits=True) * rng.uniform(0.5, 1.0)
+        period = self.path_period * rng.uniform(0.75, 1.25)
+        return k, size, period, rng.uniform(-np.pi, np.pi)
+
+    def _reset_drawn(self, idx: list[int], units: Array) -> None:
+        """:meth:`_reset_one` without options for all ``idx`` at once: each env's plane and path
+        numbers drawn from its generator in the same order, the planes' QR in one call."""
+        G, draws = [], []
+        for i in idx:
+            rng = self.rngs[i]
+            if not self.planar:
+                G.append(rng.normal(size=(3, 2)))  # random_plane's numbers
+            draws.append(self._path_draws(rng))
+        k, size, period, phase = (np.array(column) for column in zip(*draws, strict=True))
+        u, v = random_plane(None, True) if self.planar else plane_of(np.array(G))
+        start = self.physics.tool_poses(self.physics.q[idx])[:, :3, 3]
+        self.paths.set_rows(idx, self._kind_index[k], start, u, v, size, period, phase)
+        self.sq_error_sum[idx] = 0.0
+
     def _reset_one(self, i: int, rng: np.random.Generator, options: Mapping[str, Any], start: Array) -> None:
         start = start[:3, 3]
         u, v = random_plane(rng, self.planar)
-        kind = self.path_kinds[rng.integers(len(self.path_kinds))]
-        size = self.path_size * self.physics.reach(within_limits=True) * rng.uniform(0.5, 1.0)
-        period = self.path_period * rng.uniform(0.75, 1.25)
-        phase = rng.uniform(-np.pi, np.pi)
+        k, size, period, phase = self._path_draws(rng)
+        kind = self.path_kinds[k]
         path = options.get("path")
         if path is not None:  # [kind index, size, period, phase], checked
             kind, size, period, phase = KINDS[int(path[0])], float(path[1]), float(path[2]), float(path[3])

@@ -56,12 +56,32 @@ class Paths:
         period: float,
         phase: float = 0.0,
     ) -> None:
+        """Path i: a kind of :data:`KINDS`, its start (3,) [m], plane u, v (3,), size [m], period
+        [s] (both positive) and phase [rad]."""
         if kind not in KINDS:
             raise ValueError(f"path kind must be one of {KINDS}, got {kind!r}")
         size, period = positive("path size", size), positive("path period", period)
-        self.kind[i] = KINDS.index(kind)
-        self.start[i], self.u[i], self.v[i] = start, u, v
-        self.size[i], self.period[i], self.phase[i] = size, period, phase
+        self.set_rows([i], np.array([KINDS.index(kind)]), start, u, v, size, period, phase)
+
+    def set_rows(
+        self,
+        idx: list[int],
+        kind: NDArray[np.int64],
+        start: Array,
+        u: Array,
+        v: Array,
+        size: Array,
+        period: Array,
+        phase: Array,
+    ) -> None:
+        """The paths ``idx`` at once: kind indices into :data:`KINDS`, starts, u and v (len(idx),
+        3) or (3,) for all, size, period and phase (len(idx),), as :meth:`set` takes them
+        (checked there; here, every size and period positive)."""
+        if not (np.all(np.asarray(size) > 0) and np.all(np.asarray(period) > 0)):
+            raise ValueError("path sizes and periods must be positive")
+        self.kind[idx] = kind
+        self.start[idx], self.u[idx], self.v[idx] = start, u, v
+        self.size[idx], self.period[idx], self.phase[idx] = size, period, phase
 
     def evaluate(self, t: Array) -> tuple[Array, Array]:
         """Positions and velocities (N, K, 3) at times t (N, K) [s]."""
@@ -134,9 +154,16 @@ def reference_now(paths: Paths, step: NDArray[np.int64], dt: float) -> tuple[Arr
     return pos[:, 0], vel[:, 0], acc[:, 0]
 
 
-def random_plane(rng: np.random.Generator, planar: bool) -> tuple[Array, Array]:
-    """Two orthonormal vectors: the x-y plane for planar robots, a random plane otherwise."""
+def random_plane(rng: np.random.Generator | None, planar: bool) -> tuple[Array, Array]:
+    """Two orthonormal vectors: the x-y plane for planar robots (no ``rng`` needed), a random
+    plane otherwise (from ``rng.normal(size=(3, 2))``, :func:`plane_of`)."""
     if planar:
         return np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
-    q, _ = np.linalg.qr(rng.normal(size=(3, 2)))
-    return q[:, 0], q[:, 1]
+    return plane_of(rng.normal(size=(3, 2)))
+
+
+def plane_of(G: Array) -> tuple[Array, Array]:
+    """The orthonormal u, v (..., 3) of the Q of the QR of G (..., 3, 2): of a Gaussian G, a
+    random plane. Batched, one QR per matrix (bit for bit the one-matrix call's)."""
+    q, _ = np.linalg.qr(G)
+    return q[..., :, 0], q[..., :, 1]

@@ -120,25 +120,26 @@ def test_a_reset_draws_the_start_then_the_goal_from_the_envs_generator(robot):
 
 @pytest.mark.parametrize("env_id", IDS)
 @pytest.mark.parametrize("num_envs", [1, 70])
-def test_resets_with_and_without_options_draw_the_same_numbers(env_id, num_envs):
+@pytest.mark.parametrize("robot", ["two_link_planar", "stanford"])
+def test_resets_with_and_without_options_draw_the_same_numbers(env_id, num_envs, robot):
     """A reset whose options name the defaults (qd0 = 0) takes the per-env path, one without
     options draws each env's start and first task numbers in one call: the same starts, tasks
     and observations, at a reset and at every automatic reset after it."""
     runs = []
-    for options in (None, {"qd0": np.zeros(6)}):
+    for with_options in (False, True):
         venv = gym.make_vec(
             env_id,
             num_envs=num_envs,
             vectorization_mode="vector_entry_point",
-            robot="stanford",
+            robot=robot,
             randomize={"mass": 0.2},
             max_episode_steps=5,
         )
-        obs, _ = venv.reset(seed=3, options=options)
+        obs, _ = venv.reset(seed=3, options={"qd0": np.zeros(venv.task.n)} if with_options else None)
         out = [obs, venv.task.physics.q.copy()]
         rng = np.random.default_rng(0)
         for _ in range(11):  # two automatic resets, without options
-            obs = venv.step(rng.uniform(-1, 1, (num_envs, 6)))[0]
+            obs = venv.step(rng.uniform(-1, 1, (num_envs, venv.task.n)))[0]
             out += [obs, venv.task.reference()[0]]
         runs.append(out)
     for a, b in zip(*runs, strict=True):
