@@ -16,7 +16,6 @@ from armgym.envs.trajectories import (
     Paths,
     evaluate_with_preview,
     plane_of,
-    random_plane,
     reference_now,
 )
 
@@ -90,33 +89,30 @@ class TrackTask(ArmTask):
         high = np.concatenate([jh, np.full(3, r), np.full(3, 4 * r), np.full(3, vmax), np.full(k, 4 * r)])
         return low, high
 
-    def _path_draws(self, rng: np.random.Generator) -> tuple[int, float, float, float]:
-        """An env's path after its plane, from its generator, as every reset draws it: the index
-        of its kind in ``paths``, its size [m], period [s] and phase [rad]."""
+    def _draws(self, rng: np.random.Generator) -> tuple[Array | None, int, float, float, float]:
+        """An env's random path, from its generator, in the order every reset draws it: the
+        Gaussian (3, 2) its plane comes from (:func:`random_plane`'s numbers; None for a planar
+        robot, whose plane is x-y), the index of its kind in ``paths``, its size [m], period [s]
+        and phase [rad]."""
+        G = None if self.planar else rng.normal(size=(3, 2))
         k = rng.integers(len(self.path_kinds))
         size = self.path_size * self.physics.reach(within_limits=True) * rng.uniform(0.5, 1.0)
         period = self.path_period * rng.uniform(0.75, 1.25)
-        return k, size, period, rng.uniform(-np.pi, np.pi)
+        return G, k, size, period, rng.uniform(-np.pi, np.pi)
 
     def _reset_drawn(self, idx: list[int], units: Array) -> None:
-        """:meth:`_reset_one` without options for all ``idx`` at once: each env's plane and path
-        numbers drawn from its generator in the same order, the planes' QR in one call."""
-        G, draws = [], []
-        for i in idx:
-            rng = self.rngs[i]
-            if not self.planar:
-                G.append(rng.normal(size=(3, 2)))  # random_plane's numbers
-            draws.append(self._path_draws(rng))
-        k, size, period, phase = (np.array(column) for column in zip(*draws, strict=True))
-        u, v = random_plane(None, True) if self.planar else plane_of(np.array(G))
+        """:meth:`_reset_one` without options for all ``idx`` at once: each env's numbers drawn
+        from its generator (:meth:`_draws`), the planes' QR in one call."""
+        G, k, size, period, phase = zip(*(self._draws(self.rngs[i]) for i in idx), strict=True)
+        u, v = plane_of(None if self.planar else np.array(G))
         start = self.physics.tool_poses(self.physics.q[idx])[:, :3, 3]
-        self.paths.set_rows(idx, self._kind_index[k], start, u, v, size, period, phase)
+        self.paths.set_rows(idx, self._kind_index[list(k)], start, u, v, size, period, phase)
         self.sq_error_sum[idx] = 0.0
 
     def _reset_one(self, i: int, rng: np.random.Generator, options: Mapping[str, Any], start: Array) -> None:
         start = start[:3, 3]
-        u, v = random_plane(rng, self.planar)
-        k, size, period, phase = self._path_draws(rng)
+        G, k, size, period, phase = self._draws(rng)
+        u, v = plane_of(G)
         kind = self.path_kinds[k]
         path = options.get("path")
         if path is not None:  # [kind index, size, period, phase], checked

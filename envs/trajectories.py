@@ -154,16 +154,17 @@ def reference_now(paths: Paths, step: NDArray[np.int64], dt: float) -> tuple[Arr
     return pos[:, 0], vel[:, 0], acc[:, 0]
 
 
-def random_plane(rng: np.random.Generator | None, planar: bool) -> tuple[Array, Array]:
-    """Two orthonormal vectors: the x-y plane for planar robots (no ``rng`` needed), a random
-    plane otherwise (from ``rng.normal(size=(3, 2))``, :func:`plane_of`)."""
-    if planar:
-        return np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
-    return plane_of(rng.normal(size=(3, 2)))
+def random_plane(rng: np.random.Generator, planar: bool) -> tuple[Array, Array]:
+    """Two orthonormal vectors: the x-y plane for planar robots, a random plane otherwise (from
+    ``rng.normal(size=(3, 2))``, :func:`plane_of`)."""
+    return plane_of(None if planar else rng.normal(size=(3, 2)))
 
 
-def plane_of(G: Array) -> tuple[Array, Array]:
+def plane_of(G: Array | None) -> tuple[Array, Array]:
     """The orthonormal u, v (..., 3) of the Q of the QR of G (..., 3, 2): of a Gaussian G, a
-    random plane. Batched, one QR per matrix (bit for bit the one-matrix call's)."""
+    random plane; None gives the x-y plane, (3,) each. Batched, one QR per matrix (bit for bit
+    the one-matrix call's)."""
+    if G is None:
+        return np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
     q, _ = np.linalg.qr(G)
     return q[..., :, 0], q[..., :, 1]
